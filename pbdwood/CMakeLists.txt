@@ -30,7 +30,6 @@ add_library(pbdwood_io)
 add_library(pbdwood::io ALIAS pbdwood_io)
 set_target_properties(pbdwood_io PROPERTIES EXPORT_NAME io)
 target_sources(pbdwood_io PRIVATE
-  src/pbdwood/io/output_directory.cpp
   src/pbdwood/io/vtk_writer.cpp
   src/pbdwood/io/hdf5_series.cpp
   src/pbdwood/io/run.cpp)

@@ -7,7 +7,8 @@ target_sources(pbdwood_wood PRIVATE
   src/wood/material.cpp
   src/wood/species_presets.cpp
   src/wood/scene_json.cpp
-  src/wood/failure_criterion.cpp)
+  src/wood/failure_criterion.cpp
+  src/wood/staged_directory.cpp)
 target_include_directories(pbdwood_wood PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/src>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <string>
 
+#include "wood/beam_theory.hpp"
 #include "wood/scene.hpp"
 
 namespace fem_test {
@@ -95,32 +96,23 @@ inline wood::Scene example_cantilever() {
   return s;
 }
 
-/// Timoshenko deflection of a cantilever clamped at x = c under a total force F spread uniformly
-/// over [a, b] (q = F / (b - a)), as the mean over [a, b] -- the work-conjugate measure the FE
-/// reports for a body-force handle. With the beam's Green's function (unit load at s, deflection
-/// at x, lever arms measured from the clamp)
-///   G(x, s) = min^2 (3 max - min) / (6 E I) + min / (kappa G A),  min/max of (x - c, s - c),
-/// the mean is W = F / l^2 int_a^b int_a^b G dx ds, l = b - a; integrated exactly (sympy, the
-/// integrand is piecewise cubic), with m = (a + b) / 2 - c the lever arm of the load's centre:
-///   W = F (m^3 / 3 + l^3 / 120) / (E I) + F (m - l / 6) / (kappa G A).
-/// For l -> 0 this is the tip-load formula at lever arm m. kappa = 5/6 (rectangle), G = G_LT
-/// (bending in the x-z plane with L = x, T = z).
-inline double timoshenko_distributed_load_deflection(const wood::Scene& s, double F, double c,
-                                                     double a, double b) {
-  const double w = s.geometry.size[1], h = s.geometry.size[2];
-  const double I = w * h * h * h / 12, A = w * h, kappa = 5.0 / 6.0;
-  const double m = 0.5 * (a + b) - c, l = b - a;
-  const auto& e = s.material.elastic;
-  return F * (m * m * m / 3 + l * l * l / 120) / (e.E_L * I) + F * (m - l / 6) / (kappa * e.G_LT * A);
+/// Beam-theory answers for a box scene bent in the x-z plane (L = x, load along T = z, so
+/// E = E_L and G = G_LT); the formulas are wood/beam_theory.hpp's.
+inline wood::RectangularSection section(const wood::Scene& s) {
+  return {s.geometry.size[1], s.geometry.size[2]};
 }
 
-/// Timoshenko tip deflection of the cantilever: F L^3 / (3 E_L I) + F L / (kappa G_LT A),
-/// kappa = 5/6 (rectangle). Bending in the x-z plane, so the shear modulus is G_xz = G_LT.
-inline double timoshenko_tip_deflection(const wood::Scene& s, double F) {
-  const double L = s.geometry.size[0], b = s.geometry.size[1], h = s.geometry.size[2];
-  const double I = b * h * h * h / 12, A = b * h, kappa = 5.0 / 6.0;
+/// Cantilever clamped at x = c, force F spread over the material in [a, b] (mean over [a, b]).
+inline double timoshenko_distributed_load_deflection(const wood::Scene& s, double F, double c,
+                                                     double a, double b) {
   const auto& e = s.material.elastic;
-  return F * L * L * L / (3 * e.E_L * I) + F * L / (kappa * e.G_LT * A);
+  return wood::timoshenko_distributed_load_deflection(F, c, a, b, e.E_L, e.G_LT, section(s));
+}
+
+/// Cantilever of the box's length under an end-face load F.
+inline double timoshenko_tip_deflection(const wood::Scene& s, double F) {
+  const auto& e = s.material.elastic;
+  return wood::timoshenko_tip_deflection(F, s.geometry.size[0], e.E_L, e.G_LT, section(s));
 }
 
 }  // namespace fem_test

@@ -5,9 +5,12 @@
 #include <cmath>
 #include <cstdio>
 #include <sstream>
+#include <string>
+#include <vector>
 
 #include "pbdwood/build/lattice_builder.hpp"
 #include "pbdwood/solver/solver.hpp"
+#include "wood/beam_theory.hpp"
 
 namespace pbdwood {
 namespace {
@@ -36,15 +39,14 @@ wood::Scene scene(const Beam& b, const std::string& pbd, double end_time) {
   return wood::parse_scene(s.str(), "cantilever.json");
 }
 
-/// Timoshenko tip deflection of the continuum problem the scene states: the material in the clamp
-/// box is held, the load is spread over the material in the load box, so the lever arm runs from
-/// the clamp region's edge to the load region's centroid. E_L and G_LT (load along T), shear
-/// factor 5/6 (rectangle; Timoshenko and Gere, Mechanics of Materials).
+/// Timoshenko deflection of the continuum problem the scene states: the material in the clamp
+/// box is held, the load is spread over the material in the load box (mean over it), E_L and
+/// G_LT (load along T), shear factor 5/6 (wood/beam_theory.hpp).
 double timoshenko(const Beam& b) {
   const wood::Material m = wood::material_preset("sitka-spruce");
-  const double L = b.length - b.load / 2 - b.clamp;
-  const double I = b.width * std::pow(b.depth, 3) / 12, A = b.width * b.depth;
-  return b.force * L * L * L / (3 * m.elastic.E_L * I) + b.force * L / (5.0 / 6.0 * m.elastic.G_LT * A);
+  return wood::timoshenko_distributed_load_deflection(b.force, b.clamp, b.length - b.load, b.length,
+                                                      m.elastic.E_L, m.elastic.G_LT,
+                                                      {b.width, b.depth});
 }
 
 struct Result {
@@ -123,6 +125,97 @@ TEST(Cantilever, InteractivePresetSurvivesASuddenLoad) {
   EXPECT_NO_THROW(r = simulate(s));
   EXPECT_TRUE(r.at_rest);
   EXPECT_GT(r.deflection, 0.9 * timoshenko(b));
+}
+
+// --- Sweeps (label `sweep`, minutes each): self-convergence and beam-theory scaling. ---------
+
+std::string reference_numerics(double spacing, int substeps = 0) {
+  std::ostringstream o;
+  o << R"({"preset": "reference", "spacing_m": )" << spacing;
+  if (substeps > 0) o << R"(, "substeps": )" << substeps;
+  o << "}";
+  return o.str();
+}
+
+/// |a - b| / b
+double relative_change(double a, double b) { return std::abs(a - b) / std::abs(b); }
+
+TEST(CantileverSweep, SelfConvergesInSpacing) {
+  // 0.48 x 0.06 x 0.06 m: spacings 0.03, 0.02, 0.015, 0.01 m tile it exactly (2 to 6 particles
+  // through the depth), and clamp x <= 0.03, load x >= 0.45 are whole particle layers at each
+  // spacing, so every run states the same continuum problem and only the discretisation changes.
+  Beam b;
+  b.length = 0.48;
+  b.width = b.depth = 0.06;
+  b.clamp = b.load = 0.03;
+  const std::vector<double> spacings{0.03, 0.02, 0.015, 0.01};
+  std::vector<double> w;
+  for (double h : spacings) {
+    const Result r = simulate(scene(b, reference_numerics(h), 0.08));
+    report("spacing study", b, r);
+    EXPECT_TRUE(r.at_rest) << "spacing " << h;
+    w.push_back(r.deflection);
+  }
+  // Self-convergence: each refinement changes the answer less than the one before.
+  for (std::size_t k = 0; k + 2 < w.size(); ++k)
+    EXPECT_LT(std::abs(w[k + 2] - w[k + 1]), std::abs(w[k + 1] - w[k])) << "spacings " << spacings[k + 1] << " -> " << spacings[k + 2];
+  // And it converges to beam theory: the finest is within the reference preset's claim.
+  EXPECT_NEAR(w.back(), timoshenko(b), 0.15 * timoshenko(b));
+}
+
+TEST(CantileverSweep, SelfConvergesInTheSubstep) {
+  // The example beam at 1 cm, the reference preset's 2 iterations, substeps of 1/75 to 1/600 ms:
+  // the XPBD answer converges to the spacing's static answer as the substep shrinks.
+  const Beam b;
+  const std::vector<int> substeps{75, 150, 300, 600};
+  std::vector<double> w;
+  for (int n : substeps) {
+    const Result r = simulate(scene(b, reference_numerics(0.01, n), 0.08));
+    report("substep study", b, r);
+    EXPECT_TRUE(r.at_rest) << n << " substeps";
+    w.push_back(r.deflection);
+  }
+  for (std::size_t k = 0; k + 2 < w.size(); ++k)
+    EXPECT_LT(std::abs(w[k + 2] - w[k + 1]), std::abs(w[k + 1] - w[k])) << substeps[k + 1] << " -> " << substeps[k + 2];
+  // The last halving changes the answer by less than the 1% the issue allows for iterations.
+  EXPECT_LT(relative_change(w[3], w[2]), 0.01);
+}
+
+TEST(CantileverSweep, ScalesWithLengthAndDepthAsBeamTheory) {
+  // Beam theory's dependence on the lever arm m (m^3 bending plus m shear) and on the depth
+  // (h^-3 bending plus h^-1 shear): the measured deflections must follow the exponents
+  // d ln w / d ln m and d ln w / d ln h of the Timoshenko formula between neighbouring beams.
+  // Tolerance 0.1 on the exponent: over the factors 1.4-1.7 in m and 1.2-1.25 in h used here
+  // that is a 2-5% drift of w / w_Timoshenko, the size of the discretisation error the spacing
+  // study measures at 4 to 6 particles through the depth.
+  auto exponent = [](double w1, double w2, double x1, double x2) { return std::log(w2 / w1) / std::log(x2 / x1); };
+  auto lever = [](const Beam& b) { return b.length - b.load / 2 - b.clamp; };
+  std::vector<Beam> lengths(3), depths(3);
+  lengths[0].length = 0.3;
+  lengths[2].length = 0.7;
+  depths[0].depth = 0.04;
+  depths[2].depth = 0.06;
+  auto run = [](const Beam& b) {
+    // Settling time grows with the period of the first bending mode, ~ L^2 / h.
+    const double end = 0.08 * std::max(1.0, (b.length * b.length / b.depth) / (0.25 / 0.05));
+    const Result r = simulate(scene(b, reference_numerics(0.01), end));
+    report("scaling study", b, r);
+    EXPECT_TRUE(r.at_rest) << "L " << b.length << " depth " << b.depth;
+    return r.deflection;
+  };
+  std::vector<double> wl, wd;
+  for (const Beam& b : lengths) wl.push_back(run(b));
+  for (const Beam& b : depths) wd.push_back(b.depth == 0.05 ? wl[1] : run(b));
+  for (int k = 0; k < 2; ++k) {
+    const double p = exponent(wl[k], wl[k + 1], lever(lengths[k]), lever(lengths[k + 1]));
+    const double p_beam = exponent(timoshenko(lengths[k]), timoshenko(lengths[k + 1]), lever(lengths[k]), lever(lengths[k + 1]));
+    std::printf("[ figure ] length exponent %.3f..%.3f m: measured %.3f, Timoshenko %.3f\n", lever(lengths[k]), lever(lengths[k + 1]), p, p_beam);
+    EXPECT_NEAR(p, p_beam, 0.1);
+    const double q = exponent(wd[k], wd[k + 1], depths[k].depth, depths[k + 1].depth);
+    const double q_beam = exponent(timoshenko(depths[k]), timoshenko(depths[k + 1]), depths[k].depth, depths[k + 1].depth);
+    std::printf("[ figure ] depth exponent %.3f..%.3f m: measured %.3f, Timoshenko %.3f\n", depths[k].depth, depths[k + 1].depth, q, q_beam);
+    EXPECT_NEAR(q, q_beam, 0.1);
+  }
 }
 
 }  // namespace

@@ -194,3 +194,37 @@ TEST(Ground, ADroppedBlockComesToRestOnTheGround) {
 
 }  // namespace
 }  // namespace pbdwood
+
+namespace pbdwood {
+namespace {
+
+TEST(JitteredLattice, IsDisplacedWithinItsBoundAndItsRestStateIsStressFree) {
+  // Jitter moves every particle off its lattice site by up to jitter x cell size per fibre axis
+  // (lattice_builder.cpp), and the rest state is whatever was built: groups, rods and couplings
+  // take their rest shapes from it, so the jittered body, released from rest and moved rigidly,
+  // must stay undeformed exactly as the regular one does (TranslatedAndRotatedRest...).
+  const wood::Scene scene = test::beam_scene("[0.1, 0.03, 0.04]", R"("end_time_s": 1)");
+  Numerics n = free_numerics();
+  const Model regular = build_lattice_model(scene, n);
+  n.jitter = 0.3;
+  Model model = build_lattice_model(scene, n);
+  ASSERT_EQ(model.particles.size(), regular.particles.size());
+  const Eigen::Array3Xd offset = (model.particles.rest_x - regular.particles.rest_x).array().abs();
+  const Eigen::Array3d bound = n.jitter * model.cell_size.array();  // fibres along x: world = fibre axes
+  for (int a = 0; a < 3; ++a) {
+    EXPECT_LE(offset.row(a).maxCoeff(), bound[a] * (1 + 1e-12));
+    EXPECT_GT(offset.row(a).maxCoeff(), 0.5 * bound[a]);  // it did jitter (uniform draws)
+  }
+
+  const Eigen::Matrix3d R = Eigen::AngleAxisd(0.7, Vector3d(0.3, 1, -0.4).normalized()).toRotationMatrix();
+  set_rigid_state(model, R, Vector3d(-0.1, 0.2, 0.5), Vector3d::Zero(), Vector3d::Zero());
+  const Eigen::Matrix3Xd x0 = model.particles.x;
+  Solver solver(model, n);
+  for (int f = 0; f < 20; ++f) solver.step();
+  EXPECT_LT((model.particles.x - x0).cwiseAbs().maxCoeff(),
+            roundoff_drift(20L * n.substeps, n.iterations, x0.cwiseAbs().maxCoeff()));
+  EXPECT_LT(max_strain(model), 1e-10);
+}
+
+}  // namespace
+}  // namespace pbdwood

@@ -1,6 +1,7 @@
 // Scene reader: the example scene parses to the right values, defaults are as documented, and
 // every rejection rule of SCENE_SCHEMA.md throws "FILE: KEY PATH: problem" on one line.
 #include <gtest/gtest.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include <Eigen/LU>
@@ -205,23 +206,41 @@ TEST(SceneFile, DirectoryIsNotAScene) {
   }
 }
 
+/// Loads `f` and checks the message; 0 when it was rejected as unopenable, else a reason code.
+int unreadable_scene_verdict(const fs::path& f) {
+  try {
+    wood::load_scene(f);
+    return 1;  // accepted
+  } catch (const wood::SceneError& e) {
+    return std::string(e.what()).rfind(f.string() + ": (file): cannot open", 0) == 0 ? 0 : 2;
+  } catch (...) {
+    return 3;
+  }
+}
+
 TEST(SceneFile, UnreadableFile) {
   const fs::path f = fs::temp_directory_path() / ("wood-unreadable-" + std::to_string(::getpid()));
   std::ofstream(f) << valid_scene().dump();
   fs::permissions(f, fs::perms::none);
-  const bool still_readable = static_cast<bool>(std::ifstream(f));  // e.g. running as root
-  if (!still_readable) {
-    try {
-      wood::load_scene(f);
-      ADD_FAILURE() << "unreadable file accepted";
-    } catch (const wood::SceneError& e) {
-      EXPECT_EQ(std::string(e.what()).rfind(f.string() + ": (file): cannot open", 0), 0u)
-          << e.what();
+  int verdict = -1;
+  if (::geteuid() != 0) {
+    verdict = unreadable_scene_verdict(f);
+  } else {
+    // Root reads any file (CI runs as root): check in a child that drops to user "nobody".
+    const pid_t child = ::fork();
+    ASSERT_GE(child, 0);
+    if (child == 0) {
+      if (::setgid(65534) != 0 || ::setuid(65534) != 0) ::_exit(10);
+      ::_exit(unreadable_scene_verdict(f));
     }
+    int status = 0;
+    ASSERT_EQ(::waitpid(child, &status, 0), child);
+    ASSERT_TRUE(WIFEXITED(status));
+    verdict = WEXITSTATUS(status);
   }
   fs::permissions(f, fs::perms::owner_all);
   fs::remove(f);
-  if (still_readable) GTEST_SKIP() << "permissions are not enforced for this user";
+  EXPECT_EQ(verdict, 0) << "1: accepted, 2: wrong message, 3: wrong exception, 10: cannot drop to nobody";
 }
 
 TEST(SceneFile, InvalidJsonNamesLineAndColumn) {

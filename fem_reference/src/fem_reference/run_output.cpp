@@ -6,10 +6,13 @@
 #include <unistd.h>
 
 #include <fstream>
+#include <functional>
 #include <nlohmann/json.hpp>
 #include <stdexcept>
 #include <string>
 #include <system_error>
+
+#include "wood/staged_directory.hpp"
 
 namespace fem_reference {
 
@@ -39,27 +42,11 @@ dealii::FullMatrix<double> rows(const std::vector<Eigen::Vector3d>& v) {
 }  // namespace
 
 StagedDirectory::StagedDirectory(fs::path target, MPI_Comm comm)
-    : m_target(std::move(target)), m_comm(comm) {
-  if (m_target.filename().empty()) m_target = m_target.parent_path();
-  int pid = static_cast<int>(::getpid());
-  MPI_Bcast(&pid, 1, MPI_INT, 0, m_comm);
-  const fs::path parent = m_target.parent_path().empty() ? fs::path(".") : m_target.parent_path();
-  m_staging = parent / ("." + m_target.filename().string() + ".partial-" + std::to_string(pid));
-  int ok = 1;
-  std::string what;
-  if (is_root(m_comm)) {
-    std::error_code ec;
-    fs::create_directories(parent, ec);
-    fs::remove_all(m_staging, ec);
-    if (!fs::create_directory(m_staging, ec) || ec) {
-      ok = 0;
-      what = ec.message();
-    }
-  }
-  MPI_Bcast(&ok, 1, MPI_INT, 0, m_comm);
-  if (ok == 0)
-    throw std::runtime_error("cannot create output directory next to " + m_target.string() +
-                             (what.empty() ? "" : ": " + what));
+    : m_target(wood::normalised_directory(target)), m_comm(comm) {
+  m_pid = static_cast<long>(::getpid());
+  MPI_Bcast(&m_pid, 1, MPI_LONG, 0, m_comm);
+  m_staging = wood::hidden_sibling(m_target, ".partial-", m_pid);
+  root_then_broadcast([&] { wood::create_staging_directory(m_staging); });
 }
 
 StagedDirectory::~StagedDirectory() {
@@ -71,24 +58,22 @@ StagedDirectory::~StagedDirectory() {
 
 void StagedDirectory::commit() {
   MPI_Barrier(m_comm);
-  int ok = 1;
+  root_then_broadcast([&] { wood::commit_staging_directory(m_staging, m_target, m_pid); });
+  m_committed = true;
+}
+
+void StagedDirectory::root_then_broadcast(const std::function<void()>& step) const {
+  // Rank 0 runs the file-system step; every rank throws its message if it failed.
   std::string what;
   if (is_root(m_comm)) {
-    std::error_code ec;
-    const fs::path old = m_staging.string() + ".old";
-    if (fs::exists(m_target)) fs::rename(m_target, old, ec);
-    if (!ec) fs::rename(m_staging, m_target, ec);
-    if (ec) {
-      ok = 0;
-      what = ec.message();
-    } else {
-      fs::remove_all(old, ec);
+    try {
+      step();
+    } catch (const std::exception& e) {
+      what = e.what();
     }
   }
-  MPI_Bcast(&ok, 1, MPI_INT, 0, m_comm);
-  if (ok == 0)
-    throw std::runtime_error("cannot move results into " + m_target.string() + ": " + what);
-  m_committed = true;
+  what = dealii::Utilities::MPI::broadcast(m_comm, what, 0);
+  if (!what.empty()) throw std::runtime_error(what);
 }
 
 void write_curves_hdf5(const fs::path& file, const RunResult& result, const wood::Scene& scene,

@@ -1,12 +1,14 @@
 #pragma once
 // The files of one run, written whole or not at all: everything goes into a hidden sibling of the
-// output directory, which rank 0 renames into place only after the last file is complete.
+// output directory, which rank 0 renames into place only after the last file is complete (the
+// steps are wood/staged_directory.hpp's, shared with pbdwood; this adds the MPI collectives).
 //   DIR/series.pvd, DIR/solution_NNNN.pvtu + .vtu   ParaView series, one record per load step
 //   DIR/curves.h5                                     load-displacement curve of every handle
 //   DIR/summary.json                                  the contract shared with pbdwood
 #include <mpi.h>
 
 #include <filesystem>
+#include <functional>
 
 #include "fem_reference/orthotropic_problem.hpp"
 #include "fem_reference/problem_settings.hpp"
@@ -28,8 +30,12 @@ class StagedDirectory {
   void commit();
 
  private:
+  /// Runs `step` on rank 0 and rethrows its error message on every rank (collective).
+  void root_then_broadcast(const std::function<void()>& step) const;
+
   std::filesystem::path m_target, m_staging;
   MPI_Comm m_comm;
+  long m_pid = 0;  ///< of rank 0: names the staging directory
   bool m_committed = false;
 };
 

@@ -176,9 +176,15 @@ void finish_model(Model& model, const Eigen::Matrix3Xi& lattice_index,
     double prev_length = 0;
     for (std::size_t k = 0; k + 1 < chain.size(); ++k) {
       const int a = chain[k], b = chain[k + 1];
-      const double l = (p.rest_x.col(b) - p.rest_x.col(a)).norm();
+      const Eigen::Vector3d segment = p.rest_x.col(b) - p.rest_x.col(a);
+      const double l = segment.norm();
       const bool fixed = p.inv_mass[a] == 0 && p.inv_mass[b] == 0;
-      const int e = rods.edges.add(q_edge, edge_inertia, fixed);
+      // The edge's rest frame has d3 along its rest segment (stretch-shear rest state,
+      // Kugelstadt and Schoemer 2016 eq. 26): the fibre frame, turned by the smallest rotation
+      // from L onto the segment (the identity on a regular lattice, not on a jittered one).
+      const Eigen::Quaterniond q_rest =
+          (Eigen::Quaterniond::FromTwoVectors(frame0.col(0), segment) * q_edge).normalized();
+      const int e = rods.edges.add(q_rest, edge_inertia, fixed);
       StretchShearConstraint ss;
       ss.p0 = a;
       ss.p1 = b;
@@ -194,7 +200,7 @@ void finish_model(Model& model, const Eigen::Matrix3Xi& lattice_index,
         CouplingConstraint c;
         c.particle = particle;
         c.edge = e;
-        c.rest_relative = p.rest_q[particle].conjugate() * q_edge;
+        c.rest_relative = p.rest_q[particle].conjugate() * q_rest;
         c.compliance = 1.0 / k_couple;
         rods.coupling.push_back(c);
       }
@@ -205,13 +211,13 @@ void finish_model(Model& model, const Eigen::Matrix3Xi& lattice_index,
       // A clamped end holds the rod's orientation: a fixed ghost frame at the end particle with
       // the half-segment Voronoi length (midpoint rule; tip error O(1/N^2)).
       if (k == 0 && p.inv_mass[a] == 0 && !fixed) {
-        const int ghost = rods.edges.add(q_edge, edge_inertia, true);
+        const int ghost = rods.edges.add(q_rest, edge_inertia, true);
         add_bend_twist(ghost, e, 0.5 * l);
         rods.items.push_back(bt_item());
       }
       rods.items.push_back(ss_here);
       if (k + 2 == chain.size() && p.inv_mass[b] == 0 && !fixed) {
-        const int ghost = rods.edges.add(q_edge, edge_inertia, true);
+        const int ghost = rods.edges.add(q_rest, edge_inertia, true);
         add_bend_twist(e, ghost, 0.5 * l);
         rods.items.push_back(bt_item());
       }

@@ -11,9 +11,9 @@
 
 #include "pbdwood/build/lattice_builder.hpp"
 #include "pbdwood/io/hdf5_series.hpp"
-#include "pbdwood/io/output_directory.hpp"
 #include "pbdwood/io/vtk_writer.hpp"
 #include "pbdwood/solver/solver.hpp"
+#include "wood/staged_directory.hpp"
 
 namespace pbdwood {
 
@@ -38,7 +38,7 @@ int run_scene(const RunOptions& options) {
     const wood::Scene scene = wood::load_scene(options.scene);
     const Numerics numerics = resolve_numerics(scene);
     Model model = build_lattice_model(scene, numerics);
-    OutputDirectory out(options.out);
+    wood::StagedDirectory out(options.out);
     Solver solver(model, numerics);
 
     const long frames = std::lround(scene.end_time_s / numerics.dt_s);
