@@ -10,6 +10,7 @@ target_sources(pbdwood_fem PRIVATE
   src/fem_reference/constitutive.cpp
   src/fem_reference/amg_cg_solver.cpp
   src/fem_reference/problem_settings.cpp
+  src/fem_reference/mesh_from_scene.cpp
   src/fem_reference/orthotropic_problem.cpp
   src/fem_reference/run_output.cpp)
 target_include_directories(pbdwood_fem PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)

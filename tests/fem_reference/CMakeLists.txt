@@ -55,3 +55,59 @@ set_tests_properties(fem.cli_mpi PROPERTIES LABELS "fem;mpi" TIMEOUT 120)
 pbdwood_fem_test(fem_damage_tests test_damage.cpp)
 add_test(NAME fem.damage COMMAND fem_damage_tests --gtest_filter=Damage.*)
 set_tests_properties(fem.damage PROPERTIES LABELS "fem;physics" TIMEOUT 120)
+
+# Saint-Venant torsion of the orthotropic rectangular bar (spruce preset) against the series.
+pbdwood_fem_test(fem_torsion_tests test_torsion.cpp)
+add_test(NAME fem.torsion COMMAND fem_torsion_tests --gtest_filter=Torsion.*)
+set_tests_properties(fem.torsion PROPERTIES LABELS "fem;physics" TIMEOUT 120)
+add_test(NAME fem.torsion_sweep
+  COMMAND ${PBDWOOD_FEM_MPIEXEC} $<TARGET_FILE:fem_torsion_tests> --gtest_filter=TorsionSweep.*)
+set_tests_properties(fem.torsion_sweep PROPERTIES LABELS "fem;sweep;mpi" TIMEOUT 1800)
+
+# Rotation invariance: geometry, supports, loads and grain rotated together.
+pbdwood_fem_test(fem_rotation_tests test_rotation.cpp)
+add_test(NAME fem.rotation COMMAND fem_rotation_tests)
+set_tests_properties(fem.rotation PROPERTIES LABELS "fem;physics" TIMEOUT 120)
+
+# gmsh volume meshes (hexahedra), generated at build time from the committed .geo files.
+find_program(PBDWOOD_GMSH gmsh REQUIRED)
+set(PBDWOOD_FEM_MESH_DIR ${CMAKE_CURRENT_BINARY_DIR}/meshes)
+set(pbdwood_fem_meshes)
+# pbdwood_gmsh_mesh(OUT GEO [-setnumber NAME VALUE]...)
+function(pbdwood_gmsh_mesh out geo)
+  set(msh ${PBDWOOD_FEM_MESH_DIR}/${out})
+  add_custom_command(OUTPUT ${msh}
+    COMMAND ${CMAKE_COMMAND} -E make_directory ${PBDWOOD_FEM_MESH_DIR}
+    COMMAND ${PBDWOOD_GMSH} -3 -v 2 ${ARGN} ${CMAKE_CURRENT_SOURCE_DIR}/meshes/${geo} -o ${msh}
+    DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/meshes/${geo}
+    COMMENT "gmsh ${geo} -> ${out}" VERBATIM)
+  set(pbdwood_fem_meshes ${pbdwood_fem_meshes} ${msh} PARENT_SCOPE)
+endfunction()
+pbdwood_gmsh_mesh(cantilever_n2.msh cantilever.geo -setnumber n 2)
+pbdwood_gmsh_mesh(cantilever_n4.msh cantilever.geo -setnumber n 4)
+# Rotated by 0.7 rad about (1, 2, 3): the arbitrary-angle rotation-invariance case.
+pbdwood_gmsh_mesh(cantilever_n2_rotated.msh cantilever.geo -setnumber n 2 -setnumber angle 0.7
+                  -setnumber ax 1 -setnumber ay 2 -setnumber az 3)
+foreach(n 1 2 4 8)
+  pbdwood_gmsh_mesh(quarter_ring_n${n}.msh quarter_ring.geo -setnumber n ${n})
+endforeach()
+add_custom_target(pbdwood_fem_test_meshes DEPENDS ${pbdwood_fem_meshes})
+
+pbdwood_fem_test(fem_mesh_tests test_mesh.cpp)
+target_compile_definitions(fem_mesh_tests PRIVATE PBDWOOD_FEM_MESH_DIR="${PBDWOOD_FEM_MESH_DIR}")
+add_dependencies(fem_mesh_tests pbdwood_fem_test_meshes)
+add_test(NAME fem.mesh COMMAND fem_mesh_tests --gtest_filter=-*Sweep*)
+set_tests_properties(fem.mesh PROPERTIES LABELS "fem;physics" TIMEOUT 120)
+
+pbdwood_fem_test(fem_curved_branch_tests test_curved_branch.cpp)
+target_compile_definitions(fem_curved_branch_tests PRIVATE
+  PBDWOOD_FEM_MESH_DIR="${PBDWOOD_FEM_MESH_DIR}")
+add_dependencies(fem_curved_branch_tests pbdwood_fem_test_meshes)
+add_test(NAME fem.curved_branch COMMAND fem_curved_branch_tests --gtest_filter=CurvedBranch.*)
+set_tests_properties(fem.curved_branch PROPERTIES LABELS "fem;physics" TIMEOUT 120)
+add_test(NAME fem.curved_branch_mpi
+  COMMAND ${PBDWOOD_FEM_MPIEXEC} $<TARGET_FILE:fem_curved_branch_tests> --gtest_filter=CurvedBranch.*)
+set_tests_properties(fem.curved_branch_mpi PROPERTIES LABELS "fem;mpi;physics" TIMEOUT 180)
+add_test(NAME fem.curved_branch_sweep
+  COMMAND ${PBDWOOD_FEM_MPIEXEC} $<TARGET_FILE:fem_curved_branch_tests> --gtest_filter=CurvedBranchSweep.*)
+set_tests_properties(fem.curved_branch_sweep PROPERTIES LABELS "fem;sweep;mpi" TIMEOUT 1800)

@@ -103,6 +103,22 @@ TEST(Cli, RejectsEachKindOfBadScene) {
                   "loads[0].box");
 }
 
+// What the scene allows but pbdwood cannot fill yet (mesh preprocessing issue): a mesh geometry,
+// regions by gmsh physical group, non-uniform grain. Each is refused by name.
+TEST(Cli, RefusesWhatNeedsMeshPreprocessing) {
+  std::ofstream(temp_dir() / "beam.msh") << "$MeshFormat\n2.2 0 8\n$EndMeshFormat\n";
+  const std::string mesh = replace(kGood, "{\"type\": \"box\", \"size\": [0.06, 0.02, 0.02]}",
+                                   "{\"type\": \"mesh\", \"file\": \"beam.msh\"}");
+  expect_rejected("mesh_geometry.json", mesh, "geometry.type");
+  expect_rejected("physical_group.json",
+                  replace(mesh, "\"box\": [[-1, -1, -1], [0.01, 1, 1]]", "\"physical_group\": \"root\""),
+                  "supports[0].physical_group");
+  expect_rejected("arc_fibres.json",
+                  replace(kGood, "{\"type\": \"uniform\", \"L\": [1, 0, 0], \"R\": [0, 1, 0]}",
+                          "{\"type\": \"arc\", \"center\": [0, -1, 0], \"axis\": [0, 0, 1]}"),
+                  "fibers.type");
+}
+
 TEST(Cli, GoodRunWritesTheWholeContract) {
   const fs::path scene = write_scene("good.json", kGood);
   const fs::path out = temp_dir() / "out_good";

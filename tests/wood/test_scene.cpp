@@ -4,6 +4,7 @@
 #include <unistd.h>
 
 #include <Eigen/LU>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <functional>
@@ -411,4 +412,87 @@ TEST(Scene, GroundIsParsedNormalisedAndValidated) {
   expect_rejected(j.dump(), "ground.friction", "");
   j["ground"] = 3;
   expect_rejected(j.dump(), "ground", "object");
+}
+
+TEST(Scene, ArcFibresFollowCirclesAboutTheAxis) {
+  json j = valid_scene();
+  j["fibers"] = {{"type", "arc"}, {"center", {0.1, 0.2, 0}}, {"axis", {0, 0, 3}}};
+  const wood::Scene s = wood::parse_scene(j.dump(), k_file);
+  ASSERT_EQ(s.fibers.type, wood::FiberField::Type::arc);
+  EXPECT_DOUBLE_EQ(s.fibers.axis.z(), 1.0);  // normalised
+  // At x = center + (r cos a, r sin a, z): R radial, L tangent (R x axis), T = axis, a rotation.
+  for (const double a : {0.0, 0.7, 2.0, -2.5}) {
+    const Eigen::Vector3d radial(std::cos(a), std::sin(a), 0);
+    const Eigen::Vector3d x = s.fibers.center + 0.3 * radial + Eigen::Vector3d(0, 0, 0.05);
+    const Eigen::Matrix3d Q = s.fibers.frame_at(x);
+    EXPECT_LT((Q.col(1) - radial).norm(), 1e-14);
+    EXPECT_LT((Q.col(0) - Eigen::Vector3d(std::sin(a), -std::cos(a), 0)).norm(), 1e-14);
+    EXPECT_LT((Q.col(2) - Eigen::Vector3d::UnitZ()).norm(), 1e-14);
+    EXPECT_LT((Q.transpose() * Q - Eigen::Matrix3d::Identity()).norm(), 1e-14);
+    EXPECT_NEAR(Q.determinant(), 1.0, 1e-14);
+    EXPECT_LT((Q.col(0).cross(Q.col(1)) - Q.col(2)).norm(), 1e-14);
+  }
+  // On the axis the radial direction does not exist.
+  EXPECT_THROW(s.fibers.frame_at(s.fibers.center + Eigen::Vector3d(0, 0, 1)), std::domain_error);
+  // Degenerate and malformed input, each naming its key.
+  j["fibers"]["axis"] = {0, 0, 0};
+  expect_rejected(j.dump(), "fibers.axis", "nonzero");
+  j["fibers"]["axis"] = {0, 0, 1};
+  j["fibers"].erase("center");
+  expect_rejected(j.dump(), "fibers.center", "missing required key");
+  j["fibers"]["center"] = {0, 0};
+  expect_rejected(j.dump(), "fibers.center", "array of 3");
+  j["fibers"]["center"] = {0, 0, 0};
+  j["fibers"]["L"] = {1, 0, 0};
+  expect_rejected(j.dump(), "fibers.L", "unknown key");
+}
+
+TEST(Scene, PhysicalGroupRegionsOnMeshGeometry) {
+  const fs::path dir = fs::temp_directory_path() / ("wood-test-pg-" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  std::ofstream(dir / "beam.msh") << "$MeshFormat\n";
+  json j = valid_scene();
+  j["geometry"] = {{"type", "mesh"}, {"file", "beam.msh"}};
+  j["supports"][0].erase("box");
+  j["supports"][0]["physical_group"] = "root";
+  j["loads"][0].erase("box");
+  j["loads"][0]["physical_group"] = "tip";
+  const fs::path scene_file = dir / "scene.json";
+  std::ofstream(scene_file) << j.dump();
+  const wood::Scene s = wood::load_scene(scene_file);
+  EXPECT_EQ(s.supports[0].physical_group, "root");
+  EXPECT_EQ(s.loads[0].physical_group, "tip");
+  // Boxes still work on a mesh and leave the group empty.
+  EXPECT_TRUE(wood::parse_scene(valid_scene().dump(), k_file).supports[0].physical_group.empty());
+
+  const auto rejected = [&](const json& scene, const std::string& key, const std::string& problem) {
+    std::ofstream(scene_file) << scene.dump();
+    try {
+      wood::load_scene(scene_file);
+      ADD_FAILURE() << "accepted, expected rejection at " << key;
+    } catch (const wood::SceneError& e) {
+      const std::string msg = e.what();
+      EXPECT_EQ(msg.rfind(scene_file.string() + ": " + key + ": ", 0), 0u) << msg;
+      EXPECT_NE(msg.find(problem), std::string::npos) << msg;
+    }
+  };
+  json both = j;
+  both["loads"][0]["box"] = {{0, 0, 0}, {1, 1, 1}};
+  rejected(both, "loads[0].physical_group", "not both");
+  json neither = j;
+  neither["supports"][0].erase("physical_group");
+  rejected(neither, "supports[0].box", "missing required key");
+  json empty = j;
+  empty["supports"][0]["physical_group"] = "";
+  rejected(empty, "supports[0].physical_group", "must not be empty");
+  json number = j;
+  number["loads"][0]["physical_group"] = 3;
+  rejected(number, "loads[0].physical_group", "must be a string");
+  fs::remove_all(dir);
+
+  // A box geometry has no physical groups.
+  json on_box = valid_scene();
+  on_box["supports"][0].erase("box");
+  on_box["supports"][0]["physical_group"] = "root";
+  expect_rejected(on_box.dump(), "supports[0].physical_group", "geometry.type");
 }

@@ -68,10 +68,26 @@ OrthotropicProblem<dim>::OrthotropicProblem(const wood::Scene& scene, ProblemSet
 
 template <int dim>
 void OrthotropicProblem<dim>::make_grid() {
+  if (m_scene.geometry.type == wood::Geometry::Type::mesh) {
+    read_gmsh_mesh(m_triangulation, m_scene.geometry.mesh_file, m_scene.file.string());
+    m_groups = read_physical_names(m_scene.geometry.mesh_file, m_scene.file.string());
+  } else {
+    const Eigen::Vector3d size = m_scene.geometry.size;
+    const std::vector<unsigned int> reps(m_settings.cells.begin(), m_settings.cells.end());
+    GridGenerator::subdivided_hyper_rectangle(m_triangulation, reps, Point<dim>(),
+                                              Point<dim>(size[0], size[1], size[2]));
+  }
+  // Bounding box over the coarse vertices (every rank holds the whole coarse mesh).
+  m_bbox_lo = Eigen::Vector3d::Constant(std::numeric_limits<double>::max());
+  m_bbox_hi = -m_bbox_lo;
+  for (const auto& v : m_triangulation.get_vertices()) {
+    m_bbox_lo = m_bbox_lo.cwiseMin(to_eigen(v));
+    m_bbox_hi = m_bbox_hi.cwiseMax(to_eigen(v));
+  }
+  m_extent = (m_bbox_hi - m_bbox_lo).maxCoeff();
+  if (m_scene.geometry.type == wood::Geometry::Type::mesh) return;
   const Eigen::Vector3d size = m_scene.geometry.size;
   const std::vector<unsigned int> reps(m_settings.cells.begin(), m_settings.cells.end());
-  GridGenerator::subdivided_hyper_rectangle(m_triangulation, reps, Point<dim>(),
-                                            Point<dim>(size[0], size[1], size[2]));
   if (m_settings.interior_distortion > 0) {
     double h = std::numeric_limits<double>::max();
     for (int d = 0; d < dim; ++d) h = std::min(h, size[d] / reps[static_cast<std::size_t>(d)]);
@@ -185,8 +201,21 @@ template <int dim>
 bool OrthotropicProblem<dim>::inside(const wood::Box& box, const Eigen::Vector3d& x) const {
   // Tolerance: coordinates of grid nodes carry rounding of order 1e-16 x size; 1e-9 x size keeps
   // a node on a box face inside without reaching the next node (cells are far larger).
-  const double tol = 1e-9 * m_scene.geometry.size.maxCoeff();
+  const double tol = 1e-9 * m_extent;
   return (x.array() >= box.lo.array() - tol).all() && (x.array() <= box.hi.array() + tol).all();
+}
+
+template <int dim>
+PhysicalGroup OrthotropicProblem<dim>::physical_group(const std::string& name,
+                                                      const std::string& key) const {
+  const auto it = m_groups.find(name);
+  if (it != m_groups.end() && (it->second.dim == 2 || it->second.dim == 3)) return it->second;
+  std::string known;
+  for (const auto& [n, g] : m_groups)
+    if (g.dim >= 2) known += (known.empty() ? "" : ", ") + n;
+  throw wood::SceneError(m_scene.file.string() + ": " + key + ": no physical surface or volume '" +
+                         name + "' in " + m_scene.geometry.mesh_file.string() + " (it has: " +
+                         (known.empty() ? "none" : known) + ")");
 }
 
 template <int dim>
@@ -200,7 +229,7 @@ void OrthotropicProblem<dim>::collect_handles() {
     m_result.handles.push_back({s.name, HandleHistory::Kind::clamp, {}, {}});
     DirichletHandle d;
     d.handle = m_result.handles.size() - 1;
-    d.box = &s.box;
+    d.box = s.physical_group.empty() ? &s.box : nullptr;
     m_dirichlet.push_back(d);
   }
   for (const auto& l : m_scene.loads) {
@@ -216,9 +245,42 @@ void OrthotropicProblem<dim>::collect_handles() {
       DirichletHandle d;
       d.handle = m_result.handles.size() - 1;
       d.load = &l;
-      d.box = &l.box;
+      d.box = l.physical_group.empty() ? &l.box : nullptr;
       d.value = l.value;
       m_dirichlet.push_back(d);
+    }
+  }
+
+  // Physical-group regions: the DoFs of the group's boundary faces (surface) or cells (volume),
+  // over locally owned and ghost cells.
+  {
+    std::size_t n_supports = m_scene.supports.size();
+    for (auto& d : m_dirichlet) {
+      if (d.box != nullptr) continue;
+      const std::size_t i = d.handle;  // supports first, then loads, in scene order
+      const std::string& name = i < n_supports ? m_scene.supports[i].physical_group
+                                               : m_scene.loads[i - n_supports].physical_group;
+      const std::string key = i < n_supports
+                                  ? "supports[" + std::to_string(i) + "].physical_group"
+                                  : "loads[" + std::to_string(i - n_supports) + "].physical_group";
+      const PhysicalGroup g = physical_group(name, key);
+      std::vector<types::global_dof_index> cell_dofs(m_fe.n_dofs_per_cell()),
+          face_dofs(m_fe.n_dofs_per_face());
+      for (const auto& cell : m_dof_handler.active_cell_iterators()) {
+        if (cell->is_artificial()) continue;
+        if (g.dim == 3) {
+          if (cell->material_id() != static_cast<types::material_id>(g.tag)) continue;
+          cell->get_dof_indices(cell_dofs);
+          d.group_dofs.insert(cell_dofs.begin(), cell_dofs.end());
+        } else {
+          for (const unsigned int f : cell->face_indices())
+            if (cell->face(f)->at_boundary() &&
+                cell->face(f)->boundary_id() == static_cast<types::boundary_id>(g.tag)) {
+              cell->face(f)->get_dof_indices(face_dofs);
+              d.group_dofs.insert(face_dofs.begin(), face_dofs.end());
+            }
+        }
+      }
     }
   }
 
@@ -229,8 +291,8 @@ void OrthotropicProblem<dim>::collect_handles() {
   FEValues<dim> fe_values(m_mapping, m_fe, support_q, update_quadrature_points);
   std::vector<types::global_dof_index> dofs(m_fe.n_dofs_per_cell());
   std::map<types::global_dof_index, int> owner;  // dof -> Dirichlet handle index, -1 = hook
-  const double tol = 1e-10 * m_scene.geometry.size.maxCoeff();
-  const Eigen::Vector3d size = m_scene.geometry.size;
+  const double tol = 1e-10 * m_extent;
+  const Eigen::Vector3d size = m_scene.geometry.size;  // boundary hook: box geometry only
   for (const auto& cell : m_dof_handler.active_cell_iterators()) {
     if (cell->is_artificial()) continue;
     fe_values.reinit(cell);
@@ -241,7 +303,8 @@ void OrthotropicProblem<dim>::collect_handles() {
       const unsigned int c = m_fe.system_to_component_index(i).first;
       bool taken = false;
       for (std::size_t k = 0; k < m_dirichlet.size() && !taken; ++k)
-        if (inside(*m_dirichlet[k].box, x)) {
+        if (m_dirichlet[k].box != nullptr ? inside(*m_dirichlet[k].box, x)
+                                          : m_dirichlet[k].group_dofs.count(dofs[i]) != 0) {
           m_dirichlet[k].dofs.push_back(dofs[i]);
           owner[dofs[i]] = static_cast<int>(k);
           taken = true;
@@ -273,20 +336,33 @@ void OrthotropicProblem<dim>::collect_handles() {
   for (auto& f : m_forces) {
     f.surface = std::find(m_settings.surface_loads.begin(), m_settings.surface_loads.end(),
                           f.load->name) != m_settings.surface_loads.end();
+    int surface_tag = -1;
+    if (!f.load->physical_group.empty()) {
+      const std::size_t l = f.handle - m_scene.supports.size();
+      const PhysicalGroup g =
+          physical_group(f.load->physical_group, "loads[" + std::to_string(l) + "].physical_group");
+      f.surface = g.dim == 2;
+      (g.dim == 2 ? surface_tag : f.volume_tag) = g.tag;
+    }
+    const auto face_selected = [&](const auto& cell, unsigned int face) {
+      return cell->face(face)->at_boundary() &&
+             (surface_tag >= 0
+                  ? cell->face(face)->boundary_id() == static_cast<types::boundary_id>(surface_tag)
+                  : inside(f.load->box, to_eigen(cell->face(face)->center())));
+    };
     double measure = 0;
     for (const auto& cell : m_dof_handler.active_cell_iterators()) {
       if (!cell->is_locally_owned()) continue;
       if (f.surface) {
         for (const unsigned int face : cell->face_indices())
-          if (cell->face(face)->at_boundary() &&
-              inside(f.load->box, to_eigen(cell->face(face)->center()))) {
+          if (face_selected(cell, face)) {
             f.faces.emplace_back(cell, face);
             measure += cell->face(face)->measure();
           }
       } else {
         fe_q.reinit(cell);
         for (unsigned int q = 0; q < m_quadrature.size(); ++q)
-          if (inside(f.load->box, to_eigen(fe_q.quadrature_point(q)))) measure += fe_q.JxW(q);
+          if (in_load(f, cell, to_eigen(fe_q.quadrature_point(q)))) measure += fe_q.JxW(q);
       }
     }
     f.measure = Utilities::MPI::sum(measure, m_comm);
@@ -297,12 +373,30 @@ void OrthotropicProblem<dim>::collect_handles() {
                                           "(a force load is a body force over the material in "
                                           "its box; make the box at least one cell thick)"));
   }
+  m_traction_faces.clear();
+  for (std::size_t k = 0; k < m_settings.surface_tractions.size(); ++k) {
+    double area = 0;
+    for (const auto& cell : m_dof_handler.active_cell_iterators()) {
+      if (!cell->is_locally_owned()) continue;
+      for (const unsigned int face : cell->face_indices())
+        if (cell->face(face)->at_boundary() &&
+            inside(m_settings.surface_tractions[k].box, to_eigen(cell->face(face)->center()))) {
+          m_traction_faces[cell->active_cell_index()].emplace_back(face, k);
+          area += cell->face(face)->measure();
+        }
+    }
+    if (!(Utilities::MPI::sum(area, m_comm) > 0))
+      throw std::invalid_argument("surface_tractions[" + std::to_string(k) +
+                                  "]: its box contains the centre of no boundary face");
+  }
   for (const auto& d : m_dirichlet) {
     const auto n = Utilities::MPI::sum(static_cast<unsigned long long>(d.dofs.size()), m_comm);
     if (n == 0)
       throw wood::SceneError(m_scene.file.string() + ": " +
                              (d.load != nullptr ? "loads: '" : "supports: '") +
-                             m_result.handles[d.handle].name + "': its box contains no mesh node");
+                             m_result.handles[d.handle].name +
+                             (d.box != nullptr ? "': its box contains no mesh node"
+                                               : "': its physical group holds no DoF"));
   }
 }
 
@@ -340,6 +434,8 @@ void OrthotropicProblem<dim>::assemble_system(const double time, const bool with
       update_values | update_gradients | update_quadrature_points | update_JxW_values);
   FEFaceValues<dim> fe_face_values(m_mapping, m_fe, m_face_quadrature,
                                    update_values | update_JxW_values);
+  FEFaceValues<dim> fe_face_points(m_mapping, m_fe, m_face_quadrature,
+                                   update_values | update_quadrature_points | update_JxW_values);
   const unsigned int n_dofs = m_fe.n_dofs_per_cell();
   const unsigned int n_q = m_quadrature.size();
   const FEValuesExtractors::Vector u(0);
@@ -358,14 +454,14 @@ void OrthotropicProblem<dim>::assemble_system(const double time, const bool with
   // Force density (body loads, per volume) or traction (surface hook, per area) of every force
   // handle at this time: ramp(t) F / measure.
   std::map<const ForceHandle*, Tensor<1, dim>> traction;
-  std::vector<std::pair<const wood::Box*, Tensor<1, dim>>> body_loads;
+  std::vector<std::pair<const ForceHandle*, Tensor<1, dim>>> body_loads;
   for (const auto& f : m_forces) {
     Tensor<1, dim> density;
     for (int d = 0; d < dim; ++d) density[d] = ramp(*f.load, time) * f.load->value[d] / f.measure;
     if (f.surface)
       traction[&f] = density;
     else if (!internal_only)
-      body_loads.emplace_back(&f.load->box, density);
+      body_loads.emplace_back(&f, density);
   }
   std::map<std::pair<unsigned int, unsigned int>, std::vector<const ForceHandle*>> faces_loaded;
   for (const auto& f : m_forces)
@@ -388,8 +484,8 @@ void OrthotropicProblem<dim>::assemble_system(const double time, const bool with
       Tensor<1, dim> b = body_force;
       if (!body_loads.empty()) {
         const Eigen::Vector3d x = to_eigen(fe_values.quadrature_point(q));
-        for (const auto& [box, density] : body_loads)
-          if (inside(*box, x)) b += density;
+        for (const auto& [f, density] : body_loads)
+          if (in_load(*f, cell, x)) b += density;
       }
       for (unsigned int i = 0; i < n_dofs; ++i) {
         sym_grad[i] = fe_values[u].symmetric_gradient(i, q);
@@ -417,6 +513,20 @@ void OrthotropicProblem<dim>::assemble_system(const double time, const bool with
             cell_rhs(i) += fe_face_values[u].value(i, q) * traction[f] * fe_face_values.JxW(q);
     }
 
+    if (!internal_only && m_load_factor != 0)
+      if (const auto it = m_traction_faces.find(cell->active_cell_index());
+          it != m_traction_faces.end())
+        for (const auto& [face, k] : it->second) {
+          fe_face_points.reinit(cell, face);
+          for (unsigned int q = 0; q < m_face_quadrature.size(); ++q) {
+            const Eigen::Vector3d t = m_load_factor * m_settings.surface_tractions[k].traction(
+                                                          to_eigen(fe_face_points.quadrature_point(q)));
+            const Tensor<1, dim> traction_q({t[0], t[1], t[2]});
+            for (unsigned int i = 0; i < n_dofs; ++i)
+              cell_rhs(i) += fe_face_points[u].value(i, q) * traction_q * fe_face_points.JxW(q);
+          }
+        }
+
     cell->get_dof_indices(dofs);
     if (with_matrix)
       constraints.distribute_local_to_global(cell_matrix, cell_rhs, dofs, m_system_matrix,
@@ -436,7 +546,7 @@ std::vector<PETScWrappers::MPI::Vector> OrthotropicProblem<dim>::rigid_body_mode
   // owned DoF's support point: the near-null space of elasticity for smoothed-aggregation AMG.
   std::vector<PETScWrappers::MPI::Vector> modes(6);
   for (auto& m : modes) m.reinit(m_locally_owned, m_comm);
-  const Eigen::Vector3d c = 0.5 * m_scene.geometry.size;
+  const Eigen::Vector3d c = 0.5 * (m_bbox_lo + m_bbox_hi);
   const Quadrature<dim> support_q(m_fe.get_unit_support_points());
   FEValues<dim> fe_values(m_mapping, m_fe, support_q, update_quadrature_points);
   std::vector<types::global_dof_index> dofs(m_fe.n_dofs_per_cell());
@@ -623,7 +733,7 @@ void OrthotropicProblem<dim>::record_handles(const double time, StepRecord& reco
         fe_values.reinit(cell);
         fe_values[u].get_function_values(m_ghosted, u_cell);
         for (unsigned int q = 0; q < u_cell.size(); ++q)
-          if (inside(f.load->box, to_eigen(fe_values.quadrature_point(q))))
+          if (in_load(f, cell, to_eigen(fe_values.quadrature_point(q))))
             integral += u_cell[q] * fe_values.JxW(q);
       }
     }
@@ -723,6 +833,7 @@ RunResult OrthotropicProblem<dim>::run() {
   m_work_started = false;
   m_dt = 0;
   StepRecord initial;
+  m_load_factor = 0;
   record_handles(0.0, initial);
   m_result.steps.push_back(initial);
   output_results(0, 0.0);
@@ -742,6 +853,7 @@ RunResult OrthotropicProblem<dim>::run() {
     StepRecord record;
     record.time_s = time;
     record.load_factor = load_factor;
+    m_load_factor = load_factor;
     if (!solve_load_step(step + 1, time, load_factor, record)) {
       m_result.newton_iterations += record.newton_iterations;
       m_result.linear_iterations += record.linear_iterations;
@@ -844,6 +956,32 @@ DisplacementError OrthotropicProblem<dim>::displacement_error(
   e.max_nodal = Utilities::MPI::max(max_err, m_comm) / Utilities::MPI::max(max_u, m_comm);
   e.l2_relative = std::sqrt(Utilities::MPI::sum(err2, m_comm) / Utilities::MPI::sum(norm2, m_comm));
   return e;
+}
+
+template <int dim>
+Eigen::Matrix3d OrthotropicProblem<dim>::mean_displacement_gradient(const wood::Box& box) const {
+  FEValues<dim> fe_values(m_mapping, m_fe, m_quadrature,
+                          update_gradients | update_quadrature_points | update_JxW_values);
+  std::vector<Tensor<2, dim>> grads(m_quadrature.size());
+  Tensor<2, dim> sum;
+  double volume = 0;
+  for (const auto& cell : m_dof_handler.active_cell_iterators()) {
+    if (!cell->is_locally_owned()) continue;
+    fe_values.reinit(cell);
+    fe_values[FEValuesExtractors::Vector(0)].get_function_gradients(m_ghosted, grads);
+    for (unsigned int q = 0; q < grads.size(); ++q)
+      if (inside(box, to_eigen(fe_values.quadrature_point(q)))) {
+        sum += grads[q] * fe_values.JxW(q);
+        volume += fe_values.JxW(q);
+      }
+  }
+  sum = Utilities::MPI::sum(sum, m_comm);
+  volume = Utilities::MPI::sum(volume, m_comm);
+  if (!(volume > 0)) throw std::invalid_argument("mean_displacement_gradient: empty box");
+  Eigen::Matrix3d g;
+  for (int i = 0; i < dim; ++i)
+    for (int j = 0; j < dim; ++j) g(i, j) = sum[i][j] / volume;
+  return g;
 }
 
 template class OrthotropicProblem<3>;

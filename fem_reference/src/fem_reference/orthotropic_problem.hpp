@@ -1,9 +1,12 @@
 #pragma once
-// Quasi-static small-strain orthotropic solid on a structured hexahedral mesh of the scene's box,
+// Quasi-static small-strain orthotropic solid on a hexahedral mesh (structured for the scene's box,
+// or a gmsh volume mesh, see mesh_from_scene.hpp),
 // distributed with p4est, solved by Newton's method over load steps under load/displacement
 // control (deal.II step-8/step-18/step-40/step-44 lineage).
 //
-// Loads and supports come from the scene's regions:
+// Loads and supports come from the scene's regions, boxes or gmsh physical groups (a surface
+// group selects the DoFs of its faces, a volume group those of its cells; a force on a surface
+// group is a uniform traction F/A, on a volume group a body force F/V over its cells):
 //  - clamp: every DoF whose support point lies inside the box is fixed to zero;
 //  - displacement load: every DoF inside the box follows ramp(t) * value (Dirichlet);
 //  - force load: a body force, the semantics shared with pbdwood (decided by the project lead):
@@ -35,10 +38,12 @@
 #include <string>
 #include <utility>
 #include <map>
+#include <set>
 #include <vector>
 
 #include "fem_reference/amg_cg_solver.hpp"
 #include "fem_reference/constitutive.hpp"
+#include "fem_reference/mesh_from_scene.hpp"
 #include "fem_reference/problem_settings.hpp"
 #include "wood/scene.hpp"
 
@@ -108,6 +113,9 @@ class OrthotropicProblem {
   FieldStatistics field_statistics() const;
   DisplacementError displacement_error(
       const std::function<Eigen::Vector3d(const Eigen::Vector3d&)>& exact) const;
+  /// Volume mean of the displacement gradient du_i/dx_j over the quadrature points inside `box`
+  /// (e.g. the mean rotation of a slab, for twist rates).
+  Eigen::Matrix3d mean_displacement_gradient(const wood::Box& box) const;
 
  private:
   struct QuadraturePointData {
@@ -117,7 +125,8 @@ class OrthotropicProblem {
     std::size_t handle;  // index into RunResult::handles
     Eigen::Vector3d value = Eigen::Vector3d::Zero();
     const wood::Load* load = nullptr;  // nullptr for clamps
-    const wood::Box* box = nullptr;
+    const wood::Box* box = nullptr;  // nullptr for a physical group region
+    std::set<dealii::types::global_dof_index> group_dofs;  // physical group: its DoFs (relevant)
     std::vector<dealii::types::global_dof_index> dofs;  // locally relevant
   };
   struct ForceHandle {
@@ -126,11 +135,20 @@ class OrthotropicProblem {
     /// Verification hook only (ProblemSettings::surface_loads): uniform traction on the boundary
     /// faces whose centre is in the box instead of the body force.
     bool surface = false;
+    int volume_tag = -1;  // physical volume group: body force over the cells with this material_id
     std::vector<std::pair<typename dealii::DoFHandler<dim>::active_cell_iterator, unsigned int>>
         faces;           // surface loads: locally owned (cell, face)
     double measure = 0;  // global: volume V of the selected material, or face area A [m^3 | m^2]
   };
   bool inside(const wood::Box& box, const Eigen::Vector3d& x) const;
+  /// Whether a quadrature point x of `cell` carries the body force of `f`.
+  template <class Cell>
+  bool in_load(const ForceHandle& f, const Cell& cell, const Eigen::Vector3d& x) const {
+    return f.volume_tag >= 0 ? cell->material_id() == static_cast<unsigned int>(f.volume_tag)
+                             : inside(f.load->box, x);
+  }
+  /// The named physical group of the mesh, or a SceneError naming `key`.
+  PhysicalGroup physical_group(const std::string& name, const std::string& key) const;
 
   void make_grid();
   void setup_system();
@@ -177,6 +195,12 @@ class OrthotropicProblem {
   std::vector<ForceHandle> m_forces;
   // Boundary-displacement hook and point constraints: DoF, prescribed value at full load.
   std::vector<std::pair<dealii::types::global_dof_index, double>> m_hook_dofs;
+  // Surface-traction hook: locally owned active cell index -> (face, index into the hook list).
+  std::map<unsigned int, std::vector<std::pair<unsigned int, std::size_t>>> m_traction_faces;
+  std::map<std::string, PhysicalGroup> m_groups;  // gmsh physical names of a mesh geometry
+  Eigen::Vector3d m_bbox_lo = Eigen::Vector3d::Zero(), m_bbox_hi = Eigen::Vector3d::Zero();
+  double m_extent = 1;       // largest edge of the mesh's bounding box [m] (tolerances)
+  double m_load_factor = 0;  // of the step being solved or recorded (surface-traction hook)
 
   double m_residual_scale = 0;  // largest first residual of any step so far
   DamageModel m_model;

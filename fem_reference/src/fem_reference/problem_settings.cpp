@@ -7,12 +7,9 @@ namespace fem_reference {
 
 ProblemSettings settings_from_scene(const wood::Scene& scene) {
   const std::string where = scene.file.string() + ": ";
-  if (scene.geometry.type != wood::Geometry::Type::box)
-    throw wood::SceneError(where + "geometry.type: fem_reference meshes boxes only so far");
   if (scene.ground)
-    throw wood::SceneError(where + "ground: fem_reference does not model contact; remove the ground");
-  const Eigen::Vector3d size = scene.geometry.size;
-  if ((size.array() <= 0).any()) throw wood::SceneError(where + "geometry.size: must be positive");
+    throw wood::SceneError(where +
+                           "ground: fem_reference does not model contact; remove the ground");
 
   ProblemSettings s;
   const wood::FemSection fem = scene.fem.value_or(wood::FemSection{});
@@ -22,6 +19,24 @@ ProblemSettings settings_from_scene(const wood::Scene& scene) {
                              std::to_string(*fem.degree));
     s.degree = static_cast<unsigned int>(*fem.degree);
   }
+  if (fem.load_steps) {
+    if (*fem.load_steps < 1)
+      throw wood::SceneError(where + "fem.load_steps: must be >= 1, got " +
+                             std::to_string(*fem.load_steps));
+    s.load_steps = static_cast<unsigned int>(*fem.load_steps);
+  }
+  s.viscosity_s = fem.viscosity_s.value_or(0.0);
+
+  if (scene.geometry.type == wood::Geometry::Type::mesh) {
+    // The resolution is the .msh file's; a cell density would be silently ignored.
+    if (fem.cells_per_m)
+      throw wood::SceneError(where +
+                             "fem.cells_per_m: not used with geometry.type \"mesh\" (the mesh "
+                             "file sets the resolution); remove it");
+    return s;
+  }
+  const Eigen::Vector3d size = scene.geometry.size;
+  if ((size.array() <= 0).any()) throw wood::SceneError(where + "geometry.size: must be positive");
   const double cells_per_m = fem.cells_per_m.value_or(4.0 / size.minCoeff());
   if (!(cells_per_m > 0) || !std::isfinite(cells_per_m))
     throw wood::SceneError(where + "fem.cells_per_m: must be positive");
@@ -30,13 +45,6 @@ ProblemSettings settings_from_scene(const wood::Scene& scene) {
     if (n > 1e6) throw wood::SceneError(where + "fem.cells_per_m: mesh too large");
     s.cells[static_cast<std::size_t>(d)] = static_cast<unsigned int>(std::max(1.0, n));
   }
-  if (fem.load_steps) {
-    if (*fem.load_steps < 1)
-      throw wood::SceneError(where + "fem.load_steps: must be >= 1, got " +
-                             std::to_string(*fem.load_steps));
-    s.load_steps = static_cast<unsigned int>(*fem.load_steps);
-  }
-  s.viscosity_s = fem.viscosity_s.value_or(0.0);
   return s;
 }
 

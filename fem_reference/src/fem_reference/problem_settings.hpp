@@ -20,6 +20,14 @@ struct PointConstraint {
   double value;            ///< displacement at full load [m]
 };
 
+/// Verification hook: a position-dependent traction on the boundary faces whose centre lies in
+/// `box`, scaled by the load factor (e.g. the linear shear distribution of a torque on an end
+/// face, which no scene load can express).
+struct SurfaceTraction {
+  wood::Box box;
+  std::function<Eigen::Vector3d(const Eigen::Vector3d&)> traction;  ///< at full load [Pa]
+};
+
 struct ProblemSettings {
   unsigned int degree = 2;              ///< FE_Q degree
   std::array<unsigned int, 3> cells{};  ///< hexahedra along x, y, z
@@ -53,6 +61,8 @@ struct ProblemSettings {
   /// for this: it exists so that beam theory's end-face loads and the traction-loaded free bar,
   /// whose exact solutions are known, can be compared with.
   std::vector<std::string> surface_loads;
+  /// Tractions t(x) (times the load factor) on the boundary faces whose centre lies in a box.
+  std::vector<SurfaceTraction> surface_tractions;
 };
 
 /// Resolves the scene's "fem" section (all keys optional):
@@ -60,7 +70,7 @@ struct ProblemSettings {
 ///   cells_per_m default 4 / (smallest box edge), i.e. four cells across the thinnest side
 ///   load_steps  default 10
 /// Cells per axis = max(1, round(edge * cells_per_m)). Throws wood::SceneError for values out of
-/// range, and for geometry fem_reference cannot mesh yet (geometry.type "mesh").
+/// range. With geometry.type "mesh" the .msh file sets the resolution and cells_per_m is refused.
 ProblemSettings settings_from_scene(const wood::Scene& scene);
 
 }  // namespace fem_reference

@@ -3,6 +3,7 @@
 // read this struct; each method's numerics section is kept apart (pbd, fem) and only the method
 // that owns a section interprets its presets.
 #include <Eigen/Core>
+#include <Eigen/Geometry>
 #include <algorithm>
 #include <filesystem>
 #include <optional>
@@ -36,17 +37,34 @@ struct Geometry {
   std::filesystem::path mesh_file;                 ///< mesh: watertight surface/volume mesh (preprocessing issue)
 };
 
-/// Fibre field. Uniform: the same orthonormal (L, R, T) everywhere, T = L x R.
+/// Fibre field.
+///  - uniform: the same orthonormal (L, R, T) everywhere, T = L x R.
+///  - arc: grain following circles about the line through `center` along the unit `axis` (a
+///    curved branch): at x, with r = x - center minus its component along axis,
+///    R = r / |r| (radial), L = R x axis (tangent to the circle), T = L x R = axis.
 struct FiberField {
-  enum class Type { uniform };
+  enum class Type { uniform, arc };
   Type type = Type::uniform;
   Eigen::Vector3d L = Eigen::Vector3d::UnitX();
   Eigen::Vector3d R = Eigen::Vector3d::UnitY();
   Eigen::Vector3d T = Eigen::Vector3d::UnitZ();
-  /// Columns L, R, T: maps fibre-frame components to world components.
-  Eigen::Matrix3d frame_at(const Eigen::Vector3d& /*x*/) const {
+  Eigen::Vector3d center = Eigen::Vector3d::Zero();  ///< arc: a point on the axis [m]
+  Eigen::Vector3d axis = Eigen::Vector3d::UnitZ();   ///< arc: unit axis of the circles
+  /// Columns L, R, T: maps fibre-frame components to world components. Throws std::domain_error
+  /// for an arc field evaluated on its axis, where the radial direction is undefined.
+  Eigen::Matrix3d frame_at(const Eigen::Vector3d& x) const {
     Eigen::Matrix3d Q;
-    Q << L, R, T;
+    if (type == Type::uniform) {
+      Q << L, R, T;
+      return Q;
+    }
+    const Eigen::Vector3d d = x - center;
+    const Eigen::Vector3d r = d - d.dot(axis) * axis;
+    if (!(r.norm() > 1e-12 * (1 + d.norm())))
+      throw std::domain_error("fibers: arc frame requested on the axis (no radial direction)");
+    const Eigen::Vector3d Rx = r.normalized();
+    const Eigen::Vector3d Lx = Rx.cross(axis);
+    Q << Lx, Rx, axis;
     return Q;
   }
 };
@@ -55,14 +73,16 @@ struct Support {
   enum class Type { clamp };
   std::string name;
   Type type = Type::clamp;
-  Box box;
+  Box box;                     ///< the region, unless physical_group is set
+  std::string physical_group;  ///< gmsh physical group name (mesh geometry); empty = box
 };
 
 struct Load {
   enum class Type { force, displacement };
   std::string name;
   Type type = Type::force;
-  Box box;
+  Box box;                     ///< the region, unless physical_group is set
+  std::string physical_group;  ///< gmsh physical group name (mesh geometry); empty = box
   Eigen::Vector3d value = Eigen::Vector3d::Zero();  ///< total force [N] or displacement [m]
   double ramp_s = 0;                                ///< linear ramp from 0 to value over ramp_s [s]
   /// Fraction of value applied at time t: min(t / ramp_s, 1), or 1 without a ramp.

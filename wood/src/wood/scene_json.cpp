@@ -200,14 +200,24 @@ Geometry parse_geometry(const Context& ctx, const json& v, const std::string& pa
 FiberField parse_fibers(const Context& ctx, const json& v, const std::string& path) {
   require_object(ctx, v, path);
   const std::string type = as_string(ctx, require_key(ctx, v, "type", path), child(path, "type"));
-  if (type != "uniform") fail(ctx, child(path, "type"), "must be \"uniform\", got " + show(type));
-  reject_unknown_keys(ctx, v, path, {"type", "L", "R"});
   FiberField f;
   auto direction = [&](const char* key) {
     const Eigen::Vector3d d = as_vector3(ctx, require_key(ctx, v, key, path), child(path, key));
     if (!(d.norm() > 0)) fail(ctx, child(path, key), "must be a nonzero vector");
     return Eigen::Vector3d(d.normalized());
   };
+  if (type == "arc") {
+    // Grain along circles about an axis (FiberField::frame_at); degenerate only on the axis
+    // itself, which fem_reference reports where it evaluates the frame.
+    reject_unknown_keys(ctx, v, path, {"type", "center", "axis"});
+    f.type = FiberField::Type::arc;
+    f.center = as_vector3(ctx, require_key(ctx, v, "center", path), child(path, "center"));
+    f.axis = direction("axis");
+    return f;
+  }
+  if (type != "uniform")
+    fail(ctx, child(path, "type"), "must be \"uniform\" or \"arc\", got " + show(type));
+  reject_unknown_keys(ctx, v, path, {"type", "L", "R"});
   f.L = direction("L");
   f.R = direction("R");
   const double c = f.L.dot(f.R);
@@ -326,23 +336,42 @@ const json& require_array(const Context& ctx, const json& v, const std::string& 
   return v;
 }
 
-Support parse_support(const Context& ctx, const json& v, const std::string& path,
+/// A region is either "box" or "physical_group" (a gmsh physical group of a mesh geometry),
+/// exactly one of the two.
+void parse_region(const Context& ctx, const json& v, const std::string& path, bool mesh, Box& box,
+                  std::string& group) {
+  const json* b = find(v, "box");
+  const json* g = find(v, "physical_group");
+  if (b && g)
+    fail(ctx, child(path, "physical_group"), "give either \"box\" or \"physical_group\", not both");
+  if (!b && !g) fail(ctx, child(path, "box"), "missing required key (or \"physical_group\")");
+  if (b) {
+    box = as_box(ctx, *b, child(path, "box"));
+    return;
+  }
+  const std::string gp = child(path, "physical_group");
+  group = as_string(ctx, *g, gp);
+  if (group.empty()) fail(ctx, gp, "must not be empty");
+  if (!mesh) fail(ctx, gp, "needs geometry.type \"mesh\" (a box geometry has no physical groups)");
+}
+
+Support parse_support(const Context& ctx, const json& v, const std::string& path, bool mesh,
                       std::map<std::string, std::string>& used_names) {
   require_object(ctx, v, path);
-  reject_unknown_keys(ctx, v, path, {"name", "type", "box"});
+  reject_unknown_keys(ctx, v, path, {"name", "type", "box", "physical_group"});
   Support s;
   s.name = require_name(ctx, v, path, used_names);
   const std::string type = as_string(ctx, require_key(ctx, v, "type", path), child(path, "type"));
   if (type != "clamp") fail(ctx, child(path, "type"), "must be \"clamp\", got " + show(type));
   s.type = Support::Type::clamp;
-  s.box = as_box(ctx, require_key(ctx, v, "box", path), child(path, "box"));
+  parse_region(ctx, v, path, mesh, s.box, s.physical_group);
   return s;
 }
 
-Load parse_load(const Context& ctx, const json& v, const std::string& path,
+Load parse_load(const Context& ctx, const json& v, const std::string& path, bool mesh,
                 std::map<std::string, std::string>& used_names) {
   require_object(ctx, v, path);
-  reject_unknown_keys(ctx, v, path, {"name", "type", "box", "value", "ramp_s"});
+  reject_unknown_keys(ctx, v, path, {"name", "type", "box", "physical_group", "value", "ramp_s"});
   Load l;
   l.name = require_name(ctx, v, path, used_names);
   const std::string type = as_string(ctx, require_key(ctx, v, "type", path), child(path, "type"));
@@ -352,7 +381,7 @@ Load parse_load(const Context& ctx, const json& v, const std::string& path,
     l.type = Load::Type::displacement;
   else
     fail(ctx, child(path, "type"), "must be \"force\" or \"displacement\", got " + show(type));
-  l.box = as_box(ctx, require_key(ctx, v, "box", path), child(path, "box"));
+  parse_region(ctx, v, path, mesh, l.box, l.physical_group);
   l.value = as_vector3(ctx, require_key(ctx, v, "value", path), child(path, "value"));
   l.ramp_s = check(
                  ctx, optional_number(ctx, v, "ramp_s", path), child(path, "ramp_s"),
@@ -502,20 +531,22 @@ Scene parse_scene(const std::string& text, const std::filesystem::path& file) {
   s.fibers = parse_fibers(ctx, require_key(ctx, doc, "fibers", ""), "fibers");
   s.material = parse_material(ctx, require_key(ctx, doc, "material", ""), "material");
 
+  const bool mesh = s.geometry.type == Geometry::Type::mesh;
   std::map<std::string, std::string> names;  // name -> key path of its first use
   if (const json* supports = find(doc, "supports")) {
     require_array(ctx, *supports, "supports");
     for (std::size_t i = 0; i < supports->size(); ++i)
-      s.supports.push_back(parse_support(ctx, (*supports)[i], index("supports", i), names));
+      s.supports.push_back(parse_support(ctx, (*supports)[i], index("supports", i), mesh, names));
   }
   if (const json* loads = find(doc, "loads")) {
     require_array(ctx, *loads, "loads");
     for (std::size_t i = 0; i < loads->size(); ++i)
-      s.loads.push_back(parse_load(ctx, (*loads)[i], index("loads", i), names));
+      s.loads.push_back(parse_load(ctx, (*loads)[i], index("loads", i), mesh, names));
   }
   if (const json* g = find(doc, "gravity")) s.gravity = as_vector3(ctx, *g, "gravity");
   if (const json* g = find(doc, "ground")) {
-    if (!g->is_object()) fail(ctx, "ground", std::string("must be an object, got ") + g->type_name());
+    if (!g->is_object())
+      fail(ctx, "ground", std::string("must be an object, got ") + g->type_name());
     reject_unknown_keys(ctx, *g, "ground", {"normal", "offset_m"});
     Ground ground;
     ground.normal = as_vector3(ctx, require_key(ctx, *g, "normal", "ground"), "ground.normal");

@@ -259,6 +259,21 @@ void finish_model(Model& model, const Eigen::Matrix3Xi& lattice_index,
 
 Model build_lattice_model(const wood::Scene& scene, const Numerics& numerics) {
   const std::string file = scene.file.string();
+  // Regions by gmsh physical group and non-uniform grain need the mesh preprocessing issue;
+  // refuse them here rather than fill a box with the wrong regions or grain.
+  for (std::size_t s = 0; s < scene.supports.size(); ++s)
+    if (!scene.supports[s].physical_group.empty())
+      throw wood::SceneError(file + ": supports[" + std::to_string(s) +
+                             "].physical_group: pbdwood selects regions by box only until the "
+                             "mesh preprocessing lands");
+  for (std::size_t l = 0; l < scene.loads.size(); ++l)
+    if (!scene.loads[l].physical_group.empty())
+      throw wood::SceneError(file + ": loads[" + std::to_string(l) +
+                             "].physical_group: pbdwood selects regions by box only until the "
+                             "mesh preprocessing lands");
+  if (scene.fibers.type != wood::FiberField::Type::uniform)
+    throw wood::SceneError(file + ": fibers.type: pbdwood supports only uniform fibres until the "
+                                  "preprocessing of non-uniform grain lands");
   if (scene.geometry.type != wood::Geometry::Type::box)
     throw wood::SceneError(file + ": geometry.type: pbdwood fills only boxes until the mesh "
                                   "preprocessing lands");

@@ -1,0 +1,176 @@
+// gmsh volume meshes (tests/fem_reference/meshes/*.geo, meshed at build time) with supports and
+// loads from gmsh physical groups.
+//  - The cantilever as a gmsh mesh, read through a scene file (geometry.type "mesh", regions by
+//    physical group), gives the box scene's answer on the same cells to solver tolerance, and
+//    Timoshenko's within 1 %.
+//  - Rotation invariance at an arbitrary angle: the same beam meshed rotated by 0.7 rad about
+//    (1, 2, 3), with grain, load and gravity rotated alike, gives the rotated response.
+//  - Bad physical-group names are refused naming the file and key.
+#include <deal.II/base/mpi.h>
+#include <gtest/gtest.h>
+
+#include <Eigen/Geometry>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <nlohmann/json.hpp>
+
+#include "fem_reference/orthotropic_problem.hpp"
+#include "fem_test_scenes.hpp"
+
+using namespace fem_reference;
+using fem_test::box;
+namespace fs = std::filesystem;
+
+namespace {
+
+const fs::path k_mesh_dir = PBDWOOD_FEM_MESH_DIR;
+
+bool root() { return dealii::Utilities::MPI::this_mpi_process(MPI_COMM_WORLD) == 0; }
+
+/// A scene file next to the mesh (so the relative path is resolved as for users), read back.
+wood::Scene mesh_scene_file(const std::string& name, const std::string& msh,
+                            const nlohmann::json& fibers, const Eigen::Vector3d& tip_force,
+                            const Eigen::Vector3d& gravity) {
+  const nlohmann::json j = {
+      {"name", name},
+      {"geometry", {{"type", "mesh"}, {"file", msh}}},
+      {"fibers", fibers},
+      {"material", {{"preset", "sitka-spruce"}}},
+      {"supports", {{{"name", "root"}, {"type", "clamp"}, {"physical_group", "root"}}}},
+      {"loads",
+       {{{"name", "tip"},
+         {"type", "force"},
+         {"physical_group", "tip"},
+         {"value", {tip_force[0], tip_force[1], tip_force[2]}}}}},
+      {"gravity", {gravity[0], gravity[1], gravity[2]}},
+      {"end_time_s", 1.0},
+      {"fem", {{"degree", 2}, {"load_steps", 1}}}};
+  const fs::path file = k_mesh_dir / (name + ".json");
+  if (root()) std::ofstream(file) << j.dump(2);
+  MPI_Barrier(MPI_COMM_WORLD);
+  return wood::load_scene(file);
+}
+
+nlohmann::json uniform_fibers(const Eigen::Vector3d& L, const Eigen::Vector3d& R) {
+  return {{"type", "uniform"}, {"L", {L[0], L[1], L[2]}}, {"R", {R[0], R[1], R[2]}}};
+}
+
+struct Response {
+  RunResult run;
+  FieldStatistics stats;
+};
+
+Response solve(const wood::Scene& scene, ProblemSettings s) {
+  s.damage = false;  // elastic verification; the preset's strengths would switch damage on
+  s.linear.relative_tolerance = 1e-12;
+  OrthotropicProblem<3> problem(scene, s, MPI_COMM_WORLD);
+  Response r;
+  r.run = problem.run();
+  r.stats = problem.field_statistics();
+  return r;
+}
+
+Eigen::Matrix3d to_matrix(const dealii::SymmetricTensor<2, 3>& t) {
+  Eigen::Matrix3d m;
+  for (unsigned int i = 0; i < 3; ++i)
+    for (unsigned int j = 0; j < 3; ++j) m(i, j) = t[i][j];
+  return m;
+}
+
+}  // namespace
+
+// Mesh 40 x 4 x 4 Q2 both ways. A force on a physical *surface* is a uniform traction F / A
+// (the box scene gets the same through the surface_loads hook), and the tip displacement is the
+// area mean over the face in both. The meshes have the same vertices up to rounding, so the two
+// answers agree to solver tolerance (1e-12 relative residual; 1e-6 relative leaves room for
+// cond(A) ~ 1e6); Timoshenko within 1 % as for the box (test_cantilever.cpp).
+TEST(GmshMesh, CantileverFromPhysicalGroupsMatchesTheBoxMesh) {
+  const Eigen::Vector3d F(0, 0, -50);
+  const wood::Scene mesh = mesh_scene_file("cantilever_n4", "cantilever_n4.msh",
+                                           uniform_fibers({1, 0, 0}, {0, 1, 0}), F, {0, 0, 0});
+  ASSERT_EQ(mesh.geometry.type, wood::Geometry::Type::mesh);
+  ProblemSettings from_scene = settings_from_scene(mesh);
+  const Response rm = solve(mesh, from_scene);
+  EXPECT_EQ(rm.run.cells, 40u * 4u * 4u);
+
+  wood::Scene boxed = fem_test::cantilever();
+  boxed.material = mesh.material;
+  ProblemSettings s;
+  s.cells = {{40, 4, 4}};
+  s.load_steps = 1;
+  s.surface_loads = {"tip"};
+  const Response rb = solve(boxed, s);
+
+  const Eigen::Vector3d um = rm.run.handle("tip").displacement_m.back();
+  const Eigen::Vector3d ub = rb.run.handle("tip").displacement_m.back();
+  const Eigen::Vector3d fm = rm.run.handle("root").reaction_force_N.back();
+  const Eigen::Vector3d fb = rb.run.handle("root").reaction_force_N.back();
+  EXPECT_LT((um - ub).norm(), 1e-6 * ub.norm());
+  EXPECT_LT((fm - fb).norm(), 1e-6 * fb.norm());
+  EXPECT_LT((fm + F).norm(), 1e-6 * F.norm());  // the root holds the load
+  const double timoshenko = fem_test::timoshenko_tip_deflection(boxed, 50.0);
+  EXPECT_LT(std::abs(-um[2] / timoshenko - 1), 0.01);
+  if (root())
+    std::cout << "  gmsh 40x4x4: tip " << -um[2] << " m, box mesh " << -ub[2]
+              << " m (relative difference " << (um - ub).norm() / ub.norm() << "), Timoshenko "
+              << timoshenko << " m (" << 100 * (-um[2] / timoshenko - 1) << " %)\n";
+}
+
+// Arbitrary-angle rotation: Q = rotation by 0.7 rad about (1, 2, 3) (cantilever.geo builds the
+// rotated mesh with the same Rodrigues formula). Grain and load oblique to the beam, gravity on.
+// Mesh 20 x 2 x 2 Q2. The rotated mesh's vertices are Q x to rounding (~1e-16), so the responses
+// agree to solver tolerance; a grain left unrotated would change them by order one.
+TEST(GmshMesh, ArbitraryRotationRotatesTheResponse) {
+  const Eigen::Matrix3d Q =
+      Eigen::AngleAxisd(0.7, Eigen::Vector3d(1, 2, 3).normalized()).toRotationMatrix();
+  const Eigen::Vector3d L(1, 0.2, 0.1), R(-0.2, 1, 0.3), F(10, 20, -50), g(0, 0, -9.81);
+  const Eigen::Vector3d Rp = R - R.dot(L.normalized()) * L.normalized();  // exactly normal to L
+  const wood::Scene a =
+      mesh_scene_file("cantilever_n2", "cantilever_n2.msh", uniform_fibers(L, Rp), F, g);
+  const wood::Scene b = mesh_scene_file("cantilever_n2_rotated", "cantilever_n2_rotated.msh",
+                                        uniform_fibers(Q * L, Q * Rp), Q * F, Q * g);
+  const Response ra = solve(a, settings_from_scene(a));
+  const Response rb = solve(b, settings_from_scene(b));
+  double worst = 0;
+  const Eigen::Vector3d ua = Q * ra.run.handle("tip").displacement_m.back();
+  const Eigen::Vector3d ub = rb.run.handle("tip").displacement_m.back();
+  EXPECT_LT((ua - ub).norm(), 1e-6 * ua.norm());
+  worst = std::max(worst, (ua - ub).norm() / ua.norm());
+  const Eigen::Vector3d fa = Q * ra.run.handle("root").reaction_force_N.back();
+  const Eigen::Vector3d fb = rb.run.handle("root").reaction_force_N.back();
+  EXPECT_LT((fa - fb).norm(), 1e-6 * fa.norm());
+  worst = std::max(worst, (fa - fb).norm() / fa.norm());
+  const Eigen::Matrix3d sa = Q * to_matrix(ra.stats.mean_stress) * Q.transpose();
+  const Eigen::Matrix3d sb = to_matrix(rb.stats.mean_stress);
+  EXPECT_LT((sa - sb).norm(), 1e-6 * sa.norm());
+  worst = std::max(worst, (sa - sb).norm() / sa.norm());
+  // The rotated beam with the grain *not* rotated is a different problem.
+  const wood::Scene c =
+      mesh_scene_file("cantilever_n2_rotated_grain_fixed", "cantilever_n2_rotated.msh",
+                      uniform_fibers(L, Rp), Q * F, Q * g);
+  const Response rc = solve(c, settings_from_scene(c));
+  EXPECT_GT((ua - rc.run.handle("tip").displacement_m.back()).norm(), 1e-2 * ua.norm());
+  if (root())
+    std::cout << "  rotation by 0.7 rad about (1,2,3): largest relative difference " << worst
+              << "\n";
+}
+
+TEST(GmshMesh, UnknownPhysicalGroupIsRefusedNamingFileAndKey) {
+  wood::Scene s = mesh_scene_file("cantilever_n2_bad_group", "cantilever_n2.msh",
+                                  uniform_fibers({1, 0, 0}, {0, 1, 0}), {0, 0, -1}, {0, 0, 0});
+  s.loads[0].physical_group = "tpi";
+  try {
+    OrthotropicProblem<3> problem(s, settings_from_scene(s), MPI_COMM_WORLD);
+    problem.run();
+    FAIL() << "accepted an unknown physical group";
+  } catch (const wood::SceneError& e) {
+    const std::string msg = e.what();
+    EXPECT_NE(msg.find(s.file.string() + ": loads[0].physical_group: "), std::string::npos) << msg;
+    EXPECT_NE(msg.find("tpi"), std::string::npos) << msg;
+    EXPECT_NE(msg.find("root, tip"), std::string::npos) << "lists the known groups: " << msg;
+  }
+  // The resolution of a mesh geometry is the file's.
+  s.fem->cells_per_m = 100;
+  EXPECT_THROW(settings_from_scene(s), wood::SceneError);
+}
