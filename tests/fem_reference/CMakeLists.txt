@@ -74,11 +74,15 @@ find_program(PBDWOOD_GMSH gmsh REQUIRED)
 set(PBDWOOD_FEM_MESH_DIR ${CMAKE_CURRENT_BINARY_DIR}/meshes)
 set(pbdwood_fem_meshes)
 # pbdwood_gmsh_mesh(OUT GEO [-setnumber NAME VALUE]...)
+# Verbosity 1 (errors only): for the finer quarter rings gmsh 4.8 warns that it cannot invert the
+# parametrisation of the cylindrical faces for some extruded nodes ("xyz error 5e-5"); that only
+# concerns the nodes' parametric coordinates, which the MSH file does not store. The node
+# positions come from the extrusion itself and lie on their radii to 7e-14 m (checked on n = 4).
 function(pbdwood_gmsh_mesh out geo)
   set(msh ${PBDWOOD_FEM_MESH_DIR}/${out})
   add_custom_command(OUTPUT ${msh}
     COMMAND ${CMAKE_COMMAND} -E make_directory ${PBDWOOD_FEM_MESH_DIR}
-    COMMAND ${PBDWOOD_GMSH} -3 -v 2 ${ARGN} ${CMAKE_CURRENT_SOURCE_DIR}/meshes/${geo} -o ${msh}
+    COMMAND ${PBDWOOD_GMSH} -3 -v 1 ${ARGN} ${CMAKE_CURRENT_SOURCE_DIR}/meshes/${geo} -o ${msh}
     DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/meshes/${geo}
     COMMENT "gmsh ${geo} -> ${out}" VERBATIM)
   set(pbdwood_fem_meshes ${pbdwood_fem_meshes} ${msh} PARENT_SCOPE)

@@ -6,34 +6,40 @@
 // (physical surface "tip"). The tip displacement along F is compared with Castigliano's theorem
 // for the thick curved bar.
 //
-// Theory (Boresi & Schmidt, "Advanced Mechanics of Materials", 6th ed., Wiley 2003, ch. 9,
-// curved beams: Winkler-Bach circumferential stress and the energy of a thick curved bar).
+// Theory: Castigliano's theorem with the complementary energy of a statically admissible (up to
+// the shear profile) stress field of the thick curved bar (Boresi & Schmidt, "Advanced Mechanics
+// of Materials", 6th ed., Wiley 2003, ch. 9, curved beams: Winkler-Bach circumferential stress,
+// radial stress from radial equilibrium, energy of a thick curved bar).
 // Section at angle theta, centroid c = R (cos, sin), radial n = (cos, sin), tangent
 // t = (-sin, cos). Statics of the part beyond the section (the tip load at p = (0, R)):
 //   N = F . t,   V = F . n,   M = ((p - c) x F)_z = -R cos(theta) F_y - R (1 - sin(theta)) F_x.
-// Winkler: plane sections stay plane in the curved bar, so the circumferential strain is
-// hyperbolic, sigma(r) = E_L (a / r + b); N = int sigma dA = E_L (a A_1 + b A) and
-// M = int sigma (r - R) dA = -E_L a A_1 e, with A = t w, A_1 = int dA / r = w ln(r_o / r_i),
-// e = R - A / A_1 (the distance from the centroid to the neutral axis). The complementary
-// energy per unit angle is int sigma^2 / (2 E_L) r dA = E_L / 2 (a^2 A_1 + 2 a b A + b^2 R A)
-// (this is Boresi's N^2/(2AE) + M^2/(2AeER) - MN/(AER) per unit length times R, computed here
-// from the stress itself so that no sign convention of M can slip), plus the shear energy
-// alpha V^2 / (2 G A) R per unit angle, alpha = 6/5 for the rectangle (Boresi ch. 5 form
-// factor). The bending plane is the L-R plane (the ring's plane), so E = E_L and G = G_LR.
-// U(F) is quadratic; Castigliano's displacement along F is delta_F = dU/dF . F / |F| = 2 U / |F|,
-// which is work-conjugate to the uniform tip traction, i.e. to the FE area mean of u over the
-// tip face, projected on F. U is integrated over theta with composite Simpson, 4000 intervals
-// (the integrand is a trigonometric polynomial; error < 1e-12 relative).
+// 1. Circumferential stress (Winkler: plane sections stay plane, the strain is hyperbolic):
+//    sigma_t(r) = E_L (a / r + b), N = int sigma_t dA = E_L (a A_1 + b A),
+//    M = int sigma_t (r - R) dA = -E_L a A_1 e, A = t w, A_1 = int dA / r = w ln(r_o / r_i),
+//    e = R - A / A_1 (centroid to neutral axis). (Boresi's energy N^2/(2AE) + M^2/(2AeER)
+//    - MN/(AER) is the integral of sigma_t^2 / (2 E) of this stress; it is integrated from the
+//    stress here so that no sign convention of M can slip.)
+// 2. Radial stress: radial equilibrium d(r sigma_r)/dr = sigma_t - d tau / d theta with
+//    tau = V f(r) / w, f = (6 / t) s (1 - s), s = (r - r_i) / t, dV/dtheta = N:
+//    r sigma_r = E_L (a ln(r / r_i) + b (r - r_i)) - (N / w)(3 s^2 - 2 s^3), zero on both faces.
+//    Winkler's theory drops it; in wood it is not negligible because E_R / E_L = 0.078: for
+//    bending its energy relative to the bending energy is about (t / R)^2 E_L / (10 E_R)
+//    = 3.6 % here (sigma_r ~ M (t^2/4 - y^2) / (2 R I)).
+// 3. Shear: alpha V^2 / (2 G A), alpha = 6/5 (rectangle, parabolic tau).
+// Energy per unit angle: int [S_LL sigma_t^2 / 2 + S_LR sigma_t sigma_r + S_RR sigma_r^2 / 2]
+// r dA + alpha V^2 R / (2 G_LR A), with the orthotropic compliance S_LL = 1/E_L,
+// S_RR = 1/E_R, S_LR = -nu_LR / E_L (sigma_z = 0: the faces z = 0, w are free). The bending
+// plane is the L-R plane (the ring's plane), so the shear modulus is G_LR. Both integrals by
+// composite Simpson (200 intervals across t, 400 over theta; smooth integrands, error < 1e-9).
+// Castigliano's displacement along F is 2 U / |F|, work-conjugate to the uniform tip traction,
+// i.e. to the FE area mean of u over the tip face, projected on F.
 //
-// Tolerance. Winkler's theory neglects the radial normal stress sigma_r that the curvature
-// needs for equilibrium (d(r sigma_r)/dr = sigma_theta - N/A... of order M / (R t w)), and
-// spruce is soft radially (E_R / E_L = 0.078): the neglected energy relative to the bending
-// energy is about (t / (4 R))^2 E_L / E_R ~ 2.2 % x a profile factor below 1 (sigma_r is
-// parabolic across t). The clamp (every root DoF fixed, warping and Poisson contraction
-// suppressed) and the uniform end traction add end effects of ~0.2 % (the straight cantilever,
-// test_cantilever.cpp). So the FE must agree within 2 %, from the compliant side (the
-// neglected radial compliance makes the true structure softer than Winkler's), and converge
-// under refinement (n = 1, 2, 4 cells through t: differences shrinking).
+// Tolerance 1 %: the stress field is admissible up to the parabolic shear profile (the exact
+// tangential equilibrium of a curved bar skews it by O(t / R)), and the clamp (every root DoF
+// fixed) and the uniform end traction give end effects of ~0.2 % (the straight cantilever,
+// test_cantilever.cpp). A complementary-energy estimate bounds the compliance from above and
+// the displacement FE from below, so the FE is expected slightly below it (measured -0.4 %).
+// The radial-stress term (+3.3 %) is larger than the tolerance, so the test checks it.
 #include <deal.II/base/mpi.h>
 #include <gtest/gtest.h>
 
@@ -58,25 +64,43 @@ const Eigen::Vector3d k_force(-30, -40, 0);          // [N] at the tip, in the r
 
 bool root() { return dealii::Utilities::MPI::this_mpi_process(MPI_COMM_WORLD) == 0; }
 
-/// Complementary energy U(F) of the Winkler curved bar with axial, bending and shear terms.
-double curved_bar_energy(const wood::OrthotropicElasticity& e, const Eigen::Vector3d& F) {
+/// Complementary energy U(F) of the thick curved bar: Winkler's circumferential stress, the
+/// radial stress that equilibrium then requires (optional) and the parabolic shear stress.
+double curved_bar_energy(const wood::OrthotropicElasticity& e, const Eigen::Vector3d& F,
+                         bool radial_stress) {
   const double ri = k_R - k_t / 2, ro = k_R + k_t / 2;
   const double A = k_t * k_w, A1 = k_w * std::log(ro / ri), ecc = k_R - A / A1;
   const double alpha = 6.0 / 5.0;
+  const double S_LL = 1 / e.E_L, S_RR = 1 / e.E_R, S_LR = -e.nu_LR / e.E_L;  // compliance
+  const auto simpson = [](auto&& f, double lo, double hi, int n) {
+    const double h = (hi - lo) / n;
+    double sum = f(lo) + f(hi);
+    for (int i = 1; i < n; ++i) sum += (i % 2 == 1 ? 4 : 2) * f(lo + i * h);
+    return sum * h / 3;
+  };
   const auto density = [&](double th) {  // energy per unit angle
     const double N = -F[0] * std::sin(th) + F[1] * std::cos(th);
     const double V = F[0] * std::cos(th) + F[1] * std::sin(th);
     const double M = -k_R * std::cos(th) * F[1] - k_R * (1 - std::sin(th)) * F[0];
     const double a = -M / (e.E_L * A1 * ecc);
     const double b = (N / e.E_L - a * A1) / A;
-    return e.E_L / 2 * (a * a * A1 + 2 * a * b * A + b * b * k_R * A) +
-           alpha * V * V / (2 * e.G_LR * A) * k_R;
+    const auto normal = [&](double r) {
+      const double sigma_t = e.E_L * (a / r + b);
+      // Radial equilibrium d(r sigma_r)/dr = sigma_theta - d tau / d theta, tau = V f(r) / w with
+      // the parabolic profile f = (6 / t) s (1 - s), s = (r - r_i) / t, and dV/dtheta = N:
+      // r sigma_r = int_ri^r (sigma_theta - N f / w) dr', zero on both faces.
+      const double s_ = (r - ri) / k_t;
+      const double sigma_r = radial_stress ? (e.E_L * (a * std::log(r / ri) + b * (r - ri)) -
+                                              N / k_w * (3 * s_ * s_ - 2 * s_ * s_ * s_)) /
+                                                 r
+                                           : 0.0;
+      return (0.5 * S_LL * sigma_t * sigma_t + S_LR * sigma_t * sigma_r +
+              0.5 * S_RR * sigma_r * sigma_r) *
+             k_w * r;
+    };
+    return simpson(normal, ri, ro, 200) + alpha * V * V / (2 * e.G_LR * A) * k_R;
   };
-  const int n = 4000;
-  const double h = std::numbers::pi / 2 / n;
-  double sum = density(0) + density(std::numbers::pi / 2);
-  for (int i = 1; i < n; ++i) sum += (i % 2 == 1 ? 4 : 2) * density(i * h);
-  return sum * h / 3;
+  return simpson(density, 0.0, std::numbers::pi / 2, 400);
 }
 
 /// The same energy with straight-beam bending M^2 / (2 E I) (no curvature terms): what the
@@ -141,9 +165,9 @@ BranchResult solve(unsigned int n) {
   return r;
 }
 
-double castigliano() {
+double castigliano(bool radial_stress = true) {
   const auto& e = wood::material_preset("sitka-spruce").elastic;
-  return 2 * curved_bar_energy(e, k_force) / k_force.norm();
+  return 2 * curved_bar_energy(e, k_force, radial_stress) / k_force.norm();
 }
 
 }  // namespace
@@ -152,6 +176,7 @@ TEST(CurvedBranch, TipDeflectionMatchesCastiglianoForTheThickCurvedBar) {
   const auto& e = wood::material_preset("sitka-spruce").elastic;
   const double reference = castigliano();
   const double straight = 2 * straight_beam_energy(e, k_force) / k_force.norm();
+  const double winkler_only = castigliano(false);
   std::vector<double> d;
   for (const unsigned int n : {1u, 2u, 4u}) {
     const BranchResult r = solve(n);
@@ -163,15 +188,19 @@ TEST(CurvedBranch, TipDeflectionMatchesCastiglianoForTheThickCurvedBar) {
     if (root())
       std::cout << std::setprecision(6) << "  n = " << n << " (" << r.run.cells << " cells, "
                 << r.run.dofs << " DoFs, " << r.run.ranks << " ranks): tip along F "
-                << r.along_force << " m, Castigliano (Winkler) " << reference << " m, "
+                << r.along_force << " m, Castigliano (thick curved bar) " << reference << " m, "
                 << std::showpos << 100 * (r.along_force / reference - 1) << std::noshowpos
                 << " %\n";
   }
   if (root())
-    std::cout << "  straight-beam energy instead of Winkler's: " << straight << " m ("
-              << std::showpos << 100 * (straight / reference - 1) << std::noshowpos << " %)\n";
+    std::cout << "  without the radial-stress energy (Winkler alone): " << winkler_only << " m ("
+              << std::showpos << 100 * (winkler_only / reference - 1) << std::noshowpos
+              << " %); straight-beam bending energy instead: " << straight << " m (" << std::showpos
+              << 100 * (straight / reference - 1) << std::noshowpos << " %)\n";
   EXPECT_LT(std::abs(d[2] - d[1]), std::abs(d[1] - d[0]));
-  EXPECT_LT(std::abs(d[2] / reference - 1), 0.02);
+  EXPECT_LT(std::abs(d[2] / reference - 1), 0.01);
+  // The radial term matters for wood: Winkler alone is further off than the tolerance.
+  EXPECT_GT(std::abs(d[2] / winkler_only - 1), 0.01);
 }
 
 // n = 1, 2, 4, 8 (label sweep): monotone convergence and the observed order.
@@ -197,5 +226,5 @@ TEST(CurvedBranchSweep, ConvergesUnderRefinement) {
               << " % of Castigliano\n";
   for (std::size_t i = 2; i < d.size(); ++i)
     EXPECT_LT(std::abs(d[i] - d[i - 1]), std::abs(d[i - 1] - d[i - 2]));
-  EXPECT_LT(std::abs(extrapolated / reference - 1), 0.02);
+  EXPECT_LT(std::abs(extrapolated / reference - 1), 0.01);
 }

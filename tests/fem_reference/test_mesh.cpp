@@ -83,8 +83,8 @@ Eigen::Matrix3d to_matrix(const dealii::SymmetricTensor<2, 3>& t) {
 // Mesh 40 x 4 x 4 Q2 both ways. A force on a physical *surface* is a uniform traction F / A
 // (the box scene gets the same through the surface_loads hook), and the tip displacement is the
 // area mean over the face in both. The meshes have the same vertices up to rounding, so the two
-// answers agree to solver tolerance (1e-12 relative residual; 1e-6 relative leaves room for
-// cond(A) ~ 1e6); Timoshenko within 1 % as for the box (test_cantilever.cpp).
+// answers agree to solver tolerance (CG to 1e-12 relative residual; measured 2e-12, bound 1e-8);
+// Timoshenko within 1 % as for the box (test_cantilever.cpp; measured -0.16 %).
 TEST(GmshMesh, CantileverFromPhysicalGroupsMatchesTheBoxMesh) {
   const Eigen::Vector3d F(0, 0, -50);
   const wood::Scene mesh = mesh_scene_file("cantilever_n4", "cantilever_n4.msh",
@@ -106,8 +106,8 @@ TEST(GmshMesh, CantileverFromPhysicalGroupsMatchesTheBoxMesh) {
   const Eigen::Vector3d ub = rb.run.handle("tip").displacement_m.back();
   const Eigen::Vector3d fm = rm.run.handle("root").reaction_force_N.back();
   const Eigen::Vector3d fb = rb.run.handle("root").reaction_force_N.back();
-  EXPECT_LT((um - ub).norm(), 1e-6 * ub.norm());
-  EXPECT_LT((fm - fb).norm(), 1e-6 * fb.norm());
+  EXPECT_LT((um - ub).norm(), 1e-8 * ub.norm());
+  EXPECT_LT((fm - fb).norm(), 1e-8 * fb.norm());
   EXPECT_LT((fm + F).norm(), 1e-6 * F.norm());  // the root holds the load
   const double timoshenko = fem_test::timoshenko_tip_deflection(boxed, 50.0);
   EXPECT_LT(std::abs(-um[2] / timoshenko - 1), 0.01);
@@ -120,7 +120,8 @@ TEST(GmshMesh, CantileverFromPhysicalGroupsMatchesTheBoxMesh) {
 // Arbitrary-angle rotation: Q = rotation by 0.7 rad about (1, 2, 3) (cantilever.geo builds the
 // rotated mesh with the same Rodrigues formula). Grain and load oblique to the beam, gravity on.
 // Mesh 20 x 2 x 2 Q2. The rotated mesh's vertices are Q x to rounding (~1e-16), so the responses
-// agree to solver tolerance; a grain left unrotated would change them by order one.
+// agree to solver tolerance (measured 2.2e-11 relative, bound 1e-8); a grain left unrotated
+// changes them by order one.
 TEST(GmshMesh, ArbitraryRotationRotatesTheResponse) {
   const Eigen::Matrix3d Q =
       Eigen::AngleAxisd(0.7, Eigen::Vector3d(1, 2, 3).normalized()).toRotationMatrix();
@@ -135,15 +136,15 @@ TEST(GmshMesh, ArbitraryRotationRotatesTheResponse) {
   double worst = 0;
   const Eigen::Vector3d ua = Q * ra.run.handle("tip").displacement_m.back();
   const Eigen::Vector3d ub = rb.run.handle("tip").displacement_m.back();
-  EXPECT_LT((ua - ub).norm(), 1e-6 * ua.norm());
+  EXPECT_LT((ua - ub).norm(), 1e-8 * ua.norm());
   worst = std::max(worst, (ua - ub).norm() / ua.norm());
   const Eigen::Vector3d fa = Q * ra.run.handle("root").reaction_force_N.back();
   const Eigen::Vector3d fb = rb.run.handle("root").reaction_force_N.back();
-  EXPECT_LT((fa - fb).norm(), 1e-6 * fa.norm());
+  EXPECT_LT((fa - fb).norm(), 1e-8 * fa.norm());
   worst = std::max(worst, (fa - fb).norm() / fa.norm());
   const Eigen::Matrix3d sa = Q * to_matrix(ra.stats.mean_stress) * Q.transpose();
   const Eigen::Matrix3d sb = to_matrix(rb.stats.mean_stress);
-  EXPECT_LT((sa - sb).norm(), 1e-6 * sa.norm());
+  EXPECT_LT((sa - sb).norm(), 1e-8 * sa.norm());
   worst = std::max(worst, (sa - sb).norm() / sa.norm());
   // The rotated beam with the grain *not* rotated is a different problem.
   const wood::Scene c =

@@ -110,9 +110,10 @@ TEST(Cli, RefusesWhatNeedsMeshPreprocessing) {
   const std::string mesh = replace(kGood, "{\"type\": \"box\", \"size\": [0.06, 0.02, 0.02]}",
                                    "{\"type\": \"mesh\", \"file\": \"beam.msh\"}");
   expect_rejected("mesh_geometry.json", mesh, "geometry.type");
-  expect_rejected("physical_group.json",
-                  replace(mesh, "\"box\": [[-1, -1, -1], [0.01, 1, 1]]", "\"physical_group\": \"root\""),
-                  "supports[0].physical_group");
+  expect_rejected(
+      "physical_group.json",
+      replace(mesh, "\"box\": [[-1, -1, -1], [0.01, 1, 1]]", "\"physical_group\": \"root\""),
+      "supports[0].physical_group");
   expect_rejected("arc_fibres.json",
                   replace(kGood, "{\"type\": \"uniform\", \"L\": [1, 0, 0], \"R\": [0, 1, 0]}",
                           "{\"type\": \"arc\", \"center\": [0, -1, 0], \"axis\": [0, 0, 1]}"),

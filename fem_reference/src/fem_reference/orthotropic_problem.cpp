@@ -214,8 +214,8 @@ PhysicalGroup OrthotropicProblem<dim>::physical_group(const std::string& name,
   for (const auto& [n, g] : m_groups)
     if (g.dim >= 2) known += (known.empty() ? "" : ", ") + n;
   throw wood::SceneError(m_scene.file.string() + ": " + key + ": no physical surface or volume '" +
-                         name + "' in " + m_scene.geometry.mesh_file.string() + " (it has: " +
-                         (known.empty() ? "none" : known) + ")");
+                         name + "' in " + m_scene.geometry.mesh_file.string() +
+                         " (it has: " + (known.empty() ? "none" : known) + ")");
 }
 
 template <int dim>
@@ -519,8 +519,9 @@ void OrthotropicProblem<dim>::assemble_system(const double time, const bool with
         for (const auto& [face, k] : it->second) {
           fe_face_points.reinit(cell, face);
           for (unsigned int q = 0; q < m_face_quadrature.size(); ++q) {
-            const Eigen::Vector3d t = m_load_factor * m_settings.surface_tractions[k].traction(
-                                                          to_eigen(fe_face_points.quadrature_point(q)));
+            const Eigen::Vector3d t =
+                m_load_factor * m_settings.surface_tractions[k].traction(
+                                    to_eigen(fe_face_points.quadrature_point(q)));
             const Tensor<1, dim> traction_q({t[0], t[1], t[2]});
             for (unsigned int i = 0; i < n_dofs; ++i)
               cell_rhs(i) += fe_face_points[u].value(i, q) * traction_q * fe_face_points.JxW(q);

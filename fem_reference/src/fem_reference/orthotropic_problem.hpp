@@ -35,10 +35,10 @@
 
 #include <Eigen/Core>
 #include <functional>
-#include <string>
-#include <utility>
 #include <map>
 #include <set>
+#include <string>
+#include <utility>
 #include <vector>
 
 #include "fem_reference/amg_cg_solver.hpp"
@@ -125,7 +125,7 @@ class OrthotropicProblem {
     std::size_t handle;  // index into RunResult::handles
     Eigen::Vector3d value = Eigen::Vector3d::Zero();
     const wood::Load* load = nullptr;  // nullptr for clamps
-    const wood::Box* box = nullptr;  // nullptr for a physical group region
+    const wood::Box* box = nullptr;    // nullptr for a physical group region
     std::set<dealii::types::global_dof_index> group_dofs;  // physical group: its DoFs (relevant)
     std::vector<dealii::types::global_dof_index> dofs;  // locally relevant
   };

@@ -272,8 +272,9 @@ Model build_lattice_model(const wood::Scene& scene, const Numerics& numerics) {
                              "].physical_group: pbdwood selects regions by box only until the "
                              "mesh preprocessing lands");
   if (scene.fibers.type != wood::FiberField::Type::uniform)
-    throw wood::SceneError(file + ": fibers.type: pbdwood supports only uniform fibres until the "
-                                  "preprocessing of non-uniform grain lands");
+    throw wood::SceneError(file +
+                           ": fibers.type: pbdwood supports only uniform fibres until the "
+                           "preprocessing of non-uniform grain lands");
   if (scene.geometry.type != wood::Geometry::Type::box)
     throw wood::SceneError(file + ": geometry.type: pbdwood fills only boxes until the mesh "
                                   "preprocessing lands");
