@@ -25,8 +25,9 @@ Model beam(int n, Numerics& numerics) {
   const int side = std::max(2, static_cast<int>(std::round(std::cbrt(n / 10.0))));
   const double h = 0.01;
   std::ostringstream text;
-  text << R"({"name": "bench", "geometry": {"type": "box", "size": [)" << 10 * side * h << ", " << side * h
-       << ", " << side * h << R"(]}, "fibers": {"type": "uniform", "L": [1, 0, 0], "R": [0, 1, 0]},
+  text << R"({"name": "bench", "geometry": {"type": "box", "size": [)" << 10 * side * h << ", "
+       << side * h << ", " << side * h
+       << R"(]}, "fibers": {"type": "uniform", "L": [1, 0, 0], "R": [0, 1, 0]},
           "material": {"preset": "sitka-spruce"},
           "supports": [{"name": "root", "type": "clamp", "box": [[-1, -1, -1], [0.005, 10, 10]]}],
           "end_time_s": 1})";
@@ -71,7 +72,8 @@ void BM_RodSegmentsDirect(benchmark::State& state) {
   const double h = n.substep_s();
   for (auto _ : state) {
 #pragma omp parallel for schedule(dynamic, 4)
-    for (int r = 0; r < static_cast<int>(rods.rods.size()); ++r) solve_rod_direct(rods, r, m.particles, h);
+    for (int r = 0; r < static_cast<int>(rods.rods.size()); ++r)
+      solve_rod_direct(rods, r, m.particles, h);
     benchmark::ClobberMemory();
   }
   state.SetItemsProcessed(state.iterations() * rods.stretch_shear.size());
@@ -92,16 +94,17 @@ void BM_RodSegmentsGaussSeidel(benchmark::State& state) {
 #pragma omp for schedule(static)
         for (int k = rods.ss_colours[c]; k < rods.ss_colours[c + 1]; ++k) {
           const StretchShearConstraint& s = rods.stretch_shear[k];
-          project_stretch_shear(p.x.col(s.p0), p.x.col(s.p1), p.inv_mass[s.p0], p.inv_mass[s.p1], e.q[s.edge],
-                                e.inv_inertia[s.edge], s.rest_length, s.compliance, h, rods.lambda_ss.col(k));
+          project_stretch_shear(p.x.col(s.p0), p.x.col(s.p1), p.inv_mass[s.p0], p.inv_mass[s.p1],
+                                e.q[s.edge], e.inv_inertia[s.edge], s.rest_length, s.compliance, h,
+                                rods.lambda_ss.col(k));
         }
       }
       for (std::size_t c = 0; c + 1 < rods.bt_colours.size(); ++c) {
 #pragma omp for schedule(static)
         for (int k = rods.bt_colours[c]; k < rods.bt_colours[c + 1]; ++k) {
           const BendTwistConstraint& b = rods.bend_twist[k];
-          project_bend_twist(e.q[b.e0], e.inv_inertia[b.e0], e.q[b.e1], e.inv_inertia[b.e1], b.rest_darboux,
-                             b.compliance, h, rods.lambda_bt.col(k));
+          project_bend_twist(e.q[b.e0], e.inv_inertia[b.e0], e.q[b.e1], e.inv_inertia[b.e1],
+                             b.rest_darboux, b.compliance, h, rods.lambda_bt.col(k));
         }
       }
     }
@@ -113,17 +116,22 @@ void BM_RodSegmentsGaussSeidel(benchmark::State& state) {
 /// Bytes held by the model's arrays, per particle (capacity, not size, of every container).
 double model_bytes(const Model& m) {
   auto mat = [](const auto& a) { return double(a.size()) * sizeof(double); };
-  auto vec = [](const auto& v) { return double(v.capacity()) * sizeof(typename std::decay_t<decltype(v)>::value_type); };
+  auto vec = [](const auto& v) {
+    return double(v.capacity()) * sizeof(typename std::decay_t<decltype(v)>::value_type);
+  };
   const Particles& p = m.particles;
-  double b = mat(p.rest_x) + mat(p.x) + mat(p.x_prev) + mat(p.v) + mat(p.omega) + mat(p.force) + mat(p.mass) +
-             mat(p.inv_mass) + mat(p.radius) + mat(p.inv_inertia) + vec(p.rest_q) + vec(p.q) + vec(p.q_prev);
+  double b = mat(p.rest_x) + mat(p.x) + mat(p.x_prev) + mat(p.v) + mat(p.omega) + mat(p.force) +
+             mat(p.mass) + mat(p.inv_mass) + mat(p.radius) + mat(p.inv_inertia) + vec(p.rest_q) +
+             vec(p.q) + vec(p.q_prev);
   const ShapeMatchingGroups& G = m.groups;
-  b += vec(G.offsets) + vec(G.members) + vec(G.centre) + mat(G.rest_offset) + mat(G.lambda_x) + mat(G.lambda_q) +
-       mat(G.kappa) + vec(G.rest_frame) + vec(G.rest_moment_inv) + vec(G.rotation) + vec(G.colour_offsets);
+  b += vec(G.offsets) + vec(G.members) + vec(G.centre) + mat(G.rest_centroid) + mat(G.lambda_x) +
+       mat(G.lambda_q) + mat(G.kappa) + vec(G.rest_frame) + vec(G.rest_moment_inv) +
+       vec(G.rotation) + vec(G.colour_offsets);
   const RodSet& r = m.rods;
-  b += vec(r.edges.rest_q) + vec(r.edges.q) + vec(r.edges.q_prev) + mat(r.edges.omega) + mat(r.edges.inertia) +
-       mat(r.edges.inv_inertia) + mat(r.edges.torque) + vec(r.stretch_shear) + vec(r.bend_twist) + vec(r.coupling) +
-       mat(r.lambda_ss) + mat(r.lambda_bt) + mat(r.lambda_c) + vec(r.rods) + vec(r.chain) + vec(r.items) +
+  b += vec(r.edges.rest_q) + vec(r.edges.q) + vec(r.edges.q_prev) + mat(r.edges.omega) +
+       mat(r.edges.inertia) + mat(r.edges.inv_inertia) + mat(r.edges.torque) +
+       vec(r.stretch_shear) + vec(r.bend_twist) + vec(r.coupling) + mat(r.lambda_ss) +
+       mat(r.lambda_bt) + mat(r.lambda_c) + vec(r.rods) + vec(r.chain) + vec(r.items) +
        vec(r.item_offsets);
   return b;
 }

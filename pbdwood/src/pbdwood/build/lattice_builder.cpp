@@ -81,7 +81,7 @@ void build_groups(Model& model, const Eigen::Matrix3Xi& index) {
     G.centre.push_back(g);
   }
   const int m = G.member_count(), ng = G.size();
-  G.rest_offset.setZero(3, m);
+  G.rest_centroid.setZero(3, ng);
   G.lambda_x.setZero(3, m);
   G.lambda_q.setZero(3, m);
   G.kappa.setZero(3, ng);
@@ -103,8 +103,8 @@ void finish_model(Model& model, const Eigen::Matrix3Xi& lattice_index,
   const double cell_volume = h.prod();
 
   // Fibre frame at every particle (uniform fields today; curved fields come with preprocessing).
-  const Eigen::Matrix3d frame0 = p.rest_q.empty() ? Eigen::Matrix3d::Identity()
-                                                  : p.rest_q[0].toRotationMatrix();
+  const Eigen::Matrix3d frame0 =
+      p.rest_q.empty() ? Eigen::Matrix3d::Identity() : p.rest_q[0].toRotationMatrix();
 
   if (parts.groups) {
     build_groups(model, lattice_index);
@@ -118,11 +118,11 @@ void finish_model(Model& model, const Eigen::Matrix3Xi& lattice_index,
         M += p.mass[G.members[k]];
       }
       c0 /= M;
+      G.rest_centroid.col(g) = c0;
       Eigen::Matrix3d S = Eigen::Matrix3d::Zero();
       for (int k = b; k < e; ++k) {
-        const int i = G.members[k];
-        G.rest_offset.col(k) = p.rest_x.col(i) - c0;
-        S.noalias() += p.mass[i] * G.rest_offset.col(k) * G.rest_offset.col(k).transpose();
+        const Eigen::Vector3d r = G.rest_offset(p.rest_x, g, k);
+        S.noalias() += p.mass[G.members[k]] * r * r.transpose();
       }
       const Eigen::Matrix3d Q0 = p.rest_q[G.centre[g]].toRotationMatrix();
       G.rest_frame[g] = Q0;
@@ -165,8 +165,12 @@ void finish_model(Model& model, const Eigen::Matrix3Xi& lattice_index,
   };
 
   using Item = RodChainItem;
-  auto ss_item = [&]() { return Item{Item::Kind::stretch_shear, static_cast<int>(rods.stretch_shear.size()) - 1}; };
-  auto bt_item = [&]() { return Item{Item::Kind::bend_twist, static_cast<int>(rods.bend_twist.size()) - 1}; };
+  auto ss_item = [&]() {
+    return Item{Item::Kind::stretch_shear, static_cast<int>(rods.stretch_shear.size()) - 1};
+  };
+  auto bt_item = [&]() {
+    return Item{Item::Kind::bend_twist, static_cast<int>(rods.bend_twist.size()) - 1};
+  };
   for (const auto& chain : rod_chains) {
     if (chain.size() < 2) continue;
     Rod rod{static_cast<int>(rods.chain.size()), static_cast<int>(chain.size())};
@@ -238,30 +242,44 @@ void finish_model(Model& model, const Eigen::Matrix3Xi& lattice_index,
     array.swap(sorted);
     return moved_to;
   };
-  const std::vector<int> ss_moved = reorder(rods.stretch_shear, rods.ss_colours, [&](int k, std::vector<int>& out) {
-    const auto& c = rods.stretch_shear[k];
-    out.insert(out.end(), {c.p0, c.p1, n + c.edge});
-  });
-  const std::vector<int> bt_moved = reorder(rods.bend_twist, rods.bt_colours, [&](int k, std::vector<int>& out) {
-    const auto& c = rods.bend_twist[k];
-    out.insert(out.end(), {n + c.e0, n + c.e1});
-  });
+  const std::vector<int> ss_moved =
+      reorder(rods.stretch_shear, rods.ss_colours, [&](int k, std::vector<int>& out) {
+        const auto& c = rods.stretch_shear[k];
+        out.insert(out.end(), {c.p0, c.p1, n + c.edge});
+      });
+  const std::vector<int> bt_moved =
+      reorder(rods.bend_twist, rods.bt_colours, [&](int k, std::vector<int>& out) {
+        const auto& c = rods.bend_twist[k];
+        out.insert(out.end(), {n + c.e0, n + c.e1});
+      });
   reorder(rods.coupling, rods.c_colours, [&](int k, std::vector<int>& out) {
     const auto& c = rods.coupling[k];
     out.insert(out.end(), {c.particle, n + c.edge});
   });
   for (RodChainItem& item : rods.items)
-    item.index = item.kind == RodChainItem::Kind::stretch_shear ? ss_moved[item.index] : bt_moved[item.index];
+    item.index = item.kind == RodChainItem::Kind::stretch_shear ? ss_moved[item.index]
+                                                                : bt_moved[item.index];
   rods.lambda_ss.setZero(3, rods.stretch_shear.size());
   rods.lambda_bt.setZero(3, rods.bend_twist.size());
   rods.lambda_c.setZero(3, rods.coupling.size());
+
+  // The arrays grown by push_back keep up to half their capacity unused; the model is built once.
+  ShapeMatchingGroups& G = model.groups;
+  for (auto* v : {&G.offsets, &G.members, &G.centre, &G.colour_offsets, &rods.chain,
+                  &rods.item_offsets, &rods.ss_colours, &rods.bt_colours, &rods.c_colours})
+    v->shrink_to_fit();
+  for (auto* v : {&rods.edges.rest_q, &rods.edges.q, &rods.edges.q_prev}) v->shrink_to_fit();
+  rods.edges.fixed.shrink_to_fit();
+  rods.rods.shrink_to_fit();
+  rods.items.shrink_to_fit();
 }
 
 Model build_lattice_model(const wood::Scene& scene, const Numerics& numerics) {
   const std::string file = scene.file.string();
   if (scene.geometry.type != wood::Geometry::Type::box)
-    throw wood::SceneError(file + ": geometry.type: pbdwood fills only boxes until the mesh "
-                                  "preprocessing lands");
+    throw wood::SceneError(file +
+                           ": geometry.type: pbdwood fills only boxes until the mesh "
+                           "preprocessing lands");
   Model model;
   model.material = scene.material;
   model.gravity = scene.gravity;
@@ -300,7 +318,8 @@ Model build_lattice_model(const wood::Scene& scene, const Numerics& numerics) {
   for (int i = 0; i < cells[0]; ++i)
     for (int j = 0; j < cells[1]; ++j)
       for (int k = 0; k < cells[2]; ++k) {
-        const Eigen::Vector3d s = smin + (Eigen::Vector3d(i, j, k).array() + 0.5).matrix().cwiseProduct(h);
+        const Eigen::Vector3d s =
+            smin + (Eigen::Vector3d(i, j, k).array() + 0.5).matrix().cwiseProduct(h);
         const Eigen::Vector3d x = F * s;
         if (!box.contains(x)) continue;
         Eigen::Vector3d offset(jitter(rng), jitter(rng), jitter(rng));
@@ -349,7 +368,8 @@ Model build_lattice_model(const wood::Scene& scene, const Numerics& numerics) {
     const wood::Load& load = scene.loads[l];
     Handle hd;
     hd.name = load.name;
-    hd.kind = load.type == wood::Load::Type::force ? Handle::Kind::force : Handle::Kind::displacement;
+    hd.kind =
+        load.type == wood::Load::Type::force ? Handle::Kind::force : Handle::Kind::displacement;
     hd.particles = select(load.box, region_key("loads", l));
     hd.value = load.value;
     hd.ramp_s = load.ramp_s;

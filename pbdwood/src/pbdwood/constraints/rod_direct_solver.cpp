@@ -1,10 +1,10 @@
 #include "pbdwood/constraints/rod_direct_solver.hpp"
 
-#include <Eigen/Cholesky>
 #include <cmath>
 #include <vector>
 
 #include "pbdwood/constraints/cosserat.hpp"
+#include "pbdwood/constraints/kernel_dispatch.hpp"
 #include "pbdwood/model/quaternion.hpp"
 
 namespace pbdwood {
@@ -26,6 +26,31 @@ struct Jacobian {
   }
 };
 
+/// Cholesky factor L of a symmetric positive definite 3x3 matrix (its lower triangle is read) and
+/// the inverse of L, in closed form (Golub and Van Loan, sec. 4.2.5, unrolled; the inverse of a
+/// lower triangular matrix by forward substitution on the identity). False unless positive
+/// definite.
+[[gnu::always_inline]] inline bool cholesky3(const Eigen::Matrix3d& D, Eigen::Matrix3d& L,
+                                             Eigen::Matrix3d& L_inv) {
+  const double d00 = D(0, 0);
+  if (!(d00 > 0)) return false;
+  const double l00 = std::sqrt(d00), i00 = 1.0 / l00;
+  const double l10 = D(1, 0) * i00, l20 = D(2, 0) * i00;
+  const double d11 = D(1, 1) - l10 * l10;
+  if (!(d11 > 0)) return false;
+  const double l11 = std::sqrt(d11), i11 = 1.0 / l11;
+  const double l21 = (D(2, 1) - l20 * l10) * i11;
+  const double d22 = D(2, 2) - l20 * l20 - l21 * l21;
+  if (!(d22 > 0)) return false;
+  const double l22 = std::sqrt(d22), i22 = 1.0 / l22;
+  L << l00, 0, 0, l10, l11, 0, l20, l21, l22;
+  const double i10 = -l10 * i00 * i11;
+  const double i21 = -l21 * i11 * i22;
+  const double i20 = -(l20 * i00 + l21 * i10) * i22;
+  L_inv << i00, 0, 0, i10, i11, 0, i20, i21, i22;
+  return true;
+}
+
 /// Block Cholesky of a symmetric positive definite matrix with 3x3 blocks and block half-
 /// bandwidth 2: A = L L^T, block row a of L holding L(a,a-2), L(a,a-1), L(a,a) (Golub and Van
 /// Loan, Matrix Computations, 4th ed., sec. 4.3, blocked). The inverse of each diagonal block is
@@ -41,7 +66,7 @@ class BlockBandCholesky {
   /// A(a, a - k) for k = 0, 1, 2 (the lower blocks; A(a, a) must be symmetric).
   Eigen::Matrix3d& block(int a, int k) { return m_A[3 * static_cast<std::size_t>(a) + k]; }
 
-  bool factor() {
+  [[gnu::always_inline]] bool factor() {
     for (int a = 0; a < m_n; ++a) {
       Eigen::Matrix3d D = block(a, 0);
       if (a >= 2) {
@@ -54,15 +79,12 @@ class BlockBandCholesky {
         L(a, 1) = B * m_inv[a - 1].transpose();
         D.noalias() -= L(a, 1) * L(a, 1).transpose();
       }
-      Eigen::LLT<Eigen::Matrix3d> llt(D);
-      if (llt.info() != Eigen::Success) return false;
-      L(a, 0) = llt.matrixL();
-      m_inv[a] = L(a, 0).triangularView<Eigen::Lower>().solve(Eigen::Matrix3d::Identity());
+      if (!cholesky3(D, L(a, 0), m_inv[a])) return false;
     }
     return true;
   }
   /// Solves A x = b in place; b holds 3 entries per block.
-  void solve(std::vector<Eigen::Vector3d>& b) const {
+  [[gnu::always_inline]] void solve(std::vector<Eigen::Vector3d>& b) const {
     for (int a = 0; a < m_n; ++a) {
       Eigen::Vector3d r = b[a];
       if (a >= 1) r.noalias() -= L(a, 1) * b[a - 1];
@@ -92,22 +114,19 @@ struct Workspace {
   BlockBandCholesky matrix;
 };
 
-Eigen::Matrix3d cross_matrix(const Eigen::Vector3d& v) {
-  Eigen::Matrix3d m;
-  m << 0, -v.z(), v.y(), v.z(), 0, -v.x(), -v.y(), v.x(), 0;
-  return m;
-}
-
 }  // namespace
 
-void solve_rod_direct(RodSet& rods, int r, Particles& p, double dt) {
+PBDWOOD_KERNEL void solve_rod_direct(RodSet& rods, int r, Particles& p, double dt) {
   thread_local Workspace ws;
   const int begin = rods.item_offsets[r], end = rods.item_offsets[r + 1];
   const int m = end - begin;
   if (m == 0) return;
   const int n_particles = p.size();
   RodEdges& edges = rods.edges;
-  ws.jac.assign(m, Jacobian{});
+  // resize, not assign: the workspace keeps its storage from rod to rod, and only count needs
+  // resetting (the blocks are written before they are read).
+  ws.jac.resize(m);
+  for (Jacobian& jac : ws.jac) jac.count = 0;
   ws.alpha_t.resize(m);
   ws.sign.assign(m, 1.0);
   ws.rhs.resize(m);
@@ -125,7 +144,12 @@ void solve_rod_direct(RodSet& rods, int r, Particles& p, double dt) {
       const Eigen::Matrix3d Rt_l = R.transpose() / s.rest_length;
       jac.add(s.p0, p.inv_mass[s.p0], -Rt_l);
       jac.add(s.p1, p.inv_mass[s.p1], Rt_l);
-      jac.add(n_particles + s.edge, edges.inv_inertia[s.edge], R.transpose() * cross_matrix(R.col(2)));
+      // dC/dtheta = R^T [d3]x, whose row a is (d_a x d3)^T: rows -d2, d1, 0 (d3 x d3 = 0).
+      Eigen::Matrix3d Jq;
+      Jq.row(0) = -R.col(1).transpose();
+      Jq.row(1) = R.col(0).transpose();
+      Jq.row(2).setZero();
+      jac.add(n_particles + s.edge, edges.inv_inertia[s.edge], Jq);
       ws.alpha_t[a] = s.compliance * inv_dt2;
       lambda = rods.lambda_ss.col(item.index);
     } else {

@@ -9,8 +9,10 @@
 
 namespace pbdwood {
 
-inline void extract_rotation(const Eigen::Matrix3d& A, Eigen::Quaterniond& q, int max_iterations,
-                             double tolerance = 1e-12) {
+// Always inlined so that it is compiled for the clone of the kernel that calls it
+// (constraints/kernel_dispatch.hpp).
+[[gnu::always_inline]] inline void extract_rotation(const Eigen::Matrix3d& A, Eigen::Quaterniond& q,
+                                                    int max_iterations, double tolerance = 1e-12) {
   for (int it = 0; it < max_iterations; ++it) {
     const Eigen::Matrix3d R = q.toRotationMatrix();
     const Eigen::Vector3d omega_num =

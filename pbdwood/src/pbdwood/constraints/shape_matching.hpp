@@ -15,11 +15,14 @@ Eigen::Matrix3d group_moment_matrix(const ShapeMatchingGroups& groups, int g, co
 /// rotation of A (warm-started in groups.rotation[g]). The error e_i = x_i - g_i is resolved in
 /// the rotated fibre frame Q = R Q0, one XPBD constraint per axis a with compliance
 /// alpha = 1 / (kappa_a m_i) (Macklin et al. 2016, "XPBD", eq. 18):
-///   dlambda = (-C - alpha~ lambda) / (w_i + alpha~),  alpha~ = alpha / dt^2,  dx_i = w_i Q dlambda.
+///   dlambda = (-C - alpha~ lambda) / (w_i + alpha~),  alpha~ = alpha / dt^2,  dx_i = w_i Q
+///   dlambda.
 /// The orientation goal uses kappa_q = mean(kappa) and the particle inertia in the same way.
-/// Multipliers must be zeroed at the start of each substep.
+/// Multipliers start each substep at zero: pass first_iteration = true in the substep's first
+/// iteration and the kernel takes them as zero (the solver then needs no zeroing pass over the
+/// 6 doubles per member), or zero them beforehand.
 void project_shape_matching_group(ShapeMatchingGroups& groups, int g, Particles& p, double dt,
-                                  int rotation_iterations);
+                                  int rotation_iterations, bool first_iteration = false);
 
 /// Deformation gradient of group g by least squares, F = (sum m (x - c) r^T)(sum m r r^T)^-1.
 Eigen::Matrix3d group_deformation_gradient(const ShapeMatchingGroups& groups, int g,

@@ -9,10 +9,14 @@ using Eigen::Vector3d;
 
 /// q <- normalize(q + 0.5 * (dtheta, 0) (x) q): first-order update by a world-frame rotation
 /// vector dtheta (Müller and Chentanez 2011, eq. 2; Kugelstadt and Schömer 2016, eq. 33).
-inline void rotate_by(Quaterniond& q, const Vector3d& dtheta) {
-  const Quaterniond d(0.0, dtheta.x(), dtheta.y(), dtheta.z());
-  Quaterniond dq = d * q;
-  q.coeffs() += 0.5 * dq.coeffs();
+// Always inlined so that it is compiled for the clone of the kernel that calls it
+// (constraints/kernel_dispatch.hpp).
+[[gnu::always_inline]] inline void rotate_by(Quaterniond& q, const Vector3d& dtheta) {
+  // (dtheta, 0) (x) q = (q_w dtheta + dtheta x q_v,  -dtheta . q_v), without the zero products.
+  const Vector3d dv = q.w() * dtheta + dtheta.cross(q.vec());
+  const double dw = -dtheta.dot(q.vec());
+  q.vec() += 0.5 * dv;
+  q.w() += 0.5 * dw;
   q.normalize();
 }
 

@@ -15,6 +15,10 @@ Solver::Solver(Model& model, Numerics numerics)
     : m_model(model),
       m_numerics(std::move(numerics)),
       m_parallel(model.particles.size() >= kParallelThreshold) {
+  m_handle_constraints.reserve(m_model.handles.size());
+  for (const Handle& hd : m_model.handles)
+    m_handle_constraints.push_back(hd.kinematic() ? handle_constraints(m_model, hd)
+                                                  : HandleConstraints{});
   const Energies e = energies();
   m_energy_bound = e.kinetic + e.elastic;
 }
@@ -121,8 +125,7 @@ void Solver::project(double h) {
   rods.lambda_ss.setZero();
   rods.lambda_bt.setZero();
   rods.lambda_c.setZero();
-  groups.lambda_x.setZero();
-  groups.lambda_q.setZero();
+  // The group multipliers (6 doubles per member) are zeroed by the kernel in the first iteration.
   const int rot_it = m_numerics.rotation_iterations;
   const bool direct_rods = m_numerics.rod_solver == Numerics::RodSolver::direct;
   const GroundPlane ground = m_model.ground;
@@ -134,38 +137,38 @@ void Solver::project(double h) {
 #pragma omp for schedule(dynamic, 4)
       for (int r = 0; r < static_cast<int>(rods.rods.size()); ++r) solve_rod_direct(rods, r, p, h);
     } else {
-    for (std::size_t c = 0; c + 1 < rods.ss_colours.size(); ++c) {
+      for (std::size_t c = 0; c + 1 < rods.ss_colours.size(); ++c) {
 #pragma omp for schedule(static)
-      for (int k = rods.ss_colours[c]; k < rods.ss_colours[c + 1]; ++k) {
-        const StretchShearConstraint& s = rods.stretch_shear[k];
-        project_stretch_shear(p.x.col(s.p0), p.x.col(s.p1), p.inv_mass[s.p0], p.inv_mass[s.p1],
-                              edges.q[s.edge], edges.inv_inertia[s.edge], s.rest_length,
-                              s.compliance, h, rods.lambda_ss.col(k));
+        for (int k = rods.ss_colours[c]; k < rods.ss_colours[c + 1]; ++k) {
+          const StretchShearConstraint& s = rods.stretch_shear[k];
+          project_stretch_shear(p.x.col(s.p0), p.x.col(s.p1), p.inv_mass[s.p0], p.inv_mass[s.p1],
+                                edges.q[s.edge], edges.inv_inertia[s.edge], s.rest_length,
+                                s.compliance, h, rods.lambda_ss.col(k));
+        }
       }
-    }
-    for (std::size_t c = 0; c + 1 < rods.bt_colours.size(); ++c) {
+      for (std::size_t c = 0; c + 1 < rods.bt_colours.size(); ++c) {
 #pragma omp for schedule(static)
-      for (int k = rods.bt_colours[c]; k < rods.bt_colours[c + 1]; ++k) {
-        const BendTwistConstraint& b = rods.bend_twist[k];
-        project_bend_twist(edges.q[b.e0], edges.inv_inertia[b.e0], edges.q[b.e1],
-                           edges.inv_inertia[b.e1], b.rest_darboux, b.compliance, h,
-                           rods.lambda_bt.col(k));
+        for (int k = rods.bt_colours[c]; k < rods.bt_colours[c + 1]; ++k) {
+          const BendTwistConstraint& b = rods.bend_twist[k];
+          project_bend_twist(edges.q[b.e0], edges.inv_inertia[b.e0], edges.q[b.e1],
+                             edges.inv_inertia[b.e1], b.rest_darboux, b.compliance, h,
+                             rods.lambda_bt.col(k));
+        }
       }
-    }
     }  // Gauss-Seidel rods
     for (std::size_t c = 0; c + 1 < rods.c_colours.size(); ++c) {
 #pragma omp for schedule(static)
       for (int k = rods.c_colours[c]; k < rods.c_colours[c + 1]; ++k) {
         const CouplingConstraint& cc = rods.coupling[k];
         project_orientation_coupling(p.q[cc.particle], p.inv_inertia[cc.particle], edges.q[cc.edge],
-                                     edges.inv_inertia[cc.edge], cc.rest_relative, cc.compliance,
-                                     h, rods.lambda_c.col(k));
+                                     edges.inv_inertia[cc.edge], cc.rest_relative, cc.compliance, h,
+                                     rods.lambda_c.col(k));
       }
     }
     for (std::size_t c = 0; c + 1 < groups.colour_offsets.size(); ++c) {
 #pragma omp for schedule(static)
       for (int g = groups.colour_offsets[c]; g < groups.colour_offsets[c + 1]; ++g)
-        project_shape_matching_group(groups, g, p, h, rot_it);
+        project_shape_matching_group(groups, g, p, h, rot_it, it == 0);
     }
     if (ground.enabled) {
 #pragma omp for schedule(static)
@@ -233,8 +236,8 @@ void Solver::check_state() const {
     for (int i = 0; i < p.size(); ++i)
       if (p.v.col(i).norm() > vmax) vmax = p.v.col(i).norm(), worst = i;
     std::ostringstream msg;
-    msg << "numerical blow-up at step " << step << " (t = " << m_time << " s): kinetic energy " << total
-        << " J exceeds twice the energy put in (" << 0.5 * (bound - 1e-9)
+    msg << "numerical blow-up at step " << step << " (t = " << m_time << " s): kinetic energy "
+        << total << " J exceeds twice the energy put in (" << 0.5 * (bound - 1e-9)
         << " J); fastest particle " << worst << " at rest position ("
         << p.rest_x.col(worst).transpose() << "), |v| = " << vmax << " m/s";
     throw BlowUpError(msg.str());
@@ -282,8 +285,7 @@ HandleState Solver::handle_state(int k) const {
   if (hd.kind == Handle::Kind::force) {
     s.reaction = hd.ramp_factor(m_time) * hd.value;
   } else {
-    const Eigen::Matrix3Xd f = constraint_forces(m_model, m_numerics.substep_s());
-    for (int i : hd.particles) s.reaction -= f.col(i);
+    s.reaction = -constraint_force_sum(m_model, m_numerics.substep_s(), m_handle_constraints[k]);
   }
   return s;
 }

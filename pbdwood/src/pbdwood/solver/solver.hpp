@@ -6,6 +6,7 @@
 // "Small steps in physics simulation").
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 #include "pbdwood/model/model.hpp"
 #include "pbdwood/solver/numerics.hpp"
@@ -19,15 +20,26 @@ class BlowUpError : public std::runtime_error {
 };
 
 struct Energies {
-  double kinetic = 0;  ///< translational + rotational, particles and rod edges [J]
-  double elastic = 0;  ///< sum of 1/2 C^T alpha^-1 C over every constraint [J]
+  double kinetic = 0;        ///< translational + rotational, particles and rod edges [J]
+  double elastic = 0;        ///< sum of 1/2 C^T alpha^-1 C over every constraint [J]
   double external_work = 0;  ///< work done on the body by loads and gravity since t = 0 [J]
 };
 
 struct HandleState {
   Eigen::Vector3d displacement = Eigen::Vector3d::Zero();  ///< mean over the handle's particles [m]
-  Eigen::Vector3d reaction = Eigen::Vector3d::Zero();      ///< force the handle exerts on the body [N]
+  Eigen::Vector3d reaction = Eigen::Vector3d::Zero();  ///< force the handle exerts on the body [N]
 };
+
+/// The constraints that exert force on a set of particles (a handle's), so that its reaction is
+/// summed over them alone rather than over every constraint of the model.
+struct HandleConstraints {
+  std::vector<int> particles;      ///< the handle's particles, sorted
+  std::vector<int> stretch_shear;  ///< stretch-shear constraints with an end among them
+  std::vector<int> groups;         ///< shape-matching groups with a member among them
+};
+
+/// Finds the constraints acting on the particles of `handle` (one pass over the model).
+HandleConstraints handle_constraints(const Model& model, const Handle& handle);
 
 class Solver {
  public:
@@ -71,11 +83,16 @@ class Solver {
   double m_external_work = 0;
   double m_energy_bound = 0;
   bool m_parallel = false;
+  std::vector<HandleConstraints> m_handle_constraints;  ///< per handle, for its reaction
 };
 
 /// Per-particle constraint forces (3xN) implied by the last substep's multipliers,
 /// f = sum_j grad C_j lambda_j / h^2 (Macklin et al. 2016, sec. 4), with the shape-matching
 /// centroid term so that every constraint's forces sum to zero.
 Eigen::Matrix3Xd constraint_forces(const Model& model, double h);
+
+/// sum_{i in on.particles} constraint_forces(model, h).col(i), visiting only the constraints of
+/// `on` (the same forces, summed in a different order).
+Eigen::Vector3d constraint_force_sum(const Model& model, double h, const HandleConstraints& on);
 
 }  // namespace pbdwood
