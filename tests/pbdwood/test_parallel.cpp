@@ -40,5 +40,39 @@ TEST(Parallel, OneAndTwoThreadsGiveTheSameState) {
   EXPECT_LT(one.row(2).minCoeff(), 0.005 - 1e-9);
 }
 
+// A handle's reaction is summed over the constraints that touch its particles only
+// (constraint_force_sum); it must equal the sum of the full per-particle forces over the handle.
+// The two sum the same terms in a different order, so they agree to round-off: a few ulps times
+// the number of terms (at most 19 group members x 19 groups + 2 rod segments per particle, ~400)
+// times the largest term, bounded here by 1e-12 of the sum of |f_i| over the handle.
+TEST(HandleReaction, RestrictedSumEqualsTheFullForceField) {
+  const wood::Scene scene = test::beam_scene(
+      "[0.1, 0.03, 0.03]",
+      R"("supports": [{"name": "root", "type": "clamp", "box": [[-1, -1, -1], [0.01, 1, 1]]}],
+         "loads": [{"name": "tip", "type": "displacement", "box": [[0.09, -1, -1], [1, 1, 1]],
+                    "value": [0, 0, -1e-4], "ramp_s": 0.001}],
+         "end_time_s": 1)");
+  Numerics n;
+  n.spacing_m = 0.01;
+  n.substeps = 10;
+  n.iterations = 2;
+  Model model = build_lattice_model(scene, n);
+  Solver solver(model, n);
+  for (int f = 0; f < 2; ++f) solver.step();
+  const Eigen::Matrix3Xd f = constraint_forces(model, n.substep_s());
+  for (int k = 0; k < 2; ++k) {
+    Eigen::Vector3d full = Eigen::Vector3d::Zero();
+    double magnitude = 0;
+    for (int i : model.handles[k].particles) {
+      full -= f.col(i);
+      magnitude += f.col(i).norm();
+    }
+    const Eigen::Vector3d restricted = solver.handle_state(k).reaction;
+    // The displaced tip must be pushing back, so the comparison is not of two zeros.
+    EXPECT_GT(full.norm(), 1.0) << model.handles[k].name;
+    EXPECT_LE((restricted - full).norm(), 1e-12 * magnitude) << model.handles[k].name;
+  }
+}
+
 }  // namespace
 }  // namespace pbdwood

@@ -96,10 +96,11 @@ void apply_bend_twist(Eigen::Quaterniond& q0, double wq0, Eigen::Quaterniond& q1
   if (wq1 > 0) rotate_by(q1, wq1 * dtheta);
 }
 
-void project_orientation_coupling(Eigen::Quaterniond& qp, double wp, Eigen::Quaterniond& qe,
-                                  double we, const Eigen::Quaterniond& rest_relative,
-                                  double compliance, double dt,
-                                  Eigen::Ref<Eigen::Vector3d> lambda) {
+PBDWOOD_KERNEL void project_orientation_coupling(Eigen::Quaterniond& qp, double wp,
+                                                 Eigen::Quaterniond& qe, double we,
+                                                 const Eigen::Quaterniond& rest_relative,
+                                                 double compliance, double dt,
+                                                 Eigen::Ref<Eigen::Vector3d> lambda) {
   const Eigen::Vector3d theta = rotation_difference(qp * rest_relative, qe);
   const double alpha_t = compliance / (dt * dt);
   const double denom = wp + we + alpha_t;
