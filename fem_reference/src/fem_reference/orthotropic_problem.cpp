@@ -147,6 +147,12 @@ void OrthotropicProblem<dim>::setup_quadrature_point_history() {
 
   FEValues<dim> fe_values(m_mapping, m_fe, m_quadrature, update_quadrature_points);
   double h_max = 0;
+  // The rank-4 basis transformation is the costly part of this loop (~1e6 points at 1 M DoFs).
+  // Fibre fields repeat their frame over whole regions (uniform in every scene so far), so the
+  // stiffness of the last frame seen is reused whenever the frame is exactly the same.
+  Tensor<2, dim> last_Q;
+  SymmetricTensor<4, dim> last_C;
+  bool have_last = false;
   for (const auto& cell : m_dof_handler.active_cell_iterators()) {
     if (!cell->is_locally_owned()) continue;
     m_qp_data.initialize(cell, m_quadrature.size());
@@ -158,7 +164,12 @@ void OrthotropicProblem<dim>::setup_quadrature_point_history() {
     for (unsigned int q = 0; q < m_quadrature.size(); ++q) {
       PointHistory& h = data[q]->committed;
       h.Q = frame_to_tensor(m_scene.fibers.frame_at(to_eigen(fe_values.quadrature_point(q))));
-      h.C_world = rotate_to_world(C_material, h.Q);
+      if (!have_last || h.Q != last_Q) {
+        last_C = rotate_to_world(C_material, h.Q);
+        last_Q = h.Q;
+        have_last = true;
+      }
+      h.C_world = last_C;
       h.stress = 0;
       h.h = h_cell;
       data[q]->trial = h;
@@ -348,7 +359,23 @@ void OrthotropicProblem<dim>::assemble_system(const double time, const bool with
   Vector<double> cell_rhs(n_dofs);
   std::vector<types::global_dof_index> dofs(n_dofs);
   std::vector<SymmetricTensor<2, dim>> strains(n_q);
-  std::vector<SymmetricTensor<2, dim>> sym_grad(n_dofs), C_sym_grad(n_dofs);
+
+  // The element is FESystem(FE_Q, dim): DoF i is component c_i of scalar shape function a_i, so
+  // eps(N_i) = sym(e_c (x) grad phi_a) and, with the minor symmetries of C,
+  //   K_ij = int grad phi_a . C^(c_i c_j) grad phi_b dV,  C^(cd)_kl = C_ckdl,
+  //   eps(N_i) : sigma = (sigma grad phi_a)_c,
+  // which costs 3 multiply-adds per (i, j, q) against ~3 x 6 for the contraction of two
+  // symmetric tensors, and 9 per (b, c, d, q) for the products C^(cd) grad phi_b.
+  const unsigned int n_scalar = m_fe.base_element(0).n_dofs_per_cell();
+  std::vector<unsigned int> comp_of(n_dofs), scalar_of(n_dofs), system_of(n_scalar);
+  for (unsigned int i = 0; i < n_dofs; ++i) {
+    comp_of[i] = m_fe.system_to_component_index(i).first;
+    scalar_of[i] = m_fe.system_to_component_index(i).second;
+  }
+  for (unsigned int a = 0; a < n_scalar; ++a) system_of[a] = m_fe.component_to_system_index(0, a);
+  std::vector<Tensor<1, dim>> grad(n_scalar);
+  std::vector<double> phi(n_scalar);
+  std::vector<Tensor<1, dim>> C_grad(dim * dim * n_scalar);  // [(c dim + d) n_scalar + b]
 
   // Dead body force rho g, present in full from the first step (it is not ramped).
   Tensor<1, dim> body_force;
@@ -391,16 +418,30 @@ void OrthotropicProblem<dim>::assemble_system(const double time, const bool with
         for (const auto& [box, density] : body_loads)
           if (inside(*box, x)) b += density;
       }
-      for (unsigned int i = 0; i < n_dofs; ++i) {
-        sym_grad[i] = fe_values[u].symmetric_gradient(i, q);
-        if (with_matrix) C_sym_grad[i] = r.tangent * sym_grad[i];
+      for (unsigned int a = 0; a < n_scalar; ++a) {
+        grad[a] = fe_values.shape_grad(system_of[a], q);
+        phi[a] = fe_values.shape_value(system_of[a], q);
       }
+      const Tensor<2, dim> sigma = r.stress;
       for (unsigned int i = 0; i < n_dofs; ++i) {
         // Residual = external - internal force.
-        cell_rhs(i) += (fe_values[u].value(i, q) * b - sym_grad[i] * r.stress) * JxW;
-        if (with_matrix)
-          for (unsigned int j = 0; j <= i; ++j)
-            cell_matrix(i, j) += (sym_grad[i] * C_sym_grad[j]) * JxW;
+        const unsigned int c = comp_of[i], a = scalar_of[i];
+        cell_rhs(i) += (phi[a] * b[c] - sigma[c] * grad[a]) * JxW;
+      }
+      if (!with_matrix) continue;
+      for (unsigned int c = 0; c < dim; ++c)
+        for (unsigned int d = 0; d < dim; ++d) {
+          Tensor<2, dim> C_cd;  // C_ckdl JxW
+          for (unsigned int k = 0; k < dim; ++k)
+            for (unsigned int l = 0; l < dim; ++l) C_cd[k][l] = r.tangent[c][k][d][l] * JxW;
+          Tensor<1, dim>* out = &C_grad[(c * dim + d) * n_scalar];
+          for (unsigned int bb = 0; bb < n_scalar; ++bb) out[bb] = C_cd * grad[bb];
+        }
+      for (unsigned int i = 0; i < n_dofs; ++i) {
+        const Tensor<1, dim>& g = grad[scalar_of[i]];
+        const Tensor<1, dim>* row = &C_grad[comp_of[i] * dim * n_scalar];
+        for (unsigned int j = 0; j <= i; ++j)
+          cell_matrix(i, j) += g * row[comp_of[j] * n_scalar + scalar_of[j]];
       }
     }
     if (with_matrix)
@@ -706,6 +747,7 @@ RunResult OrthotropicProblem<dim>::run() {
   make_grid();
   setup_system();
   setup_quadrature_point_history();
+  m_result.setup_s = wall.wall_time();
   m_result.dofs = m_dof_handler.n_dofs();
   m_result.cells = m_triangulation.n_global_active_cells();
   m_result.ranks = Utilities::MPI::n_mpi_processes(m_comm);

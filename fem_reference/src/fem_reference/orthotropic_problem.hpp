@@ -82,6 +82,7 @@ struct RunResult {
   unsigned int ranks = 0, load_steps = 0;
   unsigned int newton_iterations = 0, linear_iterations = 0;
   double wall_time_s = 0, assembly_s = 0, amg_setup_s = 0, cg_solve_s = 0;
+  double setup_s = 0;  ///< mesh, DoFs, sparsity pattern, handles, quadrature-point data
   bool damage = false;         ///< the damage model was active
   bool fractured = false;      ///< some point's damage reached 0.99 (a fully softened band)
   bool stopped = false;        ///< the load path was not completed (step size below the minimum)
