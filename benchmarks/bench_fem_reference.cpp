@@ -45,7 +45,12 @@ struct Arguments {
   std::array<unsigned int, 3> cells{{150, 16, 16}};
   unsigned int degree = 2;
   double check_tolerance = -1;  // < 0: no check
-  double rtol = -1;             // < 0: the solver's default
+  // CG: ||b - A x|| <= rtol ||b||. 1e-6 rather than the library's 1e-10 (which the tests need for
+  // their 1e-8..1e-13 checks): on the 50 x 5 x 5 mesh the load-slab deflection at rtol 1e-4, 1e-6
+  // and 1e-10 agrees to 10 digits, while the discretisation error there is ~1e-4 (0.007 % change
+  // from h = 0.01 to 0.005 m, fem_reference/README.md). 1e-6 keeps two decades on the safe side
+  // of the loosest value checked and saves a third of the iterations (65 -> 42).
+  double rtol = 1e-6;
 };
 
 unsigned int positive(const std::string& text, const std::string& what) {
@@ -127,12 +132,10 @@ int main(int argc, char** argv) {
     // the elastic solver, so the damage model is off (at -50 N no point reaches a strength).
     s.load_steps = 1;
     s.damage = false;
-    if (a.rtol > 0) {
-      // Linear problem: Newton's residual after the first solve is CG's, so the Newton tolerance
-      // must not be tighter than CG's or a second, useless solve follows.
-      s.linear.relative_tolerance = a.rtol;
-      s.newton_tolerance = std::max(s.newton_tolerance, 10 * a.rtol);
-    }
+    // Linear problem: Newton's residual after the first solve is CG's, so the Newton tolerance
+    // must not be tighter than CG's or a second, useless solve follows.
+    s.linear.relative_tolerance = a.rtol;
+    s.newton_tolerance = std::max(s.newton_tolerance, 10 * a.rtol);
     if (scene.supports.empty() || scene.loads.empty())
       throw wood::SceneError(scene.file.string() + ": the benchmark needs a support and a load");
 
@@ -183,7 +186,7 @@ int main(int argc, char** argv) {
                 << std::setprecision(0) << "  peak RSS per rank [MiB] " << std::setw(7) << rss_min
                 << " .. " << rss_max << '\n'
                 << "  peak RSS summed [MiB]  " << std::setw(8) << rss_sum << '\n'
-                << std::scientific << std::setprecision(7) << "  load-slab deflection [m] "
+                << std::scientific << std::setprecision(9) << "  load-slab deflection [m] "
                 << deflection << ", Timoshenko " << timoshenko << " (clamp x = " << clamp_x
                 << ", load on [" << load_x << ", " << scene.geometry.size[0] << "]), " << std::fixed
                 << std::setprecision(3) << 100 * error << " %\n";
