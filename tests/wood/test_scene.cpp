@@ -373,6 +373,14 @@ const Case k_cases[] = {
   {"fem_degree_five", [](json& j) { j["fem"]["degree"] = 5; }, "fem.degree", "in 1..4"},
   {"fem_cells_per_m_zero", [](json& j) { j["fem"]["cells_per_m"] = 0; }, "fem.cells_per_m", "must be > 0"},
   {"fem_load_steps_zero", [](json& j) { j["fem"]["load_steps"] = 0; }, "fem.load_steps", "must be >= 1"},
+  {"cutouts_not_array", [](json& j) { j["geometry"]["cutouts"] = 1; }, "geometry.cutouts", "must be an array of boxes"},
+  {"cutout_lo_above_hi", [](json& j) { j["geometry"]["cutouts"] = {{{0.5, 0, 0}, {0.4, 0.1, 0.05}}}; }, "geometry.cutouts[0]", "lo[0]"},
+  {"cutout_flat", [](json& j) { j["geometry"]["cutouts"] = {{{0.5, 0, 0}, {0.5, 0.1, 0.05}}}; }, "geometry.cutouts[0]", "lo < hi on every axis"},
+  {"cutout_outside", [](json& j) { j["geometry"]["cutouts"] = {{{0.4, 0, 0}, {0.6, 0.1, 0.05}}, {{2, 0, 0}, {3, 0.1, 0.05}}}; }, "geometry.cutouts[1]", "does not overlap"},
+  {"cutouts_on_mesh", [](json& j) { j["geometry"] = {{"type", "mesh"}, {"file", "x"}, {"cutouts", json::array()}}; }, "geometry.cutouts", "unknown key"},
+  {"roller_without_normal", [](json& j) { j["supports"][0]["type"] = "roller"; }, "supports[0].normal", "missing required key"},
+  {"roller_zero_normal", [](json& j) { j["supports"][0]["type"] = "roller"; j["supports"][0]["normal"] = {0, 0, 0}; }, "supports[0].normal", "nonzero"},
+  {"clamp_with_normal", [](json& j) { j["supports"][0]["normal"] = {0, 0, 1}; }, "supports[0].normal", "unknown key"},
   {"fem_viscosity_negative", [](json& j) { j["fem"]["viscosity_s"] = -1e-3; }, "fem.viscosity_s", "must be >= 0"},
 };
 // clang-format on
@@ -411,4 +419,23 @@ TEST(Scene, GroundIsParsedNormalisedAndValidated) {
   expect_rejected(j.dump(), "ground.friction", "");
   j["ground"] = 3;
   expect_rejected(j.dump(), "ground", "object");
+}
+
+TEST(Scene, CutoutsAndRollersAreParsed) {
+  json j = valid_scene();
+  EXPECT_TRUE(wood::parse_scene(j.dump(), k_file).geometry.cutouts.empty());
+  j["geometry"]["cutouts"] = {{{0.45, -1, -1}, {0.55, 1, 0.05}}};
+  j["supports"][0] = {{"name", "left"}, {"type", "roller"}, {"box", {{0, 0, 0}, {0.1, 0.1, 0}}},
+                      {"normal", {0, 0, -3}}};
+  const wood::Scene s = wood::parse_scene(j.dump(), k_file);
+  ASSERT_EQ(s.geometry.cutouts.size(), 1u);
+  EXPECT_DOUBLE_EQ(s.geometry.cutouts[0].hi.z(), 0.05);
+  EXPECT_TRUE(s.geometry.removed({0.5, 0.05, 0.01}));
+  EXPECT_FALSE(s.geometry.removed({0.5, 0.05, 0.06}));
+  EXPECT_FALSE(s.geometry.removed({0.4, 0.05, 0.01}));
+  ASSERT_EQ(s.supports.size(), 1u);
+  EXPECT_EQ(s.supports[0].type, wood::Support::Type::roller);
+  EXPECT_DOUBLE_EQ(s.supports[0].normal.z(), -1.0);  // normalised
+  EXPECT_EQ(wood::parse_scene(valid_scene().dump(), k_file).supports[0].type,
+            wood::Support::Type::clamp);
 }

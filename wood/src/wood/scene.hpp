@@ -34,6 +34,14 @@ struct Geometry {
   Type type = Type::box;
   Eigen::Vector3d size = Eigen::Vector3d::Zero();  ///< box: spans from the origin to size [m]
   std::filesystem::path mesh_file;                 ///< mesh: watertight surface/volume mesh (preprocessing issue)
+  /// box: axis-aligned boxes of removed material (notches, holes); each has lo < hi on every axis
+  /// and overlaps the box with positive volume. fem_reference removes the cells whose centre lies
+  /// in one, pbdwood the particles whose lattice position does.
+  std::vector<Box> cutouts;
+  /// True if x lies in some cutout (closed boxes).
+  bool removed(const Eigen::Vector3d& x) const {
+    return std::any_of(cutouts.begin(), cutouts.end(), [&](const Box& b) { return b.contains(x); });
+  }
 };
 
 /// Fibre field. Uniform: the same orthonormal (L, R, T) everywhere, T = L x R.
@@ -51,11 +59,15 @@ struct FiberField {
   }
 };
 
+/// clamp: every displacement component of the material in the box is fixed.
+/// roller: only the component along `normal` is fixed (n . u = 0); the material slides freely in
+/// the plane normal to it, as on the rollers of a bending test.
 struct Support {
-  enum class Type { clamp };
+  enum class Type { clamp, roller };
   std::string name;
   Type type = Type::clamp;
   Box box;
+  Eigen::Vector3d normal = Eigen::Vector3d::Zero();  ///< roller only: unit vector
 };
 
 struct Load {

@@ -172,11 +172,31 @@ Geometry parse_geometry(const Context& ctx, const json& v, const std::string& pa
   const std::string type = as_string(ctx, require_key(ctx, v, "type", path), child(path, "type"));
   Geometry g;
   if (type == "box") {
-    reject_unknown_keys(ctx, v, path, {"type", "size"});
+    reject_unknown_keys(ctx, v, path, {"type", "size", "cutouts"});
     g.type = Geometry::Type::box;
     const std::string size_path = child(path, "size");
     g.size = as_vector3(ctx, require_key(ctx, v, "size", path), size_path);
     for (std::size_t i = 0; i < 3; ++i) positive(ctx, g.size[Eigen::Index(i)], index(size_path, i));
+    if (const json* cutouts = find(v, "cutouts")) {
+      const std::string list_path = child(path, "cutouts");
+      if (!cutouts->is_array())
+        fail(ctx, list_path, std::string("must be an array of boxes, got ") + cutouts->type_name());
+      for (std::size_t k = 0; k < cutouts->size(); ++k) {
+        const std::string box_path = index(list_path, k);
+        const Box b = as_box(ctx, (*cutouts)[k], box_path);
+        // A flat cutout removes no material, one outside the box neither: both are typos.
+        for (int i = 0; i < 3; ++i) {
+          if (!(b.lo[i] < b.hi[i]))
+            fail(ctx, box_path,
+                 "must have lo < hi on every axis (a flat cutout removes nothing), axis " +
+                     std::to_string(i));
+          if (!(b.lo[i] < g.size[i] && b.hi[i] > 0))
+            fail(ctx, box_path,
+                 "does not overlap the geometry box [0, size] on axis " + std::to_string(i));
+        }
+        g.cutouts.push_back(b);
+      }
+    }
   } else if (type == "mesh") {
     reject_unknown_keys(ctx, v, path, {"type", "file"});
     g.type = Geometry::Type::mesh;
@@ -329,13 +349,25 @@ const json& require_array(const Context& ctx, const json& v, const std::string& 
 Support parse_support(const Context& ctx, const json& v, const std::string& path,
                       std::map<std::string, std::string>& used_names) {
   require_object(ctx, v, path);
-  reject_unknown_keys(ctx, v, path, {"name", "type", "box"});
   Support s;
-  s.name = require_name(ctx, v, path, used_names);
   const std::string type = as_string(ctx, require_key(ctx, v, "type", path), child(path, "type"));
-  if (type != "clamp") fail(ctx, child(path, "type"), "must be \"clamp\", got " + show(type));
-  s.type = Support::Type::clamp;
+  if (type == "clamp") {
+    reject_unknown_keys(ctx, v, path, {"name", "type", "box"});
+    s.type = Support::Type::clamp;
+  } else if (type == "roller") {
+    reject_unknown_keys(ctx, v, path, {"name", "type", "box", "normal"});
+    s.type = Support::Type::roller;
+  } else {
+    fail(ctx, child(path, "type"), "must be \"clamp\" or \"roller\", got " + show(type));
+  }
+  s.name = require_name(ctx, v, path, used_names);
   s.box = as_box(ctx, require_key(ctx, v, "box", path), child(path, "box"));
+  if (s.type == Support::Type::roller) {
+    const std::string normal_path = child(path, "normal");
+    s.normal = as_vector3(ctx, require_key(ctx, v, "normal", path), normal_path);
+    if (!(s.normal.norm() > 0)) fail(ctx, normal_path, "must be a nonzero vector");
+    s.normal.normalize();
+  }
   return s;
 }
 
