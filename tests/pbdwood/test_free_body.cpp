@@ -192,5 +192,36 @@ TEST(Ground, ADroppedBlockComesToRestOnTheGround) {
   EXPECT_LT(model.particles.v.cwiseAbs().maxCoeff(), 1e-3);
 }
 
+// Cutouts remove the lattice sites inside them (a notch: 2 x 2 x 1 of the 10 x 2 x 2 sites), and
+// rollers, which pbdwood cannot impose yet, are refused by name.
+TEST(LatticeBuilder, CutoutsRemoveTheirSitesAndRollersAreRefused) {
+  const std::string head =
+      R"({"name": "notched", "geometry": {"type": "box", "size": [0.1, 0.02, 0.02])";
+  const std::string rest = R"(, "fibers": {"type": "uniform", "L": [1, 0, 0], "R": [0, 1, 0]},
+      "material": {"preset": "sitka-spruce"}, "end_time_s": 0.01)";
+  Numerics n = free_numerics();  // spacing 0.01 m, no jitter: site centres at 0.005 + 0.01 k
+  const Model whole = build_lattice_model(wood::parse_scene(head + "}" + rest + "}", "a.json"), n);
+  const wood::Box notch{{0.04, -1, -1}, {0.06, 1, 0.01}};
+  const Model notched = build_lattice_model(
+      wood::parse_scene(head + R"(, "cutouts": [[[0.04, -1, -1], [0.06, 1, 0.01]]]})" + rest + "}",
+                        "b.json"),
+      n);
+  EXPECT_EQ(whole.particles.size(), 40);
+  EXPECT_EQ(notched.particles.size(), 36);
+  for (int i = 0; i < notched.particles.size(); ++i)
+    EXPECT_FALSE(notch.contains(notched.particles.rest_x.col(i)));
+  try {
+    build_lattice_model(wood::parse_scene(head + "}" + rest + R"(, "supports": [{"name": "r",
+        "type": "roller", "box": [[0, 0, 0], [0.01, 1, 1]], "normal": [0, 0, 1]}]})",
+                                          "c.json"),
+                        n);
+    ADD_FAILURE() << "roller accepted";
+  } catch (const wood::SceneError& e) {
+    EXPECT_NE(std::string(e.what()).find("c.json: supports[0].type: pbdwood has no roller"),
+              std::string::npos)
+        << e.what();
+  }
+}
+
 }  // namespace
 }  // namespace pbdwood

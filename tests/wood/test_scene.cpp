@@ -425,7 +425,9 @@ TEST(Scene, CutoutsAndRollersAreParsed) {
   json j = valid_scene();
   EXPECT_TRUE(wood::parse_scene(j.dump(), k_file).geometry.cutouts.empty());
   j["geometry"]["cutouts"] = {{{0.45, -1, -1}, {0.55, 1, 0.05}}};
-  j["supports"][0] = {{"name", "left"}, {"type", "roller"}, {"box", {{0, 0, 0}, {0.1, 0.1, 0}}},
+  j["supports"][0] = {{"name", "left"},
+                      {"type", "roller"},
+                      {"box", {{0, 0, 0}, {0.1, 0.1, 0}}},
                       {"normal", {0, 0, -3}}};
   const wood::Scene s = wood::parse_scene(j.dump(), k_file);
   ASSERT_EQ(s.geometry.cutouts.size(), 1u);

@@ -303,6 +303,7 @@ Model build_lattice_model(const wood::Scene& scene, const Numerics& numerics) {
         const Eigen::Vector3d s = smin + (Eigen::Vector3d(i, j, k).array() + 0.5).matrix().cwiseProduct(h);
         const Eigen::Vector3d x = F * s;
         if (!box.contains(x)) continue;
+        if (scene.geometry.removed(x)) continue;  // cutouts: the lattice site is no material
         Eigen::Vector3d offset(jitter(rng), jitter(rng), jitter(rng));
         positions.push_back(x + F * offset.cwiseProduct(h));
         indices.emplace_back(i, j, k);
@@ -339,6 +340,10 @@ Model build_lattice_model(const wood::Scene& scene, const Numerics& numerics) {
     return sel;
   };
   for (std::size_t s = 0; s < scene.supports.size(); ++s) {
+    if (scene.supports[s].type != wood::Support::Type::clamp)
+      throw wood::SceneError(file + ": supports[" + std::to_string(s) +
+                             "].type: pbdwood has no roller support yet (its supported particles "
+                             "are kinematic in all components); use a clamp");
     Handle hd;
     hd.name = scene.supports[s].name;
     hd.kind = Handle::Kind::clamp;
