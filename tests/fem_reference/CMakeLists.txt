@@ -55,3 +55,15 @@ set_tests_properties(fem.cli_mpi PROPERTIES LABELS "fem;mpi" TIMEOUT 120)
 pbdwood_fem_test(fem_damage_tests test_damage.cpp)
 add_test(NAME fem.damage COMMAND fem_damage_tests --gtest_filter=Damage.*)
 set_tests_properties(fem.damage PROPERTIES LABELS "fem;physics" TIMEOUT 120)
+
+# Notched three-point bend (issue 3): elastic rollers and cutout in the default suite (~5 s); the
+# damage run of the coarse mesh past the peak (~3 min) with label sweep. The h, h/2, h/4 study
+# (hours) is a DISABLED_ test: --gtest_also_run_disabled_tests --gtest_filter=NotchedBeamSweep.*
+pbdwood_fem_test(fem_notched_beam_tests test_notched_beam.cpp)
+target_compile_definitions(fem_notched_beam_tests PRIVATE
+  PBDWOOD_SCENES_DIR="${CMAKE_CURRENT_SOURCE_DIR}/../../scenes")
+add_test(NAME fem.notched_beam COMMAND fem_notched_beam_tests --gtest_filter=NotchedBeam.*)
+set_tests_properties(fem.notched_beam PROPERTIES LABELS "fem;physics" TIMEOUT 60)
+add_test(NAME fem.notched_beam_sweep
+  COMMAND ${PBDWOOD_FEM_MPIEXEC} $<TARGET_FILE:fem_notched_beam_tests> --gtest_filter=NotchedBeamSweep.*)
+set_tests_properties(fem.notched_beam_sweep PROPERTIES LABELS "fem;sweep;mpi" TIMEOUT 3600)

@@ -19,6 +19,7 @@
 #include <fstream>
 #include <limits>
 #include <map>
+#include <set>
 #include <stdexcept>
 
 #include "fem_reference/voigt.hpp"
@@ -70,8 +71,41 @@ template <int dim>
 void OrthotropicProblem<dim>::make_grid() {
   const Eigen::Vector3d size = m_scene.geometry.size;
   const std::vector<unsigned int> reps(m_settings.cells.begin(), m_settings.cells.end());
-  GridGenerator::subdivided_hyper_rectangle(m_triangulation, reps, Point<dim>(),
-                                            Point<dim>(size[0], size[1], size[2]));
+  const auto& cutouts = m_scene.geometry.cutouts;
+  if (cutouts.empty()) {
+    GridGenerator::subdivided_hyper_rectangle(m_triangulation, reps, Point<dim>(),
+                                              Point<dim>(size[0], size[1], size[2]));
+  } else {
+    // Cutouts (notches): the cells whose centre lies in a cutout are removed from the serial
+    // coarse mesh (GridGenerator::create_triangulation_with_removed_cells), which p4est then
+    // distributes (copy_triangulation). Every rank builds the same serial mesh.
+    Triangulation<dim> full, cut;
+    GridGenerator::subdivided_hyper_rectangle(full, reps, Point<dim>(),
+                                              Point<dim>(size[0], size[1], size[2]));
+    std::set<typename Triangulation<dim>::active_cell_iterator> removed;
+    std::vector<unsigned int> per_cutout(cutouts.size(), 0);
+    for (const auto& cell : full.active_cell_iterators()) {
+      const Eigen::Vector3d c = to_eigen(cell->center());
+      for (std::size_t k = 0; k < cutouts.size(); ++k)
+        if (cutouts[k].contains(c)) {
+          removed.insert(cell);
+          ++per_cutout[k];
+        }
+    }
+    for (std::size_t k = 0; k < cutouts.size(); ++k)
+      if (per_cutout[k] == 0)
+        throw wood::SceneError(m_scene.file.string() + ": geometry.cutouts[" + std::to_string(k) +
+                               "]: contains the centre of no cell of the " +
+                               std::to_string(reps[0]) + " x " + std::to_string(reps[1]) + " x " +
+                               std::to_string(reps[2]) +
+                               " mesh, so it would remove nothing; refine the mesh "
+                               "(fem.cells_per_m) until the cells resolve the cutout");
+    if (removed.size() == full.n_active_cells())
+      throw wood::SceneError(m_scene.file.string() +
+                             ": geometry.cutouts: remove every cell of the mesh");
+    GridGenerator::create_triangulation_with_removed_cells(full, removed, cut);
+    m_triangulation.copy_triangulation(cut);
+  }
   if (m_settings.interior_distortion > 0) {
     double h = std::numeric_limits<double>::max();
     for (int d = 0; d < dim; ++d) h = std::min(h, size[d] / reps[static_cast<std::size_t>(d)]);
@@ -196,11 +230,24 @@ void OrthotropicProblem<dim>::collect_handles() {
   m_forces.clear();
   m_hook_dofs.clear();
 
-  for (const auto& s : m_scene.supports) {
-    m_result.handles.push_back({s.name, HandleHistory::Kind::clamp, {}, {}});
+  for (std::size_t k = 0; k < m_scene.supports.size(); ++k) {
+    const wood::Support& s = m_scene.supports[k];
+    const bool roller = s.type == wood::Support::Type::roller;
+    m_result.handles.push_back(
+        {s.name, roller ? HandleHistory::Kind::roller : HandleHistory::Kind::clamp, {}, {}});
     DirichletHandle d;
     d.handle = m_result.handles.size() - 1;
     d.box = &s.box;
+    if (roller) {
+      // n . u = 0 with n along a coordinate axis fixes that component alone. A general normal
+      // would need a linear constraint across the components of a node (not done yet).
+      Eigen::Index axis = 0;
+      if (s.normal.cwiseAbs().maxCoeff(&axis) < 1 - 1e-12)
+        throw wood::SceneError(m_scene.file.string() + ": supports[" + std::to_string(k) +
+                               "].normal: fem_reference supports roller normals along a "
+                               "coordinate axis only");
+      d.component = static_cast<int>(axis);
+    }
     m_dirichlet.push_back(d);
   }
   for (const auto& l : m_scene.loads) {
@@ -241,7 +288,9 @@ void OrthotropicProblem<dim>::collect_handles() {
       const unsigned int c = m_fe.system_to_component_index(i).first;
       bool taken = false;
       for (std::size_t k = 0; k < m_dirichlet.size() && !taken; ++k)
-        if (inside(*m_dirichlet[k].box, x)) {
+        if ((m_dirichlet[k].component < 0 ||
+             static_cast<unsigned int>(m_dirichlet[k].component) == c) &&
+            inside(*m_dirichlet[k].box, x)) {
           m_dirichlet[k].dofs.push_back(dofs[i]);
           owner[dofs[i]] = static_cast<int>(k);
           taken = true;

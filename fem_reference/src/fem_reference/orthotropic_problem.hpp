@@ -46,7 +46,7 @@ namespace fem_reference {
 
 /// Load-displacement history of one support or load; index 0 is the unloaded state.
 struct HandleHistory {
-  enum class Kind { clamp, force, displacement };
+  enum class Kind { clamp, roller, force, displacement };
   std::string name;
   Kind kind = Kind::clamp;
   std::vector<Eigen::Vector3d> displacement_m;
@@ -118,6 +118,7 @@ class OrthotropicProblem {
     Eigen::Vector3d value = Eigen::Vector3d::Zero();
     const wood::Load* load = nullptr;  // nullptr for clamps
     const wood::Box* box = nullptr;
+    int component = -1;  // roller: the one fixed component (0, 1, 2); -1 = all (clamp, load)
     std::vector<dealii::types::global_dof_index> dofs;  // locally relevant
   };
   struct ForceHandle {

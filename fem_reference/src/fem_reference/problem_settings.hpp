@@ -26,7 +26,12 @@ struct ProblemSettings {
   unsigned int load_steps = 10;         ///< equal pseudo-time steps over the load ramp
   LinearSolverSettings linear;          ///< CG + AMG
   double newton_tolerance = 1e-8;  ///< ||free residual|| <= tol * ||first residual of the step||
-  unsigned int max_newton_iterations = 20;
+  /// The secant tangent of the damage model converges linearly (issue 3): at the peak of the
+  /// notched three-point bend (scenes/spruce-notched-3pb.json, 8 cells through the depth) one
+  /// step needs 140 iterations to 1e-8, and 20 made the run stop at 0.245 mm, before the peak:
+  /// halving the step does not help, since the tolerance is relative to the step's own first
+  /// residual. Elastic steps take 1 iteration, so the cap only matters for damage.
+  unsigned int max_newton_iterations = 200;
   /// Continuum damage on/off; unset = on when every strength and fracture energy of the material
   /// is positive (the presets), off otherwise (the elastic verification materials).
   std::optional<bool> damage;

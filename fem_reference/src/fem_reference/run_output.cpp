@@ -22,6 +22,8 @@ const char* kind_name(HandleHistory::Kind k) {
   switch (k) {
     case HandleHistory::Kind::clamp:
       return "clamp";
+    case HandleHistory::Kind::roller:
+      return "roller";
     case HandleHistory::Kind::force:
       return "force";
     case HandleHistory::Kind::displacement:
@@ -142,7 +144,9 @@ void write_summary_json(const fs::path& file, const RunResult& result, const woo
   };
   json loads = json::array(), supports = json::array();
   for (const auto& h : result.handles)
-    (h.kind == HandleHistory::Kind::clamp ? supports : loads).push_back(entry(h));
+    (h.kind == HandleHistory::Kind::clamp || h.kind == HandleHistory::Kind::roller ? supports
+                                                                                   : loads)
+        .push_back(entry(h));
   const json j{{"method", "fem"},
                {"scene", scene.name},
                {"scene_file", scene.file.string()},

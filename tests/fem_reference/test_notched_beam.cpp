@@ -1,0 +1,148 @@
+// Mesh objectivity of the crack band damage model (issue 3): the notched three-point bend of
+// scenes/spruce-notched-3pb.json at h, h/2, h/4 must give the same peak load and the same
+// dissipated energy to 5 %.
+//
+// Why 5 % is what the crack band model promises (Bazant & Oh 1983; Jirasek & Bauer 2012, Comput.
+// Struct. 110-111): scaling the softening strain with 1/h makes the energy dissipated per unit
+// crack area G_f whatever h, provided the damage localises in a band one cell wide that follows
+// mesh lines (here the crack runs along the cell faces above the notch). What remains
+// mesh dependent is (a) the discretisation error of the elastic field around the band, which for
+// Q1 in bending is O(h) on the coarsest mesh of 8 cells through the depth, (b) the position of
+// the band within one cell at the notch corner, i.e. an O(h) uncertainty in the ligament length,
+// and (c) the load-step chord at the peak. (a)-(c) shrink with h, so the finest mesh is the
+// reference, and a few per cent is the size of (a) and (b) at the coarsest mesh (h / ligament =
+// 0.25). The measured spread is printed and listed in fem_reference/README.md.
+#include <deal.II/base/mpi.h>
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdlib>
+#include <iostream>
+
+#include "fem_reference/orthotropic_problem.hpp"
+#include "fem_reference/problem_settings.hpp"
+#include "wood/scene.hpp"
+
+using namespace fem_reference;
+
+namespace {
+
+bool root() { return dealii::Utilities::MPI::this_mpi_process(MPI_COMM_WORLD) == 0; }
+
+struct Notched {
+  double peak_N = 0;  ///< largest downward punch force
+  double peak_deflection_m = 0;
+  double final_N = 0;       ///< punch force at the end of the run
+  double dissipated_J = 0;  ///< D = W - Psi at the end of the run
+  double work_J = 0;        ///< external work at the end of the run
+  RunResult run;
+  unsigned int cells_through_depth = 0;
+};
+
+/// The scene's beam with its mesh refined `refinement` times per axis.
+Notched run_notched(unsigned int refinement, double viscosity_s) {
+  const wood::Scene scene = wood::load_scene(PBDWOOD_SCENES_DIR "/spruce-notched-3pb.json");
+  ProblemSettings s = settings_from_scene(scene);
+  for (auto& n : s.cells) n *= refinement;
+  s.viscosity_s = viscosity_s;
+  OrthotropicProblem<3> problem(scene, s, MPI_COMM_WORLD);
+  Notched r;
+  r.run = problem.run();
+  r.cells_through_depth = s.cells[2];
+  const HandleHistory& punch = r.run.handle("punch");
+  for (std::size_t k = 0; k < punch.reaction_force_N.size(); ++k) {
+    const double F = -punch.reaction_force_N[k].z();  // the punch pushes down on the beam
+    if (F > r.peak_N) {
+      r.peak_N = F;
+      r.peak_deflection_m = -punch.displacement_m[k].z();
+    }
+  }
+  r.final_N = -punch.reaction_force_N.back().z();
+  if (root() && std::getenv("PBDWOOD_NOTCHED_CURVE") != nullptr)
+    for (std::size_t k = 0; k < punch.reaction_force_N.size(); ++k)
+      std::cout << "    curve " << 1e3 * -punch.displacement_m[k].z() << " mm "
+                << -punch.reaction_force_N[k].z() << " N D " << r.run.steps[k].dissipated_energy_J
+                << " J dmax " << r.run.steps[k].max_damage << " its "
+                << r.run.steps[k].newton_iterations << '\n';
+  r.dissipated_J = r.run.steps.back().dissipated_energy_J;
+  r.work_J = r.run.steps.back().external_work_J;
+  if (root())
+    std::cout << "  notched 3PB, " << r.cells_through_depth
+              << " cells through the depth, eta = " << viscosity_s << " s: peak " << r.peak_N
+              << " N at " << 1e3 * r.peak_deflection_m << " mm, final " << r.final_N
+              << " N, dissipated " << r.dissipated_J << " J of work " << r.work_J << " J, "
+              << r.run.load_steps << " steps, " << r.run.newton_iterations << " Newton its, "
+              << r.run.cutbacks << " cutbacks, " << r.run.dofs << " DoFs, " << r.run.wall_time_s
+              << " s\n";
+  return r;
+}
+
+/// The run went past the peak: the end force is clearly below the peak (softening was traced,
+/// not a plateau), and the load path was completed.
+void expect_past_peak(const Notched& r) {
+  EXPECT_FALSE(r.run.stopped) << r.run.stop_message;
+  EXPECT_LT(r.final_N, 0.8 * r.peak_N);
+  EXPECT_GT(r.dissipated_J, 0);
+}
+
+double relative(double a, double reference) { return std::abs(a - reference) / reference; }
+
+}  // namespace
+
+// The scene's geometry and supports, elastic (damage off), one load step: the cutout removes
+// exactly the cells whose centre it contains (1 x 1 x 4 of the 35 x 1 x 8 mesh); the punch force
+// is carried by the two rollers alone (equilibrium, to the CG tolerance 1e-10), in equal parts
+// (the beam, notch, punch and supports are mirror symmetric about mid-span x = 43.75 mm, and an
+// orthotropic material with L along x is mirror symmetric too); and rollers, which let the bottom
+// fibres slide, give a softer beam than clamps on the same boxes, which hold them (arching).
+TEST(NotchedBeam, ElasticRollersCarryThePunchSymmetrically) {
+  wood::Scene scene = wood::load_scene(PBDWOOD_SCENES_DIR "/spruce-notched-3pb.json");
+  ProblemSettings s = settings_from_scene(scene);
+  s.damage = false;
+  s.load_steps = 1;
+  const auto punch_force = [&](const wood::Scene& sc, RunResult& out) {
+    OrthotropicProblem<3> problem(sc, s, MPI_COMM_WORLD);
+    out = problem.run();
+    return -out.handle("punch").reaction_force_N.back().z();
+  };
+  RunResult rollers, clamps;
+  const double F = punch_force(scene, rollers);
+  EXPECT_EQ(rollers.cells, 35u * 1u * 8u - 4u);
+  const Eigen::Vector3d left = rollers.handle("left").reaction_force_N.back();
+  const Eigen::Vector3d right = rollers.handle("right").reaction_force_N.back();
+  EXPECT_GT(F, 0);
+  EXPECT_NEAR((left.z() + right.z()) / F, 1.0, 1e-8);
+  EXPECT_NEAR(left.z() / right.z(), 1.0, 1e-7);
+  for (auto& support : scene.supports) support.type = wood::Support::Type::clamp;
+  const double F_clamped = punch_force(scene, clamps);
+  if (root())
+    std::cout << "  elastic notched beam at 1 mm: rollers " << F << " N (" << left.z() << " + "
+              << right.z() << "), clamps " << F_clamped << " N\n";
+  EXPECT_GT(F_clamped, F);
+}
+
+// Label sweep (~3 min of CPU): the coarse mesh (8 cells through the depth) traces the peak and
+// the load drop after it. PBDWOOD_NOTCHED_REFINEMENT and PBDWOOD_NOTCHED_ETA select another
+// mesh and viscosity for studies; PBDWOOD_NOTCHED_CURVE=1 prints the load-deflection curve.
+TEST(NotchedBeamSweep, CoarseMeshGoesPastThePeak) {
+  const char* eta = std::getenv("PBDWOOD_NOTCHED_ETA");
+  const char* ref = std::getenv("PBDWOOD_NOTCHED_REFINEMENT");
+  const Notched r =
+      run_notched(ref ? static_cast<unsigned int>(std::atoi(ref)) : 1, eta ? std::atof(eta) : 0.0);
+  expect_past_peak(r);
+}
+
+// Label sweep: h, h/2, h/4. Peak load and dissipated energy of each mesh within 5 % of the
+// finest (see the header for why 5 %).
+TEST(NotchedBeamSweep, DISABLED_PeakLoadAndDissipationAreMeshObjective) {
+  const Notched r1 = run_notched(1, 0.0), r2 = run_notched(2, 0.0), r4 = run_notched(4, 0.0);
+  for (const Notched* r : {&r1, &r2, &r4}) expect_past_peak(*r);
+  for (const Notched* r : {&r1, &r2}) {
+    EXPECT_LT(relative(r->peak_N, r4.peak_N), 0.05)
+        << r->cells_through_depth << " cells: peak " << r->peak_N << " N vs " << r4.peak_N;
+    EXPECT_LT(relative(r->dissipated_J, r4.dissipated_J), 0.05)
+        << r->cells_through_depth << " cells: dissipated " << r->dissipated_J << " J vs "
+        << r4.dissipated_J;
+  }
+}
