@@ -51,7 +51,7 @@ namespace fem_reference {
 
 /// Load-displacement history of one support or load; index 0 is the unloaded state.
 struct HandleHistory {
-  enum class Kind { clamp, force, displacement };
+  enum class Kind { clamp, roller, force, displacement };
   std::string name;
   Kind kind = Kind::clamp;
   std::vector<Eigen::Vector3d> displacement_m;
@@ -128,6 +128,7 @@ class OrthotropicProblem {
     const wood::Load* load = nullptr;  // nullptr for clamps
     const wood::Box* box = nullptr;    // nullptr for a physical group region
     std::set<dealii::types::global_dof_index> group_dofs;  // physical group: its DoFs (relevant)
+    int component = -1;  // roller: the one fixed component (0, 1, 2); -1 = all (clamp, load)
     std::vector<dealii::types::global_dof_index> dofs;  // locally relevant
   };
   struct ForceHandle {
