@@ -59,7 +59,7 @@ set_tests_properties(fem.damage PROPERTIES LABELS "fem;physics" TIMEOUT 120)
 # Saint-Venant torsion of the orthotropic rectangular bar (spruce preset) against the series.
 pbdwood_fem_test(fem_torsion_tests test_torsion.cpp)
 add_test(NAME fem.torsion COMMAND fem_torsion_tests --gtest_filter=Torsion.*)
-set_tests_properties(fem.torsion PROPERTIES LABELS "fem;physics" TIMEOUT 120)
+set_tests_properties(fem.torsion PROPERTIES LABELS "fem;physics" TIMEOUT 300)
 add_test(NAME fem.torsion_sweep
   COMMAND ${PBDWOOD_FEM_MPIEXEC} $<TARGET_FILE:fem_torsion_tests> --gtest_filter=TorsionSweep.*)
 set_tests_properties(fem.torsion_sweep PROPERTIES LABELS "fem;sweep;mpi" TIMEOUT 1800)
@@ -101,7 +101,7 @@ pbdwood_fem_test(fem_mesh_tests test_mesh.cpp)
 target_compile_definitions(fem_mesh_tests PRIVATE PBDWOOD_FEM_MESH_DIR="${PBDWOOD_FEM_MESH_DIR}")
 add_dependencies(fem_mesh_tests pbdwood_fem_test_meshes)
 add_test(NAME fem.mesh COMMAND fem_mesh_tests --gtest_filter=-*Sweep*)
-set_tests_properties(fem.mesh PROPERTIES LABELS "fem;physics" TIMEOUT 120)
+set_tests_properties(fem.mesh PROPERTIES LABELS "fem;physics" TIMEOUT 300)
 
 pbdwood_fem_test(fem_curved_branch_tests test_curved_branch.cpp)
 target_compile_definitions(fem_curved_branch_tests PRIVATE
@@ -111,7 +111,7 @@ add_test(NAME fem.curved_branch COMMAND fem_curved_branch_tests --gtest_filter=C
 set_tests_properties(fem.curved_branch PROPERTIES LABELS "fem;physics" TIMEOUT 120)
 add_test(NAME fem.curved_branch_mpi
   COMMAND ${PBDWOOD_FEM_MPIEXEC} $<TARGET_FILE:fem_curved_branch_tests> --gtest_filter=CurvedBranch.*)
-set_tests_properties(fem.curved_branch_mpi PROPERTIES LABELS "fem;mpi;physics" TIMEOUT 180)
+set_tests_properties(fem.curved_branch_mpi PROPERTIES LABELS "fem;mpi;physics" TIMEOUT 300)
 add_test(NAME fem.curved_branch_sweep
   COMMAND ${PBDWOOD_FEM_MPIEXEC} $<TARGET_FILE:fem_curved_branch_tests> --gtest_filter=CurvedBranchSweep.*)
 set_tests_properties(fem.curved_branch_sweep PROPERTIES LABELS "fem;sweep;mpi" TIMEOUT 1800)

@@ -48,6 +48,7 @@
 #include <iomanip>
 #include <iostream>
 #include <numbers>
+#include <string>
 #include <vector>
 
 #include "fem_reference/orthotropic_problem.hpp"
@@ -201,6 +202,27 @@ TEST(CurvedBranch, TipDeflectionMatchesCastiglianoForTheThickCurvedBar) {
   EXPECT_LT(std::abs(d[2] / reference - 1), 0.01);
   // The radial term matters for wood: Winkler alone is further off than the tolerance.
   EXPECT_GT(std::abs(d[2] / winkler_only - 1), 0.01);
+}
+
+// An arc axis through a quadrature point (the cell centres of a 20 x 2 x 2 Q2 beam lie on the
+// line y = z = 0.0125) is refused naming the file and key, on every rank.
+TEST(CurvedBranch, ArcAxisThroughTheBodyIsRefused) {
+  wood::Scene s = fem_test::cantilever();
+  s.fibers.type = wood::FiberField::Type::arc;
+  s.fibers.center = Eigen::Vector3d(0, 0.0125, 0.0125);
+  s.fibers.axis = Eigen::Vector3d::UnitX();
+  ProblemSettings settings;
+  settings.cells = {{20, 2, 2}};
+  settings.load_steps = 1;
+  settings.surface_loads = {"tip"};  // fem_test::cantilever() loads its end face
+  try {
+    OrthotropicProblem<3> problem(s, settings, MPI_COMM_WORLD);
+    problem.run();
+    FAIL() << "accepted an arc axis through the body";
+  } catch (const wood::SceneError& e) {
+    EXPECT_NE(std::string(e.what()).find(s.file.string() + ": fibers.center: "), std::string::npos)
+        << e.what();
+  }
 }
 
 // n = 1, 2, 4, 8 (label sweep): monotone convergence and the observed order.

@@ -163,6 +163,7 @@ void OrthotropicProblem<dim>::setup_quadrature_point_history() {
 
   FEValues<dim> fe_values(m_mapping, m_fe, m_quadrature, update_quadrature_points);
   double h_max = 0;
+  bool on_axis = false;  // an arc fibre field evaluated on its axis
   for (const auto& cell : m_dof_handler.active_cell_iterators()) {
     if (!cell->is_locally_owned()) continue;
     m_qp_data.initialize(cell, m_quadrature.size());
@@ -173,13 +174,24 @@ void OrthotropicProblem<dim>::setup_quadrature_point_history() {
     auto data = m_qp_data.get_data(cell);
     for (unsigned int q = 0; q < m_quadrature.size(); ++q) {
       PointHistory& h = data[q]->committed;
-      h.Q = frame_to_tensor(m_scene.fibers.frame_at(to_eigen(fe_values.quadrature_point(q))));
+      Eigen::Matrix3d frame = Eigen::Matrix3d::Identity();
+      try {
+        frame = m_scene.fibers.frame_at(to_eigen(fe_values.quadrature_point(q)));
+      } catch (const std::domain_error&) {
+        on_axis = true;  // reported collectively below, so that no rank waits in a collective
+      }
+      h.Q = frame_to_tensor(frame);
       h.C_world = rotate_to_world(C_material, h.Q);
       h.stress = 0;
       h.h = h_cell;
       data[q]->trial = h;
     }
   }
+  if (Utilities::MPI::logical_or(on_axis, m_comm))
+    throw wood::SceneError(m_scene.file.string() +
+                           ": fibers.center: the arc's axis passes through a quadrature point of "
+                           "the body, where the radial direction is undefined; move the axis off "
+                           "the body");
   h_max = Utilities::MPI::max(h_max, m_comm);
   if (m_model.damage) {
     // Linear softening without snap-back of the local law needs eps_f > eps_0, i.e.
