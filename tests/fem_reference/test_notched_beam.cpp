@@ -133,9 +133,10 @@ TEST(NotchedBeamSweep, CoarseMeshGoesPastThePeak) {
   expect_past_peak(r);
 }
 
-// Label sweep: h, h/2, h/4. Peak load and dissipated energy of each mesh within 5 % of the
+// Label sweep, its own CTest entry (hours with the secant Newton; not yet run to the end, see the
+// README): h, h/2, h/4. Peak load and dissipated energy of each mesh within 5 % of the
 // finest (see the header for why 5 %).
-TEST(NotchedBeamSweep, DISABLED_PeakLoadAndDissipationAreMeshObjective) {
+TEST(NotchedBeamObjectivity, PeakLoadAndDissipationAreMeshObjective) {
   const Notched r1 = run_notched(1, 0.0), r2 = run_notched(2, 0.0), r4 = run_notched(4, 0.0);
   for (const Notched* r : {&r1, &r2, &r4}) expect_past_peak(*r);
   for (const Notched* r : {&r1, &r2}) {
