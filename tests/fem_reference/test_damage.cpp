@@ -81,10 +81,11 @@ void check_tension(bool along_L) {
   const double area = r.a * r.a, D = r.run.steps.back().dissipated_energy_J;
   const double error = D / (G * area) - 1;
   if (root())
-    std::cout << "  one element, tension along " << (along_L ? "L" : "R") << ": max |sigma - law| / f = "
-              << worst << ", dissipated " << D << " J vs G A = " << G * area << " J, error "
-              << 100 * error << " %, " << r.run.newton_iterations << " Newton its, "
-              << r.run.cutbacks << " cutbacks, fractured " << r.run.fractured << '\n';
+    std::cout << "  one element, tension along " << (along_L ? "L" : "R")
+              << ": max |sigma - law| / f = " << worst << ", dissipated " << D
+              << " J vs G A = " << G * area << " J, error " << 100 * error << " %, "
+              << r.run.newton_iterations << " Newton its, " << r.run.cutbacks
+              << " cutbacks, fractured " << r.run.fractured << '\n';
   // The law holds at every converged state to the Newton tolerance; 1e-6 f leaves room for it.
   EXPECT_LT(worst, 1e-6);
   // Issue 3: G x area within 2 %. The trapezoidal work is exact on each linear piece, so the

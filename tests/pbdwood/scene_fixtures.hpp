@@ -11,7 +11,8 @@ namespace pbdwood::test {
 inline wood::Scene beam_scene(const std::string& size, const std::string& members) {
   const std::string text = R"({"name": "test-beam", "geometry": {"type": "box", "size": )" + size +
                            R"(}, "fibers": {"type": "uniform", "L": [1, 0, 0], "R": [0, 1, 0]},)"
-                           R"( "material": {"preset": "sitka-spruce"}, )" + members + "}";
+                           R"( "material": {"preset": "sitka-spruce"}, )" +
+                           members + "}";
   return wood::parse_scene(text, "test-beam.json");
 }
 

@@ -20,22 +20,24 @@ constexpr double kInteractiveSoftnessBound = 20.0;
 
 struct Beam {
   double length = 0.5, depth = 0.05, width = 0.05;  // [m], load along -z (the T direction)
-  double force = 50;                                 // [N]
-  double clamp = 0.01, load = 0.01;                  // thickness of the clamp and load regions [m]
-  double ramp = 0.02;                                // load ramp [s]
+  double force = 50;                                // [N]
+  double clamp = 0.01, load = 0.01;                 // thickness of the clamp and load regions [m]
+  double ramp = 0.02;                               // load ramp [s]
 };
 
 /// The example scene with the given beam and numerics (ramp 0.02 s, then settling).
 wood::Scene scene(const Beam& b, const std::string& pbd, double end_time) {
   std::ostringstream s;
-  s << R"({"name": "cantilever", "geometry": {"type": "box", "size": [)" << b.length << ", " << b.width
-    << ", " << b.depth << R"(]}, "fibers": {"type": "uniform", "L": [1, 0, 0], "R": [0, 1, 0]},
+  s << R"({"name": "cantilever", "geometry": {"type": "box", "size": [)" << b.length << ", "
+    << b.width << ", " << b.depth
+    << R"(]}, "fibers": {"type": "uniform", "L": [1, 0, 0], "R": [0, 1, 0]},
       "material": {"preset": "sitka-spruce"},
       "supports": [{"name": "root", "type": "clamp", "box": [[-1, -1, -1], [)"
     << b.clamp << R"(, 1, 1]]}],
       "loads": [{"name": "tip", "type": "force", "box": [[)"
     << b.length - b.load << R"(, -1, -1], [2, 1, 1]], "value": [0, 0, )" << -b.force
-    << R"(], "ramp_s": )" << b.ramp << R"(}], "end_time_s": )" << end_time << R"(, "pbd": )" << pbd << "}";
+    << R"(], "ramp_s": )" << b.ramp << R"(}], "end_time_s": )" << end_time << R"(, "pbd": )" << pbd
+    << "}";
   return wood::parse_scene(s.str(), "cantilever.json");
 }
 
@@ -72,15 +74,17 @@ Result simulate(const wood::Scene& s, int iterations_factor = 1) {
 
 void report(const char* what, const Beam& b, const Result& r) {
   const double t = timoshenko(b);
-  std::printf("[ figure ] %s: L=%.3f d=%.3f spacing=%.4f substeps=%d iterations=%d deflection=%.5e "
-              "Timoshenko=%.5e ratio=%.4f\n",
-              what, b.length, b.depth, r.numerics.spacing_m, r.numerics.substeps, r.numerics.iterations,
-              r.deflection, t, r.deflection / t);
+  std::printf(
+      "[ figure ] %s: L=%.3f d=%.3f spacing=%.4f substeps=%d iterations=%d deflection=%.5e "
+      "Timoshenko=%.5e ratio=%.4f\n",
+      what, b.length, b.depth, r.numerics.spacing_m, r.numerics.substeps, r.numerics.iterations,
+      r.deflection, t, r.deflection / t);
 }
 
 /// The reference run is shared by the tests that need it (it takes a minute or two).
 const Result& reference_run() {
-  static const Result r = simulate(scene(Beam{}, R"({"preset": "reference", "spacing_m": 0.01})", 0.08));
+  static const Result r =
+      simulate(scene(Beam{}, R"({"preset": "reference", "spacing_m": 0.01})", 0.08));
   return r;
 }
 
@@ -158,7 +162,8 @@ TEST(CantileverSweep, SelfConvergesInSpacing) {
   }
   // Self-convergence: each refinement changes the answer less than the one before.
   for (std::size_t k = 0; k + 2 < w.size(); ++k)
-    EXPECT_LT(std::abs(w[k + 2] - w[k + 1]), std::abs(w[k + 1] - w[k])) << "spacings " << spacings[k + 1] << " -> " << spacings[k + 2];
+    EXPECT_LT(std::abs(w[k + 2] - w[k + 1]), std::abs(w[k + 1] - w[k]))
+        << "spacings " << spacings[k + 1] << " -> " << spacings[k + 2];
   // And it converges to beam theory: the finest is within the reference preset's claim.
   EXPECT_NEAR(w.back(), timoshenko(b), 0.15 * timoshenko(b));
 }
@@ -176,7 +181,8 @@ TEST(CantileverSweep, SelfConvergesInTheSubstep) {
     w.push_back(r.deflection);
   }
   for (std::size_t k = 0; k + 2 < w.size(); ++k)
-    EXPECT_LT(std::abs(w[k + 2] - w[k + 1]), std::abs(w[k + 1] - w[k])) << substeps[k + 1] << " -> " << substeps[k + 2];
+    EXPECT_LT(std::abs(w[k + 2] - w[k + 1]), std::abs(w[k + 1] - w[k]))
+        << substeps[k + 1] << " -> " << substeps[k + 2];
   // The last halving changes the answer by less than the 1% the issue allows for iterations.
   EXPECT_LT(relative_change(w[3], w[2]), 0.01);
 }
@@ -188,7 +194,9 @@ TEST(CantileverSweep, ScalesWithLengthAndDepthAsBeamTheory) {
   // Tolerance 0.1 on the exponent: over the factors 1.4-1.7 in m and 1.2-1.25 in h used here
   // that is a 2-5% drift of w / w_Timoshenko, the size of the discretisation error the spacing
   // study measures at 4 to 6 particles through the depth.
-  auto exponent = [](double w1, double w2, double x1, double x2) { return std::log(w2 / w1) / std::log(x2 / x1); };
+  auto exponent = [](double w1, double w2, double x1, double x2) {
+    return std::log(w2 / w1) / std::log(x2 / x1);
+  };
   auto lever = [](const Beam& b) { return b.length - b.load / 2 - b.clamp; };
   std::vector<Beam> lengths(3), depths(3);
   lengths[0].length = 0.3;
@@ -208,12 +216,16 @@ TEST(CantileverSweep, ScalesWithLengthAndDepthAsBeamTheory) {
   for (const Beam& b : depths) wd.push_back(b.depth == 0.05 ? wl[1] : run(b));
   for (int k = 0; k < 2; ++k) {
     const double p = exponent(wl[k], wl[k + 1], lever(lengths[k]), lever(lengths[k + 1]));
-    const double p_beam = exponent(timoshenko(lengths[k]), timoshenko(lengths[k + 1]), lever(lengths[k]), lever(lengths[k + 1]));
-    std::printf("[ figure ] length exponent %.3f..%.3f m: measured %.3f, Timoshenko %.3f\n", lever(lengths[k]), lever(lengths[k + 1]), p, p_beam);
+    const double p_beam = exponent(timoshenko(lengths[k]), timoshenko(lengths[k + 1]),
+                                   lever(lengths[k]), lever(lengths[k + 1]));
+    std::printf("[ figure ] length exponent %.3f..%.3f m: measured %.3f, Timoshenko %.3f\n",
+                lever(lengths[k]), lever(lengths[k + 1]), p, p_beam);
     EXPECT_NEAR(p, p_beam, 0.1);
     const double q = exponent(wd[k], wd[k + 1], depths[k].depth, depths[k + 1].depth);
-    const double q_beam = exponent(timoshenko(depths[k]), timoshenko(depths[k + 1]), depths[k].depth, depths[k + 1].depth);
-    std::printf("[ figure ] depth exponent %.3f..%.3f m: measured %.3f, Timoshenko %.3f\n", depths[k].depth, depths[k + 1].depth, q, q_beam);
+    const double q_beam = exponent(timoshenko(depths[k]), timoshenko(depths[k + 1]),
+                                   depths[k].depth, depths[k + 1].depth);
+    std::printf("[ figure ] depth exponent %.3f..%.3f m: measured %.3f, Timoshenko %.3f\n",
+                depths[k].depth, depths[k + 1].depth, q, q_beam);
     EXPECT_NEAR(q, q_beam, 0.1);
   }
 }

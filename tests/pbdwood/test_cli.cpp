@@ -29,8 +29,8 @@ fs::path temp_dir() {
 
 Result run(const fs::path& scene, const fs::path& out) {
   const fs::path err = temp_dir() / "stderr.txt";
-  const std::string cmd = std::string(PBDWOOD_EXECUTABLE) + " run '" + scene.string() + "' --out '" +
-                          out.string() + "' --quiet 2> '" + err.string() + "'";
+  const std::string cmd = std::string(PBDWOOD_EXECUTABLE) + " run '" + scene.string() +
+                          "' --out '" + out.string() + "' --quiet 2> '" + err.string() + "'";
   const int status = std::system(cmd.c_str());
   std::ifstream in(err);
   std::stringstream s;
@@ -85,21 +85,27 @@ TEST(Cli, RejectsEachKindOfBadScene) {
     EXPECT_FALSE(fs::exists(out));
   }
   expect_rejected("badjson.json", "{\"name\": ", "(json)");
-  expect_rejected("unknown.json", replace(kGood, "\"end_time_s\"", "\"colour\": \"red\", \"end_time_s\""),
+  expect_rejected("unknown.json",
+                  replace(kGood, "\"end_time_s\"", "\"colour\": \"red\", \"end_time_s\""),
                   "colour");
   expect_rejected("typo.json", replace(kGood, "\"end_time_s\"", "\"end_time\""), "end_time");
   expect_rejected("type.json", replace(kGood, "\"end_time_s\": 0.005", "\"end_time_s\": \"soon\""),
                   "end_time_s");
   expect_rejected("modulus.json",
-                  replace(kGood, "{\"preset\": \"sitka-spruce\"}", "{\"preset\": \"sitka-spruce\", \"E_R\": -1e9}"),
+                  replace(kGood, "{\"preset\": \"sitka-spruce\"}",
+                          "{\"preset\": \"sitka-spruce\", \"E_R\": -1e9}"),
                   "material.E_R");
   expect_rejected("poisson.json",
-                  replace(kGood, "{\"preset\": \"sitka-spruce\"}", "{\"preset\": \"sitka-spruce\", \"nu_LT\": 7}"),
+                  replace(kGood, "{\"preset\": \"sitka-spruce\"}",
+                          "{\"preset\": \"sitka-spruce\", \"nu_LT\": 7}"),
                   "material.nu_LT");
   expect_rejected("missing_key.json", replace(kGood, "\"end_time_s\": 0.005,", ""), "end_time_s");
-  expect_rejected("preset.json", replace(kGood, "\"spacing_m\": 0.01,", "\"preset\": \"fastest\", \"spacing_m\": 0.01,"),
-                  "pbd.preset");
-  expect_rejected("empty_region.json", replace(kGood, "[[0.05, -1, -1], [1, 1, 1]]", "[[2, 2, 2], [3, 3, 3]]"),
+  expect_rejected(
+      "preset.json",
+      replace(kGood, "\"spacing_m\": 0.01,", "\"preset\": \"fastest\", \"spacing_m\": 0.01,"),
+      "pbd.preset");
+  expect_rejected("empty_region.json",
+                  replace(kGood, "[[0.05, -1, -1], [1, 1, 1]]", "[[2, 2, 2], [3, 3, 3]]"),
                   "loads[0].box");
 }
 
@@ -125,7 +131,8 @@ TEST(Cli, GoodRunWritesTheWholeContract) {
   const fs::path out = temp_dir() / "out_good";
   const Result r = run(scene, out);
   ASSERT_EQ(r.exit_code, 0) << r.err;
-  for (const char* f : {"series.pvd", "series.h5", "summary.json", "frame_000000.vtp", "frame_000005.vtp"})
+  for (const char* f :
+       {"series.pvd", "series.h5", "summary.json", "frame_000000.vtp", "frame_000005.vtp"})
     EXPECT_TRUE(fs::exists(out / f)) << f;
   const nlohmann::json s = nlohmann::json::parse(std::ifstream(out / "summary.json"));
   for (const char* key : {"method", "scene", "wall_time_s", "steps", "particles", "rods", "groups",

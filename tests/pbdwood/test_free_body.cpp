@@ -27,7 +27,8 @@ Numerics free_numerics() {
 
 double max_strain(const Model& m) {
   double e = 0;
-  for (int g = 0; g < m.groups.size(); ++g) e = std::max(e, group_strain(m, g).cwiseAbs().maxCoeff());
+  for (int g = 0; g < m.groups.size(); ++g)
+    e = std::max(e, group_strain(m, g).cwiseAbs().maxCoeff());
   return e;
 }
 
@@ -76,15 +77,16 @@ void set_rigid_state(Model& m, const Eigen::Matrix3d& R, const Vector3d& t, cons
 /// (iterations x (19 group memberships + 4 rod constraints)).
 double roundoff_drift(long substeps, int iterations, double x_max) {
   const double C = iterations * 23.0;
-  return 0.5 * std::numeric_limits<double>::epsilon() * x_max * C * double(substeps) * double(substeps);
+  return 0.5 * std::numeric_limits<double>::epsilon() * x_max * C * double(substeps) *
+         double(substeps);
 }
 
 /// The matching bound for linear momentum: N substeps x n particles x C corrections, each an
 /// impulse of m eps |x| / h.
 double roundoff_momentum(const Model& m, long substeps, int iterations, double h) {
   const double x_max = m.particles.x.cwiseAbs().maxCoeff();
-  return std::numeric_limits<double>::epsilon() * x_max / h * m.particles.mass.sum() * iterations * 23.0 *
-         double(substeps);
+  return std::numeric_limits<double>::epsilon() * x_max / h * m.particles.mass.sum() * iterations *
+         23.0 * double(substeps);
 }
 
 class FreeBody : public ::testing::Test {
@@ -95,7 +97,8 @@ class FreeBody : public ::testing::Test {
 };
 
 TEST_F(FreeBody, TranslatedAndRotatedRestStateStaysUndeformed) {
-  const Eigen::Matrix3d R = Eigen::AngleAxisd(1.1, Vector3d(1, -2, 0.5).normalized()).toRotationMatrix();
+  const Eigen::Matrix3d R =
+      Eigen::AngleAxisd(1.1, Vector3d(1, -2, 0.5).normalized()).toRotationMatrix();
   set_rigid_state(model, R, Vector3d(0.3, -0.2, 1.0), Vector3d::Zero(), Vector3d::Zero());
   const Eigen::Matrix3Xd x0 = model.particles.x;
   Solver solver(model, numerics);
@@ -118,13 +121,15 @@ TEST_F(FreeBody, FreeFlightConservesMomentumAndStaysRigid) {
   // Every kernel moves its particles with equal and opposite impulses: linear momentum to
   // round-off.
   EXPECT_LT((linear_momentum(model) - P0).norm(),
-            roundoff_momentum(model, long(frames) * numerics.substeps, numerics.iterations, numerics.substep_s()));
+            roundoff_momentum(model, long(frames) * numerics.substeps, numerics.iterations,
+                              numerics.substep_s()));
   // Group corrections are made torque-free (shape_matching.cpp, pass 2) and the rod kernels
   // exchange equal and opposite angular impulses. What is left is the splitting error of the
   // prediction: moving along the tangent and projecting back changes |r| at second order, a
   // relative (Omega h)^2 = 5e-8 per substep, at most N (Omega h)^2 over N substeps.
   const double Oh = Omega.norm() * numerics.substep_s();
-  EXPECT_LT((angular_momentum(model) - L0).norm(), double(frames) * numerics.substeps * Oh * Oh * L0.norm());
+  EXPECT_LT((angular_momentum(model) - L0).norm(),
+            double(frames) * numerics.substeps * Oh * Oh * L0.norm());
   // Rigid rotation stays rigid up to that centripetal residual, accumulated by the unconverged
   // projection: it must stay two orders below the 1e-3 strain at which wood starts to fail.
   EXPECT_LT(max_strain(model), 1e-5);
@@ -241,13 +246,15 @@ TEST(JitteredLattice, IsDisplacedWithinItsBoundAndItsRestStateIsStressFree) {
   Model model = build_lattice_model(scene, n);
   ASSERT_EQ(model.particles.size(), regular.particles.size());
   const Eigen::Array3Xd offset = (model.particles.rest_x - regular.particles.rest_x).array().abs();
-  const Eigen::Array3d bound = n.jitter * model.cell_size.array();  // fibres along x: world = fibre axes
+  const Eigen::Array3d bound =
+      n.jitter * model.cell_size.array();  // fibres along x: world = fibre axes
   for (int a = 0; a < 3; ++a) {
     EXPECT_LE(offset.row(a).maxCoeff(), bound[a] * (1 + 1e-12));
     EXPECT_GT(offset.row(a).maxCoeff(), 0.5 * bound[a]);  // it did jitter (uniform draws)
   }
 
-  const Eigen::Matrix3d R = Eigen::AngleAxisd(0.7, Vector3d(0.3, 1, -0.4).normalized()).toRotationMatrix();
+  const Eigen::Matrix3d R =
+      Eigen::AngleAxisd(0.7, Vector3d(0.3, 1, -0.4).normalized()).toRotationMatrix();
   set_rigid_state(model, R, Vector3d(-0.1, 0.2, 0.5), Vector3d::Zero(), Vector3d::Zero());
   const Eigen::Matrix3Xd x0 = model.particles.x;
   Solver solver(model, n);

@@ -17,7 +17,8 @@ using Eigen::Quaterniond;
 using Eigen::Vector3d;
 
 TEST(RotationExtraction, RecoversThePolarRotation) {
-  const Eigen::Matrix3d R = Eigen::AngleAxisd(0.7, Vector3d(1, 2, 3).normalized()).toRotationMatrix();
+  const Eigen::Matrix3d R =
+      Eigen::AngleAxisd(0.7, Vector3d(1, 2, 3).normalized()).toRotationMatrix();
   Eigen::Matrix3d S;
   S << 2.0, 0.3, 0.1, 0.3, 1.5, -0.2, 0.1, -0.2, 1.1;  // symmetric positive definite
   Quaterniond q = Quaterniond::Identity();
@@ -116,7 +117,8 @@ TEST(StiffnessMapping, ShapeMatchingEnergyMatchesTheDerivedModuli) {
   // Pure shear in the L-T plane: psi = (k_L + k_T) e^2 / 2 = 1/2 G (2e)^2 with G = (k_L + k_T)/4.
   Eigen::Matrix3d shear = Eigen::Matrix3d::Zero();
   shear(0, 2) = shear(2, 0) = e;
-  EXPECT_NEAR(interior_energy_density(model, shear), 0.5 * (k[0] + k[2]) * e * e, 1e-6 * k[0] * e * e);
+  EXPECT_NEAR(interior_energy_density(model, shear), 0.5 * (k[0] + k[2]) * e * e,
+              1e-6 * k[0] * e * e);
   // Uniaxial strain along R: psi = k_R e^2 / 2.
   Eigen::Matrix3d stretch = Eigen::Matrix3d::Zero();
   stretch(1, 1) = e;
@@ -130,16 +132,20 @@ TEST(GroupStrain, HomogeneousStrainIsRecoveredInTheFibreFrame) {
   Model model = build_lattice_model(scene, n);
   Eigen::Matrix3d eps;
   eps << 1e-4, 2e-5, -3e-5, 2e-5, -5e-5, 1e-5, -3e-5, 1e-5, 7e-5;
-  const Eigen::Matrix3d R = Eigen::AngleAxisd(0.3, Vector3d(1, 1, 0).normalized()).toRotationMatrix();
+  const Eigen::Matrix3d R =
+      Eigen::AngleAxisd(0.3, Vector3d(1, 1, 0).normalized()).toRotationMatrix();
   for (int i = 0; i < model.particles.size(); ++i) {
-    model.particles.x.col(i) = R * (model.particles.rest_x.col(i) + eps * model.particles.rest_x.col(i));
+    model.particles.x.col(i) =
+        R * (model.particles.rest_x.col(i) + eps * model.particles.rest_x.col(i));
     model.particles.q[i] = Quaterniond(R) * model.particles.rest_q[i];
   }
   for (int g = 0; g < model.groups.size(); ++g) {
     Vector3d c;
-    extract_rotation(group_moment_matrix(model.groups, g, model.particles, c), model.groups.rotation[g], 100);
+    extract_rotation(group_moment_matrix(model.groups, g, model.particles, c),
+                     model.groups.rotation[g], 100);
     const wood::Vector6d v = group_strain(model, g);
-    // Exact to first order in the strain: the co-rotated strain of F = R (I + eps) is eps + O(eps^2).
+    // Exact to first order in the strain: the co-rotated strain of F = R (I + eps) is eps +
+    // O(eps^2).
     EXPECT_NEAR(v[0], eps(0, 0), 1e-7);
     EXPECT_NEAR(v[1], eps(1, 1), 1e-7);
     EXPECT_NEAR(v[2], eps(2, 2), 1e-7);

@@ -97,7 +97,8 @@ TEST(CosseratRod, TwistMatchesSaintVenant) {
   // Twist accumulates over the bend-twist chain from the clamp frame to the centre of the last
   // edge: (N - 1/2) l; torsion constant of a square, Roark Table 10.7: J = 0.1406 a^4.
   const double a = kSide, J = a * a * a * a * (1.0 / 3 - 0.21 * (1 - 1.0 / 12));
-  const double expected = torque * (kSegments - 0.5) * (kLength / kSegments) / (m.split.rod_shear_modulus * J);
+  const double expected =
+      torque * (kSegments - 0.5) * (kLength / kSegments) / (m.split.rod_shear_modulus * J);
   EXPECT_NEAR(angle, expected, 0.02 * expected);
 }
 

@@ -1,10 +1,10 @@
 // The shared failure criterion (wood/failure_criterion.hpp): Hashin-type mode indices.
-#include "wood/failure_criterion.hpp"
-
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <stdexcept>
+
+#include "wood/failure_criterion.hpp"
 
 namespace {
 

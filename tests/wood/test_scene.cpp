@@ -241,7 +241,8 @@ TEST(SceneFile, UnreadableFile) {
   }
   fs::permissions(f, fs::perms::owner_all);
   fs::remove(f);
-  EXPECT_EQ(verdict, 0) << "1: accepted, 2: wrong message, 3: wrong exception, 10: cannot drop to nobody";
+  EXPECT_EQ(verdict, 0)
+      << "1: accepted, 2: wrong message, 3: wrong exception, 10: cannot drop to nobody";
 }
 
 TEST(SceneFile, InvalidJsonNamesLineAndColumn) {

@@ -14,7 +14,8 @@ namespace fs = std::filesystem;
 namespace {
 
 fs::path fresh_root(const std::string& name) {
-  const fs::path root = fs::temp_directory_path() / ("wood_staged_" + name + "_" + std::to_string(::getpid()));
+  const fs::path root =
+      fs::temp_directory_path() / ("wood_staged_" + name + "_" + std::to_string(::getpid()));
   fs::remove_all(root);
   fs::create_directories(root);
   return root;

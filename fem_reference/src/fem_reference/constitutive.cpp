@@ -98,8 +98,9 @@ ConstitutiveResponse evaluate(const DamageModel& model, const dealii::SymmetricT
     const std::array<double, 4> index{
         {F.fibre_tension, F.fibre_compression, F.matrix_tension, F.matrix_compression}};
     if (trial.E_matrix == 0 && (index[matrix_tension] >= 1 || index[matrix_compression] >= 1))
-      trial.E_matrix =
-          std::abs(g.effective[wood::vR]) >= std::abs(g.effective[wood::vT]) ? model.E_R : model.E_T;
+      trial.E_matrix = std::abs(g.effective[wood::vR]) >= std::abs(g.effective[wood::vT])
+                           ? model.E_R
+                           : model.E_T;
     std::array<double, 4> d_new = committed.d;
     for (int m = 0; m < 4; ++m) {
       trial.kappa[m] = std::max(committed.kappa[m], std::sqrt(std::max(index[m], 0.0)));
@@ -113,9 +114,8 @@ ConstitutiveResponse evaluate(const DamageModel& model, const dealii::SymmetricT
       const double d_rate_free = damage_of_kappa(
           trial.kappa[m], crack_band_ratio(G, E, f, committed.h), model.plateau_ratio, compression);
       // 5. Duvaut-Lions (Lapczyk & Hurtado 2007, eq. 22), backward Euler over the step.
-      const double d_v = eta > 0 && dt > 0
-                             ? (dt * d_rate_free + eta * committed.d[m]) / (dt + eta)
-                             : d_rate_free;
+      const double d_v =
+          eta > 0 && dt > 0 ? (dt * d_rate_free + eta * committed.d[m]) / (dt + eta) : d_rate_free;
       d_new[m] = std::min(std::max(d_v, committed.d[m]), model.d_max);
     }
     double change = 0;

@@ -55,14 +55,19 @@
 namespace fem_reference {
 
 /// The four failure modes, in the order of the damage arrays.
-enum Mode : int { fibre_tension = 0, fibre_compression = 1, matrix_tension = 2, matrix_compression = 3 };
+enum Mode : int {
+  fibre_tension = 0,
+  fibre_compression = 1,
+  matrix_tension = 2,
+  matrix_compression = 3
+};
 inline constexpr const char* mode_names[4] = {"d_ft", "d_fc", "d_mt", "d_mc"};
 
 /// Constants of the damage model shared by every point.
 struct DamageModel {
-  bool damage = false;          ///< false: linear elasticity
-  wood::Strengths strength;     ///< [Pa]
-  wood::FractureEnergies energy;///< [J/m^2]
+  bool damage = false;                         ///< false: linear elasticity
+  wood::Strengths strength;                    ///< [Pa]
+  wood::FractureEnergies energy;               ///< [J/m^2]
   wood::Matrix6d S0 = wood::Matrix6d::Zero();  ///< undamaged compliance, material frame
   wood::Matrix6d C0 = wood::Matrix6d::Zero();  ///< undamaged stiffness, material frame
   double E_L = 0, E_R = 0, E_T = 0;
@@ -78,7 +83,8 @@ struct DamageModel {
 };
 
 /// Ultimate stretch ratio r_f (tension) or softening length r_s - r_p (compression) of the crack
-/// band law: 2 G E / (f^2 h). Tension needs r_f > 1 (no snap-back of the local law): h < 2 G E / f^2.
+/// band law: 2 G E / (f^2 h). Tension needs r_f > 1 (no snap-back of the local law): h < 2 G E /
+/// f^2.
 double crack_band_ratio(double G, double E, double f, double h);
 
 /// What is stored at each quadrature point (in CellDataStorage, as in deal.II step-44).

@@ -178,8 +178,8 @@ void OrthotropicProblem<dim>::setup_quadrature_point_history() {
   const wood::Material& mat = m_scene.material;
   const auto& f = mat.strength;
   const bool has_strengths = f.f_t0 > 0 && f.f_c0 > 0 && f.f_t90 > 0 && f.f_c90 > 0 &&
-                             f.f_vLR > 0 && f.f_vLT > 0 && f.f_vRT > 0 &&
-                             mat.fracture.G_f0 > 0 && mat.fracture.G_f90 > 0;
+                             f.f_vLR > 0 && f.f_vLT > 0 && f.f_vRT > 0 && mat.fracture.G_f0 > 0 &&
+                             mat.fracture.G_f90 > 0;
   m_model = DamageModel{};
   m_model.damage = m_settings.damage.value_or(has_strengths);
   if (m_model.damage && !has_strengths)

@@ -76,8 +76,8 @@ struct StepRecord {
   /// at equilibrium f_int = loads + reactions, so this is the work of every external force),
   /// Psi = int 1/2 sigma : eps dV (stored energy of the secant damage model), D = W - Psi.
   double external_work_J = 0, elastic_energy_J = 0, dissipated_energy_J = 0;
-  double max_damage = 0;   ///< largest damage variable at any point
-  FieldStatistics stats;   ///< only with ProblemSettings::record_field_statistics
+  double max_damage = 0;  ///< largest damage variable at any point
+  FieldStatistics stats;  ///< only with ProblemSettings::record_field_statistics
 };
 
 struct RunResult {
@@ -87,12 +87,12 @@ struct RunResult {
   unsigned int ranks = 0, load_steps = 0;
   unsigned int newton_iterations = 0, linear_iterations = 0;
   double wall_time_s = 0, assembly_s = 0, amg_setup_s = 0, cg_solve_s = 0;
-  double setup_s = 0;  ///< mesh, DoFs, sparsity pattern, handles, quadrature-point data
-  bool damage = false;         ///< the damage model was active
-  bool fractured = false;      ///< some point's damage reached 0.99 (a fully softened band)
-  bool stopped = false;        ///< the load path was not completed (step size below the minimum)
+  double setup_s = 0;      ///< mesh, DoFs, sparsity pattern, handles, quadrature-point data
+  bool damage = false;     ///< the damage model was active
+  bool fractured = false;  ///< some point's damage reached 0.99 (a fully softened band)
+  bool stopped = false;    ///< the load path was not completed (step size below the minimum)
   std::string stop_message;
-  unsigned int cutbacks = 0;   ///< load steps halved after a failed Newton iteration
+  unsigned int cutbacks = 0;  ///< load steps halved after a failed Newton iteration
   const HandleHistory& handle(const std::string& name) const;
 };
 
@@ -125,8 +125,8 @@ class OrthotropicProblem {
   struct DirichletHandle {
     std::size_t handle;  // index into RunResult::handles
     Eigen::Vector3d value = Eigen::Vector3d::Zero();
-    const wood::Load* load = nullptr;  // nullptr for clamps
-    const wood::Box* box = nullptr;    // nullptr for a physical group region
+    const wood::Load* load = nullptr;                      // nullptr for clamps
+    const wood::Box* box = nullptr;                        // nullptr for a physical group region
     std::set<dealii::types::global_dof_index> group_dofs;  // physical group: its DoFs (relevant)
     int component = -1;  // roller: the one fixed component (0, 1, 2); -1 = all (clamp, load)
     std::vector<dealii::types::global_dof_index> dofs;  // locally relevant
@@ -206,10 +206,10 @@ class OrthotropicProblem {
 
   double m_residual_scale = 0;  // largest first residual of any step so far
   DamageModel m_model;
-  double m_dt = 0;              // pseudo-time increment of the current step (viscosity)
-  bool m_any_damage = false;    // some point damaged at the last assembly with matrix (global)
-  double m_energy = 0;          // stored energy of the last internal_only assembly (global)
-  double m_work = 0;            // external work so far
+  double m_dt = 0;            // pseudo-time increment of the current step (viscosity)
+  bool m_any_damage = false;  // some point damaged at the last assembly with matrix (global)
+  double m_energy = 0;        // stored energy of the last internal_only assembly (global)
+  double m_work = 0;          // external work so far
   bool m_work_started = false;
   dealii::PETScWrappers::MPI::Vector m_f_int_prev, m_u_prev;
   RunResult m_result;

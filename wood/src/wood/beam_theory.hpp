@@ -12,7 +12,9 @@ struct RectangularSection {
   double width = 0;  ///< perpendicular to the load [m]
   double depth = 0;  ///< along the load [m]
   double area() const { return width * depth; }
-  double second_moment() const { return width * depth * depth * depth / 12; }  ///< about the neutral axis [m^4]
+  double second_moment() const {
+    return width * depth * depth * depth / 12;
+  }  ///< about the neutral axis [m^4]
 };
 
 inline constexpr double kRectangleShearFactor = 5.0 / 6.0;

@@ -17,15 +17,15 @@ namespace wood {
 /// Failure indices of the four modes; >= 1 means the mode has failed. A mode whose sign
 /// condition does not hold (e.g. fibre compression while sigma_L >= 0) has index 0.
 struct FailureIndices {
-  double fibre_tension = 0;      ///< sigma_L >= 0
-  double fibre_compression = 0;  ///< sigma_L < 0
-  double matrix_tension = 0;     ///< sigma_R + sigma_T >= 0
-  double matrix_compression = 0; ///< sigma_R + sigma_T < 0
+  double fibre_tension = 0;       ///< sigma_L >= 0
+  double fibre_compression = 0;   ///< sigma_L < 0
+  double matrix_tension = 0;      ///< sigma_R + sigma_T >= 0
+  double matrix_compression = 0;  ///< sigma_R + sigma_T < 0
 };
 
 /// Hashin-type indices of a fibre-frame stress (Voigt [L, R, T, RT, LT, LR], Pa; strengths are
-/// positive magnitudes, Pa). With s = sigma_R + sigma_T, q_RT = (tau_RT^2 - sigma_R sigma_T)/f_vRT^2
-/// (the transverse shear invariant) and a = (tau_LR/f_vLR)^2 + (tau_LT/f_vLT)^2:
+/// positive magnitudes, Pa). With s = sigma_R + sigma_T, q_RT = (tau_RT^2 - sigma_R
+/// sigma_T)/f_vRT^2 (the transverse shear invariant) and a = (tau_LR/f_vLR)^2 + (tau_LT/f_vLT)^2:
 ///   fibre tension      (sigma_L >= 0): (sigma_L/f_t0)^2 + a                      [Hashin eq. 23]
 ///   fibre compression  (sigma_L <  0): (sigma_L/f_c0)^2                          [eq. 24]
 ///   matrix tension     (s >= 0):       (s/f_t90)^2 + q_RT + a                    [eq. 25]

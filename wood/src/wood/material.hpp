@@ -21,8 +21,8 @@ using Vector6d = Eigen::Matrix<double, 6, 1>;
 enum Voigt : int { vL = 0, vR = 1, vT = 2, vRT = 3, vLT = 4, vLR = 5 };
 
 struct OrthotropicElasticity {
-  double E_L = 0, E_R = 0, E_T = 0;     ///< Young's moduli [Pa]
-  double G_LR = 0, G_LT = 0, G_RT = 0;  ///< shear moduli [Pa]
+  double E_L = 0, E_R = 0, E_T = 0;        ///< Young's moduli [Pa]
+  double G_LR = 0, G_LT = 0, G_RT = 0;     ///< shear moduli [Pa]
   double nu_LR = 0, nu_LT = 0, nu_RT = 0;  ///< major Poisson ratios [-]
 
   double nu_RL() const { return nu_LR * E_R / E_L; }
@@ -41,7 +41,8 @@ struct Strengths {
   double f_vLR = 0, f_vLT = 0, f_vRT = 0;
 };
 
-/// Fracture energies per unit crack area [J/m^2]: G_f0 fibres breaking, G_f90 splitting along the grain.
+/// Fracture energies per unit crack area [J/m^2]: G_f0 fibres breaking, G_f90 splitting along the
+/// grain.
 struct FractureEnergies {
   double G_f0 = 0, G_f90 = 0;
 };

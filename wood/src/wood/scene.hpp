@@ -34,7 +34,7 @@ struct Geometry {
   enum class Type { box, mesh };
   Type type = Type::box;
   Eigen::Vector3d size = Eigen::Vector3d::Zero();  ///< box: spans from the origin to size [m]
-  std::filesystem::path mesh_file;                 ///< mesh: watertight surface/volume mesh (preprocessing issue)
+  std::filesystem::path mesh_file;  ///< mesh: watertight surface/volume mesh (preprocessing issue)
   /// box: axis-aligned boxes of removed material (notches, holes); each has lo < hi on every axis
   /// and overlaps the box with positive volume. fem_reference removes the cells whose centre lies
   /// in one, pbdwood the particles whose lattice position does.
@@ -104,7 +104,7 @@ struct Load {
 /// A rigid ground: the half-space normal . x >= offset_m that the body may not enter.
 struct Ground {
   Eigen::Vector3d normal = Eigen::Vector3d::UnitZ();  ///< unit outward normal
-  double offset_m = 0;                                 ///< [m]
+  double offset_m = 0;                                ///< [m]
 };
 
 /// PBD numerics as written in the scene; unset fields are chosen by the preset (pbdwood resolves).
@@ -114,9 +114,11 @@ struct PbdSection {
   std::optional<double> dt_s;
   std::optional<int> substeps;
   std::optional<int> iterations;
-  std::optional<double> damping;  ///< [-] fraction of velocity removed per second... see pbdwood docs
-  std::optional<double> jitter;   ///< lattice jitter as a fraction of spacing, [0, 0.5)
-  std::optional<double> rest_tolerance;  ///< kinetic energy per unit mass [J/kg] below which a run is at rest
+  std::optional<double>
+      damping;  ///< [-] fraction of velocity removed per second... see pbdwood docs
+  std::optional<double> jitter;  ///< lattice jitter as a fraction of spacing, [0, 0.5)
+  std::optional<double>
+      rest_tolerance;  ///< kinetic energy per unit mass [J/kg] below which a run is at rest
 };
 
 /// FE numerics as written in the scene; fem_reference resolves defaults.

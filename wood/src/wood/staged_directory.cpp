@@ -33,8 +33,8 @@ void create_staging_directory(const fs::path& staging) {
                              ": cannot create the output's parent: " + ec.message());
   fs::remove_all(staging, ec);
   if (!fs::create_directory(staging, ec) || ec)
-    throw std::runtime_error(staging.string() + ": cannot create: " +
-                             (ec ? ec.message() : std::string("it exists")));
+    throw std::runtime_error(staging.string() +
+                             ": cannot create: " + (ec ? ec.message() : std::string("it exists")));
 }
 
 void commit_staging_directory(const fs::path& staging, const fs::path& final_dir, long pid) {
@@ -51,8 +51,8 @@ void commit_staging_directory(const fs::path& staging, const fs::path& final_dir
   if (ec) {
     std::error_code restore;
     if (!old.empty()) fs::rename(old, target, restore);
-    throw std::runtime_error(target.string() + ": cannot move the output into place: " +
-                             ec.message());
+    throw std::runtime_error(target.string() +
+                             ": cannot move the output into place: " + ec.message());
   }
   if (!old.empty()) fs::remove_all(old, ec);
 }

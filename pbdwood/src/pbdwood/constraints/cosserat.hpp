@@ -40,8 +40,8 @@ void apply_stretch_shear(Eigen::Ref<Eigen::Vector3d> x0, Eigen::Ref<Eigen::Vecto
                          const Eigen::Vector3d& lambda);
 void apply_bend_twist(Eigen::Quaterniond& q0, double wq0, Eigen::Quaterniond& q1, double wq1,
                       const Eigen::Vector3d& lambda);
-void apply_orientation_coupling(Eigen::Quaterniond& qp, double wp, Eigen::Quaterniond& qe, double we,
-                                const Eigen::Vector3d& lambda);
+void apply_orientation_coupling(Eigen::Quaterniond& qp, double wp, Eigen::Quaterniond& qe,
+                                double we, const Eigen::Vector3d& lambda);
 
 /// Constraint values and Jacobians, shared by the Gauss-Seidel kernels above and the direct rod
 /// solver (constraints/rod_direct_solver.hpp).

@@ -8,13 +8,15 @@ namespace pbdwood {
 
 namespace {
 
-void write_dataset(hid_t parent, const std::string& name, const std::vector<double>& data, hsize_t cols,
-                   const char* unit, const std::filesystem::path& file) {
+void write_dataset(hid_t parent, const std::string& name, const std::vector<double>& data,
+                   hsize_t cols, const char* unit, const std::filesystem::path& file) {
   const hsize_t dims[2] = {cols > 0 ? data.size() / cols : 0, cols};
   const int rank = cols == 1 ? 1 : 2;
   hid_t space = H5Screate_simple(rank, dims, nullptr);
-  hid_t set = H5Dcreate2(parent, name.c_str(), H5T_NATIVE_DOUBLE, space, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
-  bool ok = set >= 0 && H5Dwrite(set, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, data.data()) >= 0;
+  hid_t set = H5Dcreate2(parent, name.c_str(), H5T_NATIVE_DOUBLE, space, H5P_DEFAULT, H5P_DEFAULT,
+                         H5P_DEFAULT);
+  bool ok =
+      set >= 0 && H5Dwrite(set, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, data.data()) >= 0;
   if (ok) {
     hid_t str = H5Tcopy(H5T_C_S1);
     H5Tset_size(str, std::string(unit).size() + 1);
@@ -33,7 +35,9 @@ void write_dataset(hid_t parent, const std::string& name, const std::vector<doub
 }  // namespace
 
 Hdf5Series::Hdf5Series(std::vector<std::string> handle_names)
-    : m_names(std::move(handle_names)), m_displacement(m_names.size()), m_reaction(m_names.size()) {}
+    : m_names(std::move(handle_names)),
+      m_displacement(m_names.size()),
+      m_reaction(m_names.size()) {}
 
 void Hdf5Series::add(double time, double kinetic, double elastic, double external_work,
                      const std::vector<Eigen::Vector3d>& displacement,
@@ -43,7 +47,8 @@ void Hdf5Series::add(double time, double kinetic, double elastic, double externa
   m_elastic.push_back(elastic);
   m_work.push_back(external_work);
   for (std::size_t k = 0; k < m_names.size(); ++k) {
-    m_displacement[k].insert(m_displacement[k].end(), displacement[k].data(), displacement[k].data() + 3);
+    m_displacement[k].insert(m_displacement[k].end(), displacement[k].data(),
+                             displacement[k].data() + 3);
     m_reaction[k].insert(m_reaction[k].end(), reaction[k].data(), reaction[k].data() + 3);
   }
 }

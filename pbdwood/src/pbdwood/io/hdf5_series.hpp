@@ -13,7 +13,8 @@ class Hdf5Series {
  public:
   explicit Hdf5Series(std::vector<std::string> handle_names);
   void add(double time, double kinetic, double elastic, double external_work,
-           const std::vector<Eigen::Vector3d>& displacement, const std::vector<Eigen::Vector3d>& reaction);
+           const std::vector<Eigen::Vector3d>& displacement,
+           const std::vector<Eigen::Vector3d>& reaction);
   void write(const std::filesystem::path& file) const;
   std::size_t size() const { return m_time.size(); }
 

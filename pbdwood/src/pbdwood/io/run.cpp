@@ -87,7 +87,8 @@ int run_scene(const RunOptions& options) {
 
     double max_disp = 0;
     for (int i = 0; i < model.particles.size(); ++i)
-      max_disp = std::max(max_disp, (model.particles.x.col(i) - model.particles.rest_x.col(i)).norm());
+      max_disp =
+          std::max(max_disp, (model.particles.x.col(i) - model.particles.rest_x.col(i)).norm());
     const Energies e = solver.energies();
     nlohmann::json loads = nlohmann::json::array(), supports = nlohmann::json::array();
     for (std::size_t k = 0; k < model.handles.size(); ++k) {
@@ -96,34 +97,33 @@ int run_scene(const RunOptions& options) {
           .push_back(handle_json(hd, solver.handle_state(static_cast<int>(k)), peak[k]));
     }
     const double wall = std::chrono::duration<double>(Clock::now() - wall_start).count();
-    nlohmann::json summary = {
-        {"method", "pbd"},
-        {"scene", scene.name},
-        {"scene_file", scene.file.string()},
-        {"wall_time_s", wall},
-        {"threads", omp_get_max_threads()},
-        {"steps", solver.frame()},
-        {"end_time_s", solver.time()},
-        {"particles", model.particles.size()},
-        {"rods", model.rods.rods.size()},
-        {"rod_segments", model.rods.stretch_shear.size()},
-        {"groups", model.groups.size()},
-        {"group_members", model.groups.member_count()},
-        {"max_displacement_m", max_disp},
-        {"at_rest", solver.at_rest()},
-        {"kinetic_energy_J", e.kinetic},
-        {"elastic_energy_J", e.elastic},
-        {"external_work_J", e.external_work},
-        {"numerics",
-         {{"preset", numerics.preset},
-          {"spacing_m", numerics.spacing_m},
-          {"dt_s", numerics.dt_s},
-          {"substeps", numerics.substeps},
-          {"iterations", numerics.iterations},
-          {"damping", numerics.damping},
-          {"rest_tolerance", numerics.rest_tolerance}}},
-        {"loads", loads},
-        {"supports", supports}};
+    nlohmann::json summary = {{"method", "pbd"},
+                              {"scene", scene.name},
+                              {"scene_file", scene.file.string()},
+                              {"wall_time_s", wall},
+                              {"threads", omp_get_max_threads()},
+                              {"steps", solver.frame()},
+                              {"end_time_s", solver.time()},
+                              {"particles", model.particles.size()},
+                              {"rods", model.rods.rods.size()},
+                              {"rod_segments", model.rods.stretch_shear.size()},
+                              {"groups", model.groups.size()},
+                              {"group_members", model.groups.member_count()},
+                              {"max_displacement_m", max_disp},
+                              {"at_rest", solver.at_rest()},
+                              {"kinetic_energy_J", e.kinetic},
+                              {"elastic_energy_J", e.elastic},
+                              {"external_work_J", e.external_work},
+                              {"numerics",
+                               {{"preset", numerics.preset},
+                                {"spacing_m", numerics.spacing_m},
+                                {"dt_s", numerics.dt_s},
+                                {"substeps", numerics.substeps},
+                                {"iterations", numerics.iterations},
+                                {"damping", numerics.damping},
+                                {"rest_tolerance", numerics.rest_tolerance}}},
+                              {"loads", loads},
+                              {"supports", supports}};
     {
       std::ofstream s(out.staging() / "summary.json");
       s << summary.dump(2) << "\n";

@@ -72,7 +72,8 @@ void write_vtp(const std::filesystem::path& file, const Model& model) {
   poly->SetPoints(points);
   poly->SetVerts(verts);
   poly->SetLines(lines);
-  for (vtkDoubleArray* a : {displacement.Get(), velocity.Get(), strain.Get(), stress.Get(), inv_mass.Get()})
+  for (vtkDoubleArray* a :
+       {displacement.Get(), velocity.Get(), strain.Get(), stress.Get(), inv_mass.Get()})
     poly->GetPointData()->AddArray(a);
 
   vtkNew<vtkXMLPolyDataWriter> writer;
@@ -81,7 +82,8 @@ void write_vtp(const std::filesystem::path& file, const Model& model) {
   writer->SetDataModeToAppended();
   writer->EncodeAppendedDataOff();
   writer->SetCompressorTypeToNone();  // raw binary: larger files, no zlib time in the loop
-  if (writer->Write() != 1) throw std::runtime_error(file.string() + ": VTK could not write the file");
+  if (writer->Write() != 1)
+    throw std::runtime_error(file.string() + ": VTK could not write the file");
 }
 
 void PvdSeries::write(const std::filesystem::path& file) const {

@@ -15,7 +15,9 @@ void write_vtp(const std::filesystem::path& file, const Model& model);
 
 class PvdSeries {
  public:
-  void add(double time, const std::string& relative_file) { m_entries.push_back({time, relative_file}); }
+  void add(double time, const std::string& relative_file) {
+    m_entries.push_back({time, relative_file});
+  }
   void write(const std::filesystem::path& file) const;
 
  private:

@@ -35,9 +35,9 @@ struct GroundPlane {
 /// How the material constants were split between rods and shape matching (build/stiffness_mapping).
 struct StiffnessSplit {
   Eigen::Vector3d shape_matching_moduli = Eigen::Vector3d::Zero();  ///< k_L, k_R, k_T [Pa]
-  double rod_modulus = 0;          ///< axial/bending modulus carried by the rods [Pa]
-  double rod_shear_modulus = 0;    ///< torsion modulus of the rods [Pa]
-  double coupling_fraction = 0;    ///< coupling stiffness as a fraction of G_LT V per radian^2
+  double rod_modulus = 0;        ///< axial/bending modulus carried by the rods [Pa]
+  double rod_shear_modulus = 0;  ///< torsion modulus of the rods [Pa]
+  double coupling_fraction = 0;  ///< coupling stiffness as a fraction of G_LT V per radian^2
 };
 
 struct Model {

@@ -19,17 +19,18 @@ struct RodEdges {
   /// E inverse inertias the constraint solve uses: 0 for fixed (clamp) frames, else
   /// 1 / (inertia + geometric stiffness term); see Solver::stabilise_edges.
   Eigen::VectorXd inv_inertia;
-  std::vector<unsigned char> fixed;        ///< E: 1 for frames held by a clamp
-  Eigen::Matrix3Xd torque;                 ///< 3xE external torque, world frame [N m]
+  std::vector<unsigned char> fixed;  ///< E: 1 for frames held by a clamp
+  Eigen::Matrix3Xd torque;           ///< 3xE external torque, world frame [N m]
 
   int size() const { return static_cast<int>(q.size()); }
   int add(const Eigen::Quaterniond& rest, double inertia_kgm2, bool is_fixed);
 };
 
-/// Stretch-shear: C = R(q_e)^T (x1 - x0) / l - e3 (K&S 2016 eq. 31), energy 0.5 C^T diag(1/alpha) C.
+/// Stretch-shear: C = R(q_e)^T (x1 - x0) / l - e3 (K&S 2016 eq. 31), energy 0.5 C^T diag(1/alpha)
+/// C.
 struct StretchShearConstraint {
   int p0 = 0, p1 = 0, edge = 0;
-  double rest_length = 0;                 ///< l [m]
+  double rest_length = 0;                                ///< l [m]
   Eigen::Vector3d compliance = Eigen::Vector3d::Zero();  ///< alpha along d1, d2, d3 [1/(N m)]
 };
 
@@ -66,9 +67,9 @@ struct RodSet {
   std::vector<StretchShearConstraint> stretch_shear;
   std::vector<BendTwistConstraint> bend_twist;
   std::vector<CouplingConstraint> coupling;
-  Eigen::Matrix3Xd lambda_ss;  ///< 3 x |stretch_shear|
-  Eigen::Matrix3Xd lambda_bt;  ///< 3 x |bend_twist|
-  Eigen::Matrix3Xd lambda_c;   ///< 3 x |coupling|
+  Eigen::Matrix3Xd lambda_ss;                          ///< 3 x |stretch_shear|
+  Eigen::Matrix3Xd lambda_bt;                          ///< 3 x |bend_twist|
+  Eigen::Matrix3Xd lambda_c;                           ///< 3 x |coupling|
   std::vector<int> ss_colours, bt_colours, c_colours;  ///< colour offsets into each array
   std::vector<Rod> rods;
   std::vector<int> chain;  ///< particle indices of all rods, rod after rod

@@ -11,5 +11,4 @@ namespace pbdwood {
 /// gradient and R its rotation.
 wood::Vector6d group_strain(const Model& model, int g);
 
-
 }  // namespace pbdwood

@@ -8,12 +8,14 @@ namespace pbdwood {
 
 struct Numerics {
   std::string preset = "custom";
-  double spacing_m = 0.01;     ///< lattice spacing [m]
-  double dt_s = 1e-3;          ///< frame step; output and damping are defined per frame [s]
-  int substeps = 10;           ///< substeps per frame (Macklin et al. 2019, "Small steps in physics simulation")
-  int iterations = 2;          ///< solver iterations per substep
-  double damping = 0.0;        ///< fraction of velocity removed per millisecond (mass-proportional damping)
-  double jitter = 0.0;         ///< lattice jitter, fraction of spacing
+  double spacing_m = 0.01;  ///< lattice spacing [m]
+  double dt_s = 1e-3;       ///< frame step; output and damping are defined per frame [s]
+  int substeps =
+      10;  ///< substeps per frame (Macklin et al. 2019, "Small steps in physics simulation")
+  int iterations = 2;  ///< solver iterations per substep
+  double damping =
+      0.0;  ///< fraction of velocity removed per millisecond (mass-proportional damping)
+  double jitter = 0.0;           ///< lattice jitter, fraction of spacing
   double rest_tolerance = 1e-6;  ///< at rest when kinetic energy <= rest_tolerance * elastic energy
   int rotation_iterations = 2;   ///< warm-started rotation extraction sweeps per group projection
   /// Rods solved whole per iteration (Deul et al. 2018) or constraint by constraint.
