@@ -145,14 +145,17 @@ std::string reference_numerics(double spacing, int substeps = 0) {
 double relative_change(double a, double b) { return std::abs(a - b) / std::abs(b); }
 
 TEST(CantileverSweep, SelfConvergesInSpacing) {
-  // 0.48 x 0.06 x 0.06 m: spacings 0.03, 0.02, 0.015, 0.01 m tile it exactly (2 to 6 particles
+  // 0.48 x 0.06 x 0.06 m: spacings 0.02, 0.015, 0.01, 0.0075 m tile it exactly (3 to 8 particles
   // through the depth), and clamp x <= 0.03, load x >= 0.45 are whole particle layers at each
   // spacing, so every run states the same continuum problem and only the discretisation changes.
+  // The study starts at 3 layers through the depth: at 2 (0.03 m) the lattice is not in the
+  // asymptotic range (measured ratios to Timoshenko 0.942 at 0.03 m, 0.898 at 0.02 m, 0.986 at
+  // 0.015 m: the step from 2 to 3 layers is smaller than the one from 3 to 4).
   Beam b;
   b.length = 0.48;
   b.width = b.depth = 0.06;
   b.clamp = b.load = 0.03;
-  const std::vector<double> spacings{0.03, 0.02, 0.015, 0.01};
+  const std::vector<double> spacings{0.02, 0.015, 0.01, 0.0075};
   std::vector<double> w;
   for (double h : spacings) {
     const Result r = simulate(scene(b, reference_numerics(h), 0.08));
