@@ -1,5 +1,5 @@
 // fem_reference: the FE reference solver of pbdwood.
-//   fem_reference run SCENE.json --out DIR [--preconditioner gamg|boomeramg]
+//   fem_reference run SCENE.json --out DIR [--preconditioner gamg|boomeramg|mumps]
 // Runs distributed under mpirun. PETSc options can be passed through PETSC_OPTIONS.
 #include <deal.II/base/mpi.h>
 
@@ -15,10 +15,10 @@
 namespace {
 
 constexpr const char* usage =
-    "usage: fem_reference run SCENE.json --out DIR [--preconditioner gamg|boomeramg]";
+    "usage: fem_reference run SCENE.json --out DIR [--preconditioner gamg|boomeramg|mumps]";
 
 struct Arguments {
-  std::string scene, out, preconditioner = "gamg";
+  std::string scene, out, preconditioner;  ///< empty: the scene's choice
 };
 
 Arguments parse(const std::vector<std::string>& args) {
@@ -53,7 +53,7 @@ int main(int argc, char** argv) {
     const Arguments a = parse(std::vector<std::string>(argv + 1, argv + argc));
     const wood::Scene scene = wood::load_scene(a.scene);
     fem_reference::ProblemSettings settings = fem_reference::settings_from_scene(scene);
-    settings.linear.preconditioner = a.preconditioner;
+    if (!a.preconditioner.empty()) settings.linear.preconditioner = a.preconditioner;
     const auto r = fem_reference::run_to_directory(scene, settings, a.out, comm);
     if (root) {
       std::cout << "fem_reference: " << scene.name << ": " << r.cells << " cells, " << r.dofs

@@ -6,8 +6,11 @@
 
 #include <cmath>
 #include <iostream>
+#include <vector>
 
+#include "fem_reference/constitutive.hpp"
 #include "fem_reference/orthotropic_problem.hpp"
+#include "fem_reference/voigt.hpp"
 #include "fem_test_scenes.hpp"
 
 using namespace fem_reference;
@@ -24,7 +27,7 @@ struct Uniaxial {
 
 /// Cube of edge a, grain frame L along `axis_L`... : the bar axis is world x; the material's
 /// direction along x is `along` (L or R), the strain at the last step is `strain_end`.
-Uniaxial uniaxial(bool along_L, double strain_end, unsigned int steps) {
+Uniaxial uniaxial(bool along_L, double strain_end, unsigned int steps, bool consistent = false) {
   const double a = 0.01;
   wood::Scene scene = fem_test::box_scene("one-element", {a, a, a});
   scene.material = wood::material_preset("sitka-spruce");
@@ -35,6 +38,10 @@ Uniaxial uniaxial(bool along_L, double strain_end, unsigned int steps) {
   s.cells = {{1, 1, 1}};
   s.load_steps = steps;
   s.record_field_statistics = true;
+  if (consistent) {
+    s.consistent_tangent = true;
+    s.linear.preconditioner = "mumps";
+  }
   const double u = strain_end * a;
   for (const double y : {0.0, a})
     for (const double z : {0.0, a}) {
@@ -60,7 +67,7 @@ double tension_law(double eps, double E, double f, double G, double h) {
   return std::max(softening, (1 - DamageModel{}.d_max) * E * eps);
 }
 
-void check_tension(bool along_L) {
+void check_tension(bool along_L, bool consistent = false) {
   const wood::Material m = wood::material_preset("sitka-spruce");
   const double E = along_L ? m.elastic.E_L : m.elastic.E_R;
   const double f = along_L ? m.strength.f_t0 : m.strength.f_t90;
@@ -68,7 +75,7 @@ void check_tension(bool along_L) {
   const double h = 0.01;
   const double ef = 2 * G / (f * h);
   // 1.05 eps_f: the whole softening branch and a little of the fully damaged state.
-  const Uniaxial r = uniaxial(along_L, 1.05 * ef, 210);
+  const Uniaxial r = uniaxial(along_L, 1.05 * ef, 210, consistent);
   ASSERT_FALSE(r.run.stopped) << r.run.stop_message;
   double worst = 0;
   for (const auto& st : r.run.steps) {
@@ -81,7 +88,8 @@ void check_tension(bool along_L) {
   const double area = r.a * r.a, D = r.run.steps.back().dissipated_energy_J;
   const double error = D / (G * area) - 1;
   if (root())
-    std::cout << "  one element, tension along " << (along_L ? "L" : "R")
+    std::cout << "  one element, " << (consistent ? "consistent" : "secant")
+              << " tangent, tension along " << (along_L ? "L" : "R")
               << ": max |sigma - law| / f = " << worst << ", dissipated " << D
               << " J vs G A = " << G * area << " J, error " << 100 * error << " %, "
               << r.run.newton_iterations << " Newton its, " << r.run.cutbacks
@@ -98,6 +106,102 @@ void check_tension(bool along_L) {
 
 TEST(Damage, OneElementTensionAlongTheGrainDissipatesGf0) { check_tension(true); }
 TEST(Damage, OneElementTensionAcrossTheGrainDissipatesGf90) { check_tension(false); }
+// The same law and dissipation with the consistent tangent and the direct solver.
+TEST(Damage, ConsistentTangentFollowsTheSameLaw) {
+  check_tension(true, true);
+  check_tension(false, true);
+}
+
+namespace {
+
+/// A damage model and a committed history as OrthotropicProblem sets them up (spruce, cell of
+/// 10 mm, grain frame `Q`), for tests of the constitutive update alone.
+struct PointSetup {
+  DamageModel model;
+  PointHistory committed;
+};
+
+PointSetup point_setup(const Eigen::Matrix3d& frame) {
+  const wood::Material m = wood::material_preset("sitka-spruce");
+  PointSetup p;
+  p.model.damage = true;
+  p.model.strength = m.strength;
+  p.model.energy = m.fracture;
+  p.model.S0 = m.elastic.compliance();
+  p.model.C0 = m.elastic.stiffness();
+  p.model.E_L = m.elastic.E_L;
+  p.model.E_R = m.elastic.E_R;
+  p.model.E_T = m.elastic.E_T;
+  p.committed.Q = frame_to_tensor(frame);
+  p.committed.C_world = rotate_to_world(stiffness_from_voigt(p.model.C0), p.committed.Q);
+  p.committed.h = 0.01;
+  return p;
+}
+
+}  // namespace
+
+// Taylor test of the consistent tangent T (the standard check of an algorithmic tangent): the
+// remainder r(t) = |sigma(eps + t de) - sigma(eps) - t T : de| of the discrete stress update is
+// O(t^2), so halving t divides it by 4 (ratio -> 4), while with the secant tangent it is O(t)
+// (ratio -> 2), since the secant leaves out the damage growth. State: grain at an oblique
+// angle, a point that has softened in matrix tension in earlier steps (committed damage) and is
+// loaded further in the same direction, with shear, so every block of T is exercised.
+TEST(Damage, ConsistentTangentIsTheDerivativeOfTheStressUpdate) {
+  const Eigen::Matrix3d frame =
+      Eigen::AngleAxisd(0.4, Eigen::Vector3d(1, 2, 3).normalized()).toRotationMatrix();
+  PointSetup p = point_setup(frame);
+  const wood::Material m = wood::material_preset("sitka-spruce");
+  // Material-frame strain: R-direction tension at 1.5 x its strength strain, plus some shear.
+  const double e0 = m.strength.f_t90 / m.elastic.E_R;
+  dealii::SymmetricTensor<2, 3> eps_mat;
+  eps_mat[1][1] = 1.5 * e0;
+  eps_mat[0][1] = 0.1 * e0;
+  eps_mat[1][2] = 0.2 * e0;
+  const dealii::Tensor<2, 3> Q = p.committed.Q;
+  const auto to_world = [&](const dealii::SymmetricTensor<2, 3>& t) {
+    return dealii::symmetrize(Q * static_cast<dealii::Tensor<2, 3>>(t) * transpose(Q));
+  };
+  // Commit a history at 1.3 x: damage present, and the state below is further loading.
+  PointHistory trial;
+  p.model.consistent_tangent = false;
+  evaluate(p.model, to_world(1.3 / 1.5 * eps_mat), p.committed, trial, 1.0);
+  ASSERT_GT(trial.d[matrix_tension], 0.05);
+  const PointHistory committed = trial;
+  const dealii::SymmetricTensor<2, 3> eps = to_world(eps_mat);
+  dealii::SymmetricTensor<2, 3> de_mat;  // further opening with a little shear
+  de_mat[1][1] = 1.0;
+  de_mat[0][1] = 0.3;
+  de_mat[2][2] = -0.2;
+  const dealii::SymmetricTensor<2, 3> de = to_world(de_mat) * (0.05 * e0);
+
+  for (const bool consistent : {true, false}) {
+    p.model.consistent_tangent = consistent;
+    PointHistory t0;
+    const ConstitutiveResponse r0 = evaluate(p.model, eps, committed, t0, 1.0);
+    ASSERT_GT(t0.d[matrix_tension], committed.d[matrix_tension]);  // damage grows
+    double previous = 0;
+    std::vector<double> ratios;
+    for (double t = 1.0; t > 1.0 / 64; t *= 0.5) {
+      PointHistory tt;
+      const auto rt = evaluate(p.model, eps + t * de, committed, tt, 1.0);
+      const double remainder = (rt.stress - r0.stress - t * (r0.tangent * de)).norm();
+      if (previous > 0) ratios.push_back(previous / remainder);
+      previous = remainder;
+    }
+    if (root()) {
+      std::cout << "  " << (consistent ? "consistent" : "secant") << " tangent, remainder ratios";
+      for (const double q : ratios) std::cout << ' ' << q;
+      std::cout << '\n';
+    }
+    // Second order: the last ratios approach 4 (the finite-difference tangent's own error,
+    // ~1e-6 relative, is far below the smallest remainder here); first order approaches 2.
+    const double last = ratios.back();
+    if (consistent)
+      EXPECT_NEAR(last, 4.0, 0.4);
+    else
+      EXPECT_NEAR(last, 2.0, 0.2);
+  }
+}
 
 // Compression along the grain: after the strength, the stress stays at f_c0 over the plateau
 // (up to plateau_ratio x eps_0) before it softens.
@@ -122,4 +226,23 @@ TEST(Damage, OneElementCompressionAlongTheGrainShowsThePlateau) {
     }
   }
   EXPECT_GT(on_plateau, 20u);
+}
+
+// The consistent tangent is not symmetric positive definite in softening: CG + AMG is refused with
+// a message naming the key, instead of failing later inside CG.
+TEST(Damage, ConsistentTangentWithCgIsRefused) {
+  wood::Scene scene = fem_test::box_scene("one-element", {0.01, 0.01, 0.01});
+  scene.material = wood::material_preset("sitka-spruce");
+  ProblemSettings s;
+  s.degree = 1;
+  s.cells = {{1, 1, 1}};
+  s.consistent_tangent = true;
+  s.linear.preconditioner = "gamg";
+  try {
+    OrthotropicProblem<3> problem(scene, s, MPI_COMM_WORLD);
+    problem.run();
+    FAIL() << "expected a SceneError";
+  } catch (const wood::SceneError& e) {
+    EXPECT_NE(std::string(e.what()).find("fem.tangent"), std::string::npos) << e.what();
+  }
 }

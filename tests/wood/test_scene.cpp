@@ -403,6 +403,8 @@ const Case k_cases[] = {
   {"roller_zero_normal", [](json& j) { j["supports"][0]["type"] = "roller"; j["supports"][0]["normal"] = {0, 0, 0}; }, "supports[0].normal", "nonzero"},
   {"clamp_with_normal", [](json& j) { j["supports"][0]["normal"] = {0, 0, 1}; }, "supports[0].normal", "unknown key"},
   {"fem_viscosity_negative", [](json& j) { j["fem"]["viscosity_s"] = -1e-3; }, "fem.viscosity_s", "must be >= 0"},
+  {"fem_tangent_unknown", [](json& j) { j["fem"]["tangent"] = "newton"; }, "fem.tangent", "must be \"secant\" or \"consistent\""},
+  {"fem_tangent_not_string", [](json& j) { j["fem"]["tangent"] = 1; }, "fem.tangent", "string"},
 };
 // clang-format on
 

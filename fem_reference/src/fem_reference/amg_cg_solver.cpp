@@ -2,6 +2,7 @@
 
 #include <deal.II/base/timer.h>
 
+#include <cmath>
 #include <stdexcept>
 
 namespace fem_reference {
@@ -15,9 +16,10 @@ void check(PetscErrorCode ierr, const char* what) {
 
 AmgCgSolver::AmgCgSolver(MPI_Comm comm, LinearSolverSettings settings)
     : m_comm(comm), m_settings(std::move(settings)) {
-  if (m_settings.preconditioner != "gamg" && m_settings.preconditioner != "boomeramg")
+  if (m_settings.preconditioner != "gamg" && m_settings.preconditioner != "boomeramg" &&
+      m_settings.preconditioner != "mumps")
     throw std::invalid_argument("unknown preconditioner '" + m_settings.preconditioner +
-                                "' (gamg or boomeramg)");
+                                "' (gamg, boomeramg or mumps)");
 }
 
 AmgCgSolver::~AmgCgSolver() {
@@ -54,6 +56,22 @@ double AmgCgSolver::setup(dealii::PETScWrappers::MPI::SparseMatrix& A,
   if (m_ksp != nullptr) KSPDestroy(&m_ksp);
   check(KSPCreate(m_comm, &m_ksp), "KSPCreate");
   check(KSPSetOperators(m_ksp, mat, mat), "KSPSetOperators");
+  PC pc;
+  check(KSPGetPC(m_ksp, &pc), "KSPGetPC");
+  if (direct()) {
+    // One application of the LU factors is the solve; the solve() check of the true residual
+    // still applies (a singular or badly pivoted factorisation is reported, not returned).
+    check(KSPSetType(m_ksp, KSPPREONLY), "KSPSetType(preonly)");
+    check(PCSetType(pc, PCLU), "PCSetType(lu)");
+    check(PCFactorSetMatSolverType(pc, MATSOLVERMUMPS), "PCFactorSetMatSolverType(mumps)");
+    // As for AMG: refactor only at the next setup(), not whenever the values are reassembled.
+    check(KSPSetReusePreconditioner(m_ksp, PETSC_TRUE), "KSPSetReusePreconditioner");
+    check(KSPSetFromOptions(m_ksp), "KSPSetFromOptions");
+    check(KSPSetUp(m_ksp), "KSPSetUp");
+    check(PCSetUp(pc), "PCSetUp(lu)");
+    m_setup_s = timer.wall_time();
+    return m_setup_s;
+  }
   check(KSPSetType(m_ksp, KSPCG), "KSPSetType");
   check(KSPSetNormType(m_ksp, KSP_NORM_UNPRECONDITIONED), "KSPSetNormType");
   check(KSPSetTolerances(m_ksp, m_settings.relative_tolerance, 0.0, PETSC_DEFAULT,
@@ -63,8 +81,6 @@ double AmgCgSolver::setup(dealii::PETScWrappers::MPI::SparseMatrix& A,
   // The hierarchy is rebuilt only by the next setup(), even if the matrix values are assembled
   // again in between (the elastic tangent does not change between load steps).
   check(KSPSetReusePreconditioner(m_ksp, PETSC_TRUE), "KSPSetReusePreconditioner");
-  PC pc;
-  check(KSPGetPC(m_ksp, &pc), "KSPGetPC");
   if (m_settings.preconditioner == "gamg") {
     check(PCSetType(pc, PCGAMG), "PCSetType(gamg)");
     check(PCGAMGSetType(pc, PCGAMGAGG), "PCGAMGSetType");
@@ -93,6 +109,27 @@ LinearSolveInfo AmgCgSolver::solve(dealii::PETScWrappers::MPI::Vector& x,
   check(KSPGetConvergedReason(m_ksp, &reason), "KSPGetConvergedReason");
   PetscInt its = 0;
   check(KSPGetIterationNumber(m_ksp, &its), "KSPGetIterationNumber");
+  if (direct()) {
+    // PREONLY reports no residual: check ||b - A x|| <= rtol ||b|| here, as CG would.
+    Mat mat;
+    check(KSPGetOperators(m_ksp, &mat, nullptr), "KSPGetOperators");
+    Vec r;
+    check(VecDuplicate(static_cast<const Vec&>(b), &r), "VecDuplicate");
+    check(MatMult(mat, static_cast<const Vec&>(x), r), "MatMult");
+    check(VecAYPX(r, -1.0, static_cast<const Vec&>(b)), "VecAYPX");
+    PetscReal rn = 0, bn = 0;
+    check(VecNorm(r, NORM_2, &rn), "VecNorm");
+    check(VecNorm(static_cast<const Vec&>(b), NORM_2, &bn), "VecNorm");
+    check(VecDestroy(&r), "VecDestroy");
+    if (reason < 0 || !std::isfinite(rn) || rn > m_settings.relative_tolerance * bn)
+      throw std::runtime_error("MUMPS LU solve failed: relative residual " +
+                               std::to_string(bn > 0 ? rn / bn : rn));
+    LinearSolveInfo info;
+    info.iterations = 1;
+    info.setup_s = m_setup_s;
+    info.solve_s = timer.wall_time();
+    return info;
+  }
   if (reason < 0)
     throw std::runtime_error("CG+" + m_settings.preconditioner + " did not converge (reason " +
                              std::to_string(static_cast<int>(reason)) + ") after " +

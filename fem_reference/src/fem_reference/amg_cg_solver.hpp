@@ -9,6 +9,13 @@
 // beams (E_L / G_RT ~ 300 for spruce). BoomerAMG with nodal coarsening is kept selectable for
 // comparison (preconditioner = "boomeramg"). PETSc options (PETSC_OPTIONS or the command line)
 // still override everything, as PCSetFromOptions is called last.
+//
+// preconditioner = "mumps" is a sparse direct solve instead (issue 3: "or a direct solver for
+// small problems"): LU factorisation by MUMPS (Amestoy et al. 2001, SIAM J. Matrix Anal. Appl.
+// 23:15) through PETSc (KSPPREONLY + PCLU), refactored at every setup(). It needs no
+// symmetry or definiteness, so it also takes a softening tangent, and on the damage runs'
+// small meshes (10^3..10^5 DoFs) one factorisation costs less than one GAMG set-up
+// (fem_reference/README.md, "Linear solver").
 #include <deal.II/lac/petsc_sparse_matrix.h>
 #include <deal.II/lac/petsc_vector.h>
 #include <mpi.h>
@@ -20,7 +27,7 @@
 namespace fem_reference {
 
 struct LinearSolverSettings {
-  std::string preconditioner = "gamg";  ///< "gamg" or "boomeramg"
+  std::string preconditioner = "gamg";  ///< "gamg", "boomeramg" or "mumps" (direct)
   /// CG stops when the true (unpreconditioned) residual ||b - A x||_2 <= rtol ||b||_2.
   double relative_tolerance = 1e-10;
   unsigned int max_iterations = 5000;
@@ -46,6 +53,8 @@ class AmgCgSolver {
                std::vector<dealii::PETScWrappers::MPI::Vector> near_null_space);
 
   bool is_set_up() const { return m_ksp != nullptr; }
+  /// A direct (LU) solve: exact up to round-off, one "iteration".
+  bool direct() const { return m_settings.preconditioner == "mumps"; }
 
   /// Solves A x = b with x as initial guess, reusing the preconditioner of the last setup(); throws
   /// std::runtime_error if CG does not converge.

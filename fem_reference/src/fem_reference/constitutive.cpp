@@ -37,8 +37,13 @@ dealii::SymmetricTensor<2, 3> to_world(const dealii::SymmetricTensor<2, 3>& t_ma
 
 }  // namespace
 
-ConstitutiveResponse evaluate(const DamageModel& model, const dealii::SymmetricTensor<2, 3>& strain,
-                              const PointHistory& committed, PointHistory& trial, const double dt) {
+namespace {
+
+/// Stress and secant stiffness of the damage law at `strain` (constitutive.hpp items 1-6).
+ConstitutiveResponse secant_response(const DamageModel& model,
+                                     const dealii::SymmetricTensor<2, 3>& strain,
+                                     const PointHistory& committed, PointHistory& trial,
+                                     const double dt) {
   trial = committed;
   ConstitutiveResponse r;
   if (!model.damage) {
@@ -143,6 +148,43 @@ ConstitutiveResponse evaluate(const DamageModel& model, const dealii::SymmetricT
   // Secant tangent: C(d) with d frozen at this iterate.
   r.tangent = rotate_to_world(stiffness_from_voigt(g.C), committed.Q);
   trial.stress = r.stress;
+  return r;
+}
+
+}  // namespace
+
+ConstitutiveResponse evaluate(const DamageModel& model, const dealii::SymmetricTensor<2, 3>& strain,
+                              const PointHistory& committed, PointHistory& trial, const double dt,
+                              const bool need_tangent) {
+  ConstitutiveResponse r = secant_response(model, strain, committed, trial, dt);
+  if (!need_tangent || !model.consistent_tangent || !trial.damaged()) return r;
+  // Algorithmic tangent d sigma / d eps of the discrete (backward Euler) update by forward
+  // differences of the whole update, history fixed at `committed` (Miehe 1996, "Numerical
+  // computation of algorithmic (consistent) tangent moduli in large-strain computational
+  // inelasticity", CMAME 134:223, eq. 43 for the small-strain case). It carries the damage growth
+  // d(d)/d(eps) that the secant C(d) leaves out, so Newton converges quadratically, but it is not
+  // symmetric and, in softening, not positive definite (a direct solver is needed).
+  // Step: 1e-7 of the strain scale (the larger of |eps| and the smallest strain at a strength,
+  // f / E): the local fixed point is solved to 1e-13 in d, so the truncation error O(h) and the
+  // round-off O(1e-13 / 1e-7) are both ~1e-6 relative.
+  const double eps_scale =
+      std::max(strain.norm(), std::min(model.strength.f_t90 / std::max(model.E_R, model.E_T),
+                                       model.strength.f_t0 / model.E_L));
+  const double h = 1e-7 * eps_scale;
+  PointHistory scratch;
+  dealii::SymmetricTensor<4, 3> tangent;
+  for (unsigned int k = 0; k < 3; ++k)
+    for (unsigned int l = k; l < 3; ++l) {
+      dealii::SymmetricTensor<2, 3> e = strain;
+      // For k != l, e[k][l] += h moves eps_kl and eps_lk together: d sigma = 2 T_ijkl h.
+      e[k][l] += h;
+      const dealii::SymmetricTensor<2, 3> ds =
+          (secant_response(model, e, committed, scratch, dt).stress - r.stress) /
+          (k == l ? h : 2 * h);
+      for (unsigned int i = 0; i < 3; ++i)
+        for (unsigned int j = i; j < 3; ++j) tangent[i][j][k][l] = ds[i][j];
+    }
+  r.tangent = tangent;
   return r;
 }
 

@@ -44,7 +44,9 @@
 //       S_RR, S_TT, S_RT,RT by (1 - d_m), S_LT,LT, S_LR,LR by (1 - d_s), off-diagonals kept;
 //       C(d) = S(d)^-1. d_f = d_ft if s~_L >= 0 else d_fc (crack closure in compression),
 //       d_m = d_mt if s~_R + s~_T >= 0 else d_mc, d_s = 1 - (1-d_ft)(1-d_fc)(1-d_mt)(1-d_mc).
-//    Tangent: SECANT, C(d) at the current iterate's damage (not the consistent one).
+//    Tangent: SECANT by default, C(d) at the current iterate's damage; with
+//    DamageModel::consistent_tangent the algorithmic tangent d sigma / d eps of the update, by
+//    forward differences at the damaged points (Miehe 1996; see evaluate()).
 #include <deal.II/base/symmetric_tensor.h>
 #include <deal.II/base/tensor.h>
 
@@ -80,6 +82,9 @@ struct DamageModel {
   /// Cap on damage, so that C(d) = S(d)^-1 stays finite: the residual stiffness 1e-6 of the
   /// intact one carries a stress of < 1e-6 r_f f at the end of softening.
   double d_max = 1.0 - 1e-6;
+  /// Newton tangent at damaged points: false = secant C(d) (symmetric, positive definite, linear
+  /// convergence), true = consistent (quadratic convergence, non-symmetric, indefinite).
+  bool consistent_tangent = false;
 };
 
 /// Ultimate stretch ratio r_f (tension) or softening length r_s - r_p (compression) of the crack
@@ -108,13 +113,18 @@ struct PointHistory {
 };
 
 struct ConstitutiveResponse {
-  dealii::SymmetricTensor<2, 3> stress;   ///< world frame [Pa]
-  dealii::SymmetricTensor<4, 3> tangent;  ///< secant stiffness, world frame [Pa]
+  dealii::SymmetricTensor<2, 3> stress;  ///< world frame [Pa]
+  /// Secant or consistent stiffness (DamageModel::consistent_tangent), world frame [Pa]. Only
+  /// minor symmetries are assumed: the consistent tangent lacks the major one.
+  dealii::SymmetricTensor<4, 3> tangent;
 };
 
-/// dt: pseudo-time increment of the load step (viscous regularisation).
+/// dt: pseudo-time increment of the load step (viscous regularisation). need_tangent = false
+/// skips the finite differences of the consistent tangent (residual-only evaluations; the
+/// returned tangent is then the secant one).
 ConstitutiveResponse evaluate(const DamageModel& model, const dealii::SymmetricTensor<2, 3>& strain,
-                              const PointHistory& committed, PointHistory& trial, double dt);
+                              const PointHistory& committed, PointHistory& trial, double dt,
+                              bool need_tangent = true);
 
 /// Damage of one mode as a function of its threshold kappa (rate-independent part), for the
 /// tests: tension law if `compression` is false, plateau law otherwise.

@@ -193,6 +193,13 @@ void OrthotropicProblem<dim>::setup_quadrature_point_history() {
   m_model.E_R = mat.elastic.E_R;
   m_model.E_T = mat.elastic.E_T;
   m_model.viscosity_s = m_settings.viscosity_s;
+  m_model.consistent_tangent = m_settings.consistent_tangent;
+  if (m_model.damage && m_model.consistent_tangent && !m_solver.direct())
+    throw wood::SceneError(
+        m_scene.file.string() +
+        ": fem.tangent: \"consistent\" is not symmetric positive definite in "
+        "softening and needs the direct solver (preconditioner mumps), not CG + " +
+        m_settings.linear.preconditioner);
   m_result.damage = m_model.damage;
 
   FEValues<dim> fe_values(m_mapping, m_fe, m_quadrature, update_quadrature_points);
@@ -565,7 +572,7 @@ void OrthotropicProblem<dim>::assemble_system(const double time, const bool with
     auto data = m_qp_data.get_data(cell);
     for (unsigned int q = 0; q < n_q; ++q) {
       const ConstitutiveResponse r =
-          evaluate(m_model, strains[q], data[q]->committed, data[q]->trial, m_dt);
+          evaluate(m_model, strains[q], data[q]->committed, data[q]->trial, m_dt, with_matrix);
       if (with_matrix && data[q]->trial.damaged()) any_damage = true;
       if (internal_only) energy += 0.5 * (r.stress * strains[q]) * fe_values.JxW(q);
       const double JxW = fe_values.JxW(q);
@@ -597,11 +604,14 @@ void OrthotropicProblem<dim>::assemble_system(const double time, const bool with
       for (unsigned int i = 0; i < n_dofs; ++i) {
         const Tensor<1, dim>& g = grad[scalar_of[i]];
         const Tensor<1, dim>* row = &C_grad[comp_of[i] * dim * n_scalar];
-        for (unsigned int j = 0; j <= i; ++j)
+        // The secant tangent has the major symmetry (lower triangle, mirrored below); the
+        // consistent one does not (full matrix).
+        const unsigned int j_end = m_model.consistent_tangent ? n_dofs : i + 1;
+        for (unsigned int j = 0; j < j_end; ++j)
           cell_matrix(i, j) += g * row[comp_of[j] * n_scalar + scalar_of[j]];
       }
     }
-    if (with_matrix)
+    if (with_matrix && !m_model.consistent_tangent)
       for (unsigned int i = 0; i < n_dofs; ++i)
         for (unsigned int j = i + 1; j < n_dofs; ++j) cell_matrix(i, j) = cell_matrix(j, i);
 
@@ -958,7 +968,16 @@ RunResult OrthotropicProblem<dim>::run() {
     record.time_s = time;
     record.load_factor = load_factor;
     m_load_factor = load_factor;
-    if (!solve_load_step(step + 1, time, load_factor, record)) {
+    bool converged = solve_load_step(step + 1, time, load_factor, record);
+    if (!converged && m_model.consistent_tangent) {
+      // Retry the same step once with the secant tangent (ProblemSettings::consistent_tangent).
+      m_pcout << "  retrying with the secant tangent\n";
+      m_model.consistent_tangent = false;
+      converged = solve_load_step(step + 1, time, load_factor, record);
+      m_model.consistent_tangent = true;
+      ++m_result.secant_retries;
+    }
+    if (!converged) {
       m_result.newton_iterations += record.newton_iterations;
       m_result.linear_iterations += record.linear_iterations;
       ++m_result.cutbacks;

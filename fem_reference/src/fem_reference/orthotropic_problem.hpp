@@ -92,7 +92,8 @@ struct RunResult {
   bool fractured = false;  ///< some point's damage reached 0.99 (a fully softened band)
   bool stopped = false;    ///< the load path was not completed (step size below the minimum)
   std::string stop_message;
-  unsigned int cutbacks = 0;  ///< load steps halved after a failed Newton iteration
+  unsigned int cutbacks = 0;        ///< load steps halved after a failed Newton iteration
+  unsigned int secant_retries = 0;  ///< consistent-tangent steps retried with the secant one
   const HandleHistory& handle(const std::string& name) const;
 };
 

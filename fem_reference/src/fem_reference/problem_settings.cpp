@@ -26,6 +26,10 @@ ProblemSettings settings_from_scene(const wood::Scene& scene) {
     s.load_steps = static_cast<unsigned int>(*fem.load_steps);
   }
   s.viscosity_s = fem.viscosity_s.value_or(0.0);
+  if (fem.tangent == "consistent") {
+    s.consistent_tangent = true;
+    s.linear.preconditioner = "mumps";
+  }
 
   if (scene.geometry.type == wood::Geometry::Type::mesh) {
     // The resolution is the .msh file's; a cell density would be silently ignored.

@@ -44,6 +44,13 @@ struct ProblemSettings {
   /// is positive (the presets), off otherwise (the elastic verification materials).
   std::optional<bool> damage;
   double viscosity_s = 0;  ///< Duvaut-Lions viscosity [s], scene fem.viscosity_s
+  /// Newton tangent of the damage model, scene fem.tangent: false = secant C(d) (CG + AMG),
+  /// true = consistent (finite-difference algorithmic tangent, constitutive.hpp; it needs the
+  /// direct solver, linear.preconditioner = "mumps", which settings_from_scene then selects).
+  /// A step that fails with it is retried once with the secant tangent before it is cut back
+  /// (the secant iteration also converges across a structural snap-back, which Newton on the
+  /// consistent tangent may not).
+  bool consistent_tangent = false;
   /// Adaptive load stepping: a step whose Newton iteration fails is halved, down to this fraction
   /// of the nominal step 1/load_steps; below it the run stops (last converged state written).
   double min_step_fraction = 1.0 / 1024;

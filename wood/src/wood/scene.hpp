@@ -128,6 +128,8 @@ struct FemSection {
   std::optional<int> load_steps;
   /// Duvaut-Lions viscosity of the damage model [s of the scene's time axis]; 0 = rate independent.
   std::optional<double> viscosity_s;
+  /// Newton tangent of the damage model: "secant" or "consistent"; fem_reference resolves it.
+  std::optional<std::string> tangent;
 };
 
 struct Scene {

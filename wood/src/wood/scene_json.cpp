@@ -459,7 +459,8 @@ PbdSection parse_pbd(const Context& ctx, const json& v, const std::string& path)
 /// below, and a row in SCENE_SCHEMA.md.
 FemSection parse_fem(const Context& ctx, const json& v, const std::string& path) {
   require_object(ctx, v, path);
-  reject_unknown_keys(ctx, v, path, {"degree", "cells_per_m", "load_steps", "viscosity_s"});
+  reject_unknown_keys(ctx, v, path,
+                      {"degree", "cells_per_m", "load_steps", "viscosity_s", "tangent"});
   FemSection f;
   f.degree = check(
       ctx, optional_integer(ctx, v, "degree", path), child(path, "degree"),
@@ -470,6 +471,12 @@ FemSection parse_fem(const Context& ctx, const json& v, const std::string& path)
                        is_at_least_one, ">= 1");
   f.viscosity_s = check(ctx, optional_number(ctx, v, "viscosity_s", path),
                         child(path, "viscosity_s"), is_non_negative, ">= 0");
+  if (v.contains("tangent")) {
+    f.tangent = as_string(ctx, v.at("tangent"), child(path, "tangent"));
+    if (*f.tangent != "secant" && *f.tangent != "consistent")
+      fail(ctx, child(path, "tangent"),
+           "must be \"secant\" or \"consistent\", got " + show(*f.tangent));
+  }
   return f;
 }
 
