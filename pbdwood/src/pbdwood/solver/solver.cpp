@@ -100,7 +100,8 @@ void Solver::stabilise_edges() {
   // rod frames then overshoot and gain energy (seen here at h >= 0.1 ms with the direct rod
   // solve). The stable fix adds h^2 |K_g| to the frame's inertia in the solve: |lambda| for
   // stretch-shear (|d^2C/dtheta^2| ~ |u| = 1) and |lambda| / 4 per end for bend-twist
-  // (C ~ dtheta / 2), from the previous substep's multipliers. It scales as h^2 and vanishes as
+  // (C ~ dtheta / 2), from the current multipliers: the previous substep's in the first
+  // iteration, this substep's from the second on (project()). It scales as h^2 and vanishes as
   // h -> 0.
   RodSet& rods = m_model.rods;
   RodEdges& edges = rods.edges;
@@ -132,6 +133,14 @@ void Solver::project(double h) {
 
 #pragma omp parallel if (m_parallel)
   for (int it = 0; it < m_numerics.iterations; ++it) {
+    // From the second iteration on, the geometric stiffness is taken from this substep's own
+    // multipliers: under a sudden load the previous substep's are far too small (zero in the
+    // first substep), and 2-4 iterations at 0.5 ms substeps then blew up in the first frame of the
+    // example beam (README, "Stability").
+    if (it > 0) {
+#pragma omp single
+      stabilise_edges();
+    }
     // Rods first: they carry the stiffest (longitudinal) part.
     if (direct_rods) {
 #pragma omp for schedule(dynamic, 4)
