@@ -6,6 +6,7 @@
 #include <benchmark/benchmark.h>
 #include <omp.h>
 
+#include <algorithm>
 #include <cmath>
 #include <sstream>
 #include <string>
@@ -62,6 +63,33 @@ void BM_ShapeMatchingGroups(benchmark::State& state) {
   }
   state.SetItemsProcessed(state.iterations() * G.size());
   state.counters["members_per_group"] = double(G.member_count()) / G.size();
+  state.counters["member_projections_per_s"] = benchmark::Counter(
+      double(state.iterations()) * G.member_count(), benchmark::Counter::kIsRate);
+}
+
+/// The same sweep through the batched kernel (kGroupBatch groups per call, one per SIMD lane), as
+/// the solver runs it.
+void BM_ShapeMatchingGroupsBatched(benchmark::State& state) {
+  set_threads(state);
+  Numerics n;
+  Model m = beam(static_cast<int>(state.range(0)), n);
+  ShapeMatchingGroups& G = m.groups;
+  const double h = n.substep_s();
+  for (auto _ : state) {
+#pragma omp parallel
+    for (std::size_t c = 0; c + 1 < G.colour_offsets.size(); ++c) {
+      const int first = G.colour_offsets[c], last = G.colour_offsets[c + 1];
+#pragma omp for schedule(static)
+      for (int g = first; g < last; g += kGroupBatch)
+        project_shape_matching_batch(G, g, std::min(kGroupBatch, last - g), m.particles, h,
+                                     n.rotation_iterations);
+    }
+    benchmark::ClobberMemory();
+  }
+  state.SetItemsProcessed(state.iterations() * G.size());
+  state.counters["members_per_group"] = double(G.member_count()) / G.size();
+  state.counters["member_projections_per_s"] = benchmark::Counter(
+      double(state.iterations()) * G.member_count(), benchmark::Counter::kIsRate);
 }
 
 void BM_RodSegmentsDirect(benchmark::State& state) {
@@ -158,6 +186,7 @@ void substep_sizes(benchmark::internal::Benchmark* b) {
 }
 
 BENCHMARK(BM_ShapeMatchingGroups)->Apply(sizes);
+BENCHMARK(BM_ShapeMatchingGroupsBatched)->Apply(sizes);
 BENCHMARK(BM_RodSegmentsDirect)->Apply(sizes);
 BENCHMARK(BM_RodSegmentsGaussSeidel)->Apply(sizes);
 BENCHMARK(BM_Substep)->Apply(substep_sizes);

@@ -17,6 +17,14 @@ target_sources(pbdwood_core PRIVATE
   src/pbdwood/solver/solver.cpp
   src/pbdwood/solver/constraint_forces.cpp
   src/pbdwood/solver/group_strain.cpp)
+# The SIMD kernels (constraints/lanes.hpp) take lane-wise square roots; with errno semantics GCC
+# keeps each one scalar with a libm fallback (nothing in the kernels reads errno). -Wno-psabi:
+# the baseline clone is told that 32-byte vectors would be passed differently with AVX, but the
+# lane helpers are all inlined, so no vector crosses a call (the note is about calls only).
+set_source_files_properties(
+  src/pbdwood/constraints/shape_matching.cpp
+  src/pbdwood/constraints/cosserat.cpp
+  PROPERTIES COMPILE_OPTIONS "-fno-math-errno;-Wno-psabi")
 target_include_directories(pbdwood_core PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/src>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)

@@ -24,6 +24,18 @@ Eigen::Matrix3d group_moment_matrix(const ShapeMatchingGroups& groups, int g, co
 void project_shape_matching_group(ShapeMatchingGroups& groups, int g, Particles& p, double dt,
                                   int rotation_iterations, bool first_iteration = false);
 
+/// Number of groups project_shape_matching_batch projects at once (one per SIMD lane).
+inline constexpr int kGroupBatch = 4;
+
+/// Projects groups g0 .. g0 + count - 1 (1 <= count <= kGroupBatch) once, each exactly as
+/// project_shape_matching_group does (same formulas, same order of terms per group; results
+/// differ from it by FMA contraction and rounding only), one group per SIMD lane. The groups must
+/// share no particle (one colour). Members are gathered into lane-interleaved scratch; groups with
+/// fewer members than the largest of the batch are padded with zero-mass dummy members, and the
+/// rotation extraction runs `rotation_iterations` masked sweeps, so the arithmetic is branch-free.
+void project_shape_matching_batch(ShapeMatchingGroups& groups, int g0, int count, Particles& p,
+                                  double dt, int rotation_iterations, bool first_iteration = false);
+
 /// Deformation gradient of group g by least squares, F = (sum m (x - c) r^T)(sum m r r^T)^-1.
 Eigen::Matrix3d group_deformation_gradient(const ShapeMatchingGroups& groups, int g,
                                            const Particles& p);

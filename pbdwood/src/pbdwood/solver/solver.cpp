@@ -1,5 +1,6 @@
 #include "pbdwood/solver/solver.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <sstream>
 
@@ -165,10 +166,15 @@ void Solver::project(double h) {
                                      rods.lambda_c.col(k));
       }
     }
+    // Groups of one colour in batches of kGroupBatch, one per SIMD lane; the batches start at the
+    // colour's first group whatever the thread count, so every group is computed alike on 1 or
+    // 2 threads.
     for (std::size_t c = 0; c + 1 < groups.colour_offsets.size(); ++c) {
+      const int first = groups.colour_offsets[c], last = groups.colour_offsets[c + 1];
 #pragma omp for schedule(static)
-      for (int g = groups.colour_offsets[c]; g < groups.colour_offsets[c + 1]; ++g)
-        project_shape_matching_group(groups, g, p, h, rot_it, it == 0);
+      for (int g = first; g < last; g += kGroupBatch)
+        project_shape_matching_batch(groups, g, std::min(kGroupBatch, last - g), p, h, rot_it,
+                                     it == 0);
     }
     if (ground.enabled) {
 #pragma omp for schedule(static)

@@ -1,0 +1,146 @@
+// The batched (SIMD across constraints of one colour) kernels against the scalar kernels they
+// restate: the same formulas in the same order per constraint, so the two may differ by FMA
+// contraction and rounding only.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <iostream>
+#include <random>
+
+#include "pbdwood/build/lattice_builder.hpp"
+#include "pbdwood/constraints/shape_matching.hpp"
+#include "pbdwood/model/quaternion.hpp"
+#include "scene_fixtures.hpp"
+
+namespace pbdwood {
+namespace {
+
+using Eigen::Quaterniond;
+using Eigen::Vector3d;
+
+/// A jittered 8 x 4 x 4 lattice of spruce, clamped at x <= 0.01 (two layers of kinematic
+/// particles, so groups near the clamp mix kinematic and free members), displaced by up to 10 %
+/// of the spacing and with orientations turned by up to 0.05 rad at random: every goal is
+/// violated and every group has a different rotation.
+Model deformed_lattice() {
+  const wood::Scene scene = test::beam_scene(
+      "[0.08, 0.04, 0.04]",
+      R"("supports": [{"name": "root", "type": "clamp", "box": [[-1, -1, -1], [0.01, 1, 1]]}],
+         "end_time_s": 1)");
+  Numerics n;
+  n.spacing_m = 0.01;
+  n.jitter = 0.2;
+  Model m = build_lattice_model(scene, n);
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> u(-1, 1);
+  Particles& p = m.particles;
+  for (int i = 0; i < p.size(); ++i) {
+    if (p.inv_mass[i] == 0.0) continue;
+    p.x.col(i) += 1e-3 * Vector3d(u(rng), u(rng), u(rng));
+    rotate_by(p.q[i], 0.05 * Vector3d(u(rng), u(rng), u(rng)));
+  }
+  return m;
+}
+
+/// max |a - b| / max |a - ref| over the columns: the difference of the two kernels relative to
+/// the change the projection made (so that 1e-12 is a statement about the corrections, not
+/// about the positions' magnitude).
+double relative_difference(const Eigen::Matrix3Xd& a, const Eigen::Matrix3Xd& b,
+                           const Eigen::Matrix3Xd& ref) {
+  const double change = (a - ref).cwiseAbs().maxCoeff();
+  EXPECT_GT(change, 0.0);
+  return (a - b).cwiseAbs().maxCoeff() / change;
+}
+
+Eigen::Matrix3Xd quaternion_vectors(const std::vector<Quaterniond>& q) {
+  Eigen::Matrix3Xd v(3, static_cast<Eigen::Index>(q.size()));
+  for (std::size_t i = 0; i < q.size(); ++i) {
+    const Quaterniond d = q[i].w() < 0 ? Quaterniond(-q[i].coeffs()) : q[i];  // q ~ -q
+    v.col(static_cast<Eigen::Index>(i)) = d.vec();
+  }
+  return v;
+}
+
+// Two iterations (the first zeroes the multipliers, the second starts from them) of every colour,
+// scalar group by group against batches. The batches of each colour run through the counts
+// 4, 3, 2, 1 in turn, so partial batches (a colour's tail, padded with repeated lanes that write
+// nothing) are exercised whatever the colour sizes; any partition of a colour is valid since its
+// groups share no particle. Groups of a batch differ in size (boundary groups have fewer than 19
+// members), so the zero-mass dummy members are exercised too.
+//
+// Tolerance 1e-12 relative to the change: the two evaluate the same expressions with different
+// contraction into FMAs and a reciprocal in place of a division in the normalisations; each
+// differs by a few ulps, i.e. ~1e-16 of the values, and the positions carry ~1e-2 m against
+// corrections of ~1e-4 m, so the expected difference is ~1e-16 x 1e2 x (error growth over two
+// rotation-extraction sweeps and two iterations, O(10)) ~ 1e-13 of the correction.
+TEST(ShapeMatchingBatch, EqualsTheScalarKernelOnADeformedJitteredLattice) {
+  Model scalar = deformed_lattice();
+  Model batched = scalar;
+  const Model start = scalar;
+  const ShapeMatchingGroups& G = scalar.groups;
+
+  // The fixture exercises what it claims: groups of several sizes, and groups mixing kinematic
+  // and free members.
+  int mixed = 0, smallest = kMaxGroupMembers, largest = 0;
+  for (int g = 0; g < G.size(); ++g) {
+    int kinematic = 0;
+    const int size = G.offsets[g + 1] - G.offsets[g];
+    for (int k = G.offsets[g]; k < G.offsets[g + 1]; ++k)
+      kinematic += scalar.particles.inv_mass[G.members[k]] == 0.0;
+    mixed += kinematic > 0 && kinematic < size;
+    smallest = std::min(smallest, size);
+    largest = std::max(largest, size);
+  }
+  EXPECT_GT(mixed, 4);
+  EXPECT_EQ(largest, 19);
+  EXPECT_LT(smallest, largest);
+
+  const double dt = 1e-4;
+  const int rotation_iterations = 2;
+  int batches_of[kGroupBatch + 1] = {};
+  for (int it = 0; it < 2; ++it) {
+    for (std::size_t c = 0; c + 1 < G.colour_offsets.size(); ++c) {
+      const int first = G.colour_offsets[c], last = G.colour_offsets[c + 1];
+      for (int g = first; g < last; ++g)
+        project_shape_matching_group(scalar.groups, g, scalar.particles, dt, rotation_iterations,
+                                     it == 0);
+      int want = kGroupBatch;
+      for (int g = first; g < last;) {
+        const int count = std::min(want, last - g);
+        project_shape_matching_batch(batched.groups, g, count, batched.particles, dt,
+                                     rotation_iterations, it == 0);
+        ++batches_of[count];
+        g += count;
+        want = want == 1 ? kGroupBatch : want - 1;
+      }
+    }
+  }
+  for (int count = 1; count <= kGroupBatch; ++count) EXPECT_GT(batches_of[count], 0) << count;
+
+  const Particles &a = scalar.particles, &b = batched.particles;
+  const Eigen::Matrix3Xd zero = Eigen::Matrix3Xd::Zero(3, G.member_count());
+  const double dx = relative_difference(a.x, b.x, start.particles.x);
+  const double dq = relative_difference(quaternion_vectors(a.q), quaternion_vectors(b.q),
+                                        quaternion_vectors(start.particles.q));
+  const double drot = relative_difference(quaternion_vectors(scalar.groups.rotation),
+                                          quaternion_vectors(batched.groups.rotation),
+                                          quaternion_vectors(start.groups.rotation));
+  const double dlx = relative_difference(scalar.groups.lambda_x, batched.groups.lambda_x, zero);
+  const double dlq = relative_difference(scalar.groups.lambda_q, batched.groups.lambda_q, zero);
+  std::cout << "[ figure ] batched - scalar, relative to the change: x " << dx << ", q " << dq
+            << ", group rotations " << drot << ", lambda_x " << dlx << ", lambda_q " << dlq << "\n";
+  EXPECT_LT(dx, 1e-12);
+  EXPECT_LT(dq, 1e-12);
+  EXPECT_LT(drot, 1e-12);
+  EXPECT_LT(dlx, 1e-12);
+  EXPECT_LT(dlq, 1e-12);
+  // Kinematic particles are not moved by either kernel.
+  for (int i = 0; i < b.size(); ++i) {
+    if (b.inv_mass[i] == 0.0) {
+      EXPECT_EQ((b.x.col(i) - start.particles.x.col(i)).norm(), 0.0);
+    }
+  }
+}
+
+}  // namespace
+}  // namespace pbdwood
