@@ -141,6 +141,35 @@ void BM_RodSegmentsGaussSeidel(benchmark::State& state) {
   state.SetItemsProcessed(state.iterations() * rods.stretch_shear.size());
 }
 
+/// The same sweeps through the batched kernels (kRodBatch constraints per call), as the solver
+/// runs them.
+void BM_RodSegmentsGaussSeidelBatched(benchmark::State& state) {
+  set_threads(state);
+  Numerics n;
+  Model m = beam(static_cast<int>(state.range(0)), n);
+  RodSet& rods = m.rods;
+  const double h = n.substep_s();
+  for (auto _ : state) {
+#pragma omp parallel
+    {
+      for (std::size_t c = 0; c + 1 < rods.ss_colours.size(); ++c) {
+        const int first = rods.ss_colours[c], last = rods.ss_colours[c + 1];
+#pragma omp for schedule(static)
+        for (int k = first; k < last; k += kRodBatch)
+          project_stretch_shear_batch(rods, m.particles, k, std::min(kRodBatch, last - k), h);
+      }
+      for (std::size_t c = 0; c + 1 < rods.bt_colours.size(); ++c) {
+        const int first = rods.bt_colours[c], last = rods.bt_colours[c + 1];
+#pragma omp for schedule(static)
+        for (int k = first; k < last; k += kRodBatch)
+          project_bend_twist_batch(rods, k, std::min(kRodBatch, last - k), h);
+      }
+    }
+    benchmark::ClobberMemory();
+  }
+  state.SetItemsProcessed(state.iterations() * rods.stretch_shear.size());
+}
+
 /// Bytes held by the model's arrays, per particle (capacity, not size, of every container).
 double model_bytes(const Model& m) {
   auto mat = [](const auto& a) { return double(a.size()) * sizeof(double); };
@@ -189,6 +218,7 @@ BENCHMARK(BM_ShapeMatchingGroups)->Apply(sizes);
 BENCHMARK(BM_ShapeMatchingGroupsBatched)->Apply(sizes);
 BENCHMARK(BM_RodSegmentsDirect)->Apply(sizes);
 BENCHMARK(BM_RodSegmentsGaussSeidel)->Apply(sizes);
+BENCHMARK(BM_RodSegmentsGaussSeidelBatched)->Apply(sizes);
 BENCHMARK(BM_Substep)->Apply(substep_sizes);
 
 }  // namespace

@@ -8,6 +8,7 @@
 #include <random>
 
 #include "pbdwood/build/lattice_builder.hpp"
+#include "pbdwood/constraints/cosserat.hpp"
 #include "pbdwood/constraints/shape_matching.hpp"
 #include "pbdwood/model/quaternion.hpp"
 #include "scene_fixtures.hpp"
@@ -138,6 +139,86 @@ TEST(ShapeMatchingBatch, EqualsTheScalarKernelOnADeformedJitteredLattice) {
   for (int i = 0; i < b.size(); ++i) {
     if (b.inv_mass[i] == 0.0) {
       EXPECT_EQ((b.x.col(i) - start.particles.x.col(i)).norm(), 0.0);
+    }
+  }
+}
+
+// The Gauss-Seidel rod kernels: every stretch-shear colour, then every bend-twist colour, twice
+// (the second sweep starts from non-zero multipliers), scalar constraint by constraint against
+// batches whose counts cycle through 4, 3, 2, 1 (partial batches whatever the colour sizes).
+// The clamp fixes the first edges (inverse inertia 0) and particles (inverse mass 0), so the
+// masked updates are exercised. Tolerance as above: the same expressions, FMA contraction and
+// rounding apart, relative to the change the sweeps made.
+TEST(RodBatch, EqualsTheScalarGaussSeidelKernels) {
+  Model scalar = deformed_lattice();
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> u(-1, 1);
+  RodEdges& edges = scalar.rods.edges;
+  for (int e = 0; e < edges.size(); ++e) {
+    edges.inv_inertia[e] = edges.fixed[e] ? 0.0 : 1.0 / edges.inertia[e];
+    if (!edges.fixed[e]) rotate_by(edges.q[e], 0.05 * Vector3d(u(rng), u(rng), u(rng)));
+  }
+  int fixed = 0;
+  for (int e = 0; e < edges.size(); ++e) fixed += edges.fixed[e];
+  EXPECT_GT(fixed, 0);
+  Model batched = scalar;
+  const Model start = scalar;
+
+  const double dt = 1e-4;
+  int batches_of[kRodBatch + 1] = {};
+  auto batched_sweep = [&](const std::vector<int>& colours, auto&& project) {
+    for (std::size_t c = 0; c + 1 < colours.size(); ++c) {
+      int want = kRodBatch;
+      for (int k = colours[c]; k < colours[c + 1];) {
+        const int count = std::min(want, colours[c + 1] - k);
+        project(k, count);
+        ++batches_of[count];
+        k += count;
+        want = want == 1 ? kRodBatch : want - 1;
+      }
+    }
+  };
+  for (int it = 0; it < 2; ++it) {
+    RodSet& r = scalar.rods;
+    Particles& p = scalar.particles;
+    for (std::size_t k = 0; k < r.stretch_shear.size(); ++k) {
+      const StretchShearConstraint& s = r.stretch_shear[k];
+      project_stretch_shear(p.x.col(s.p0), p.x.col(s.p1), p.inv_mass[s.p0], p.inv_mass[s.p1],
+                            r.edges.q[s.edge], r.edges.inv_inertia[s.edge], s.rest_length,
+                            s.compliance, dt, r.lambda_ss.col(static_cast<Eigen::Index>(k)));
+    }
+    for (std::size_t k = 0; k < r.bend_twist.size(); ++k) {
+      const BendTwistConstraint& b = r.bend_twist[k];
+      project_bend_twist(r.edges.q[b.e0], r.edges.inv_inertia[b.e0], r.edges.q[b.e1],
+                         r.edges.inv_inertia[b.e1], b.rest_darboux, b.compliance, dt,
+                         r.lambda_bt.col(static_cast<Eigen::Index>(k)));
+    }
+    RodSet& rb = batched.rods;
+    batched_sweep(rb.ss_colours, [&](int k, int count) {
+      project_stretch_shear_batch(rb, batched.particles, k, count, dt);
+    });
+    batched_sweep(rb.bt_colours,
+                  [&](int k, int count) { project_bend_twist_batch(rb, k, count, dt); });
+  }
+  for (int count = 1; count <= kRodBatch; ++count) EXPECT_GT(batches_of[count], 0) << count;
+
+  const Eigen::Matrix3Xd zero_ss = Eigen::Matrix3Xd::Zero(3, scalar.rods.lambda_ss.cols());
+  const Eigen::Matrix3Xd zero_bt = Eigen::Matrix3Xd::Zero(3, scalar.rods.lambda_bt.cols());
+  const double dx = relative_difference(scalar.particles.x, batched.particles.x, start.particles.x);
+  const double dq = relative_difference(quaternion_vectors(scalar.rods.edges.q),
+                                        quaternion_vectors(batched.rods.edges.q),
+                                        quaternion_vectors(start.rods.edges.q));
+  const double dss = relative_difference(scalar.rods.lambda_ss, batched.rods.lambda_ss, zero_ss);
+  const double dbt = relative_difference(scalar.rods.lambda_bt, batched.rods.lambda_bt, zero_bt);
+  std::cout << "[ figure ] batched - scalar, relative to the change: x " << dx << ", edge q " << dq
+            << ", lambda_ss " << dss << ", lambda_bt " << dbt << "\n";
+  EXPECT_LT(dx, 1e-12);
+  EXPECT_LT(dq, 1e-12);
+  EXPECT_LT(dss, 1e-12);
+  EXPECT_LT(dbt, 1e-12);
+  for (int e = 0; e < edges.size(); ++e) {
+    if (edges.fixed[e]) {
+      EXPECT_EQ(batched.rods.edges.q[e].coeffs(), start.rods.edges.q[e].coeffs());
     }
   }
 }

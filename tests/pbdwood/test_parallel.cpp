@@ -10,7 +10,8 @@
 namespace pbdwood {
 namespace {
 
-Eigen::Matrix3Xd run_with_threads(int threads) {
+Eigen::Matrix3Xd run_with_threads(int threads,
+                                  Numerics::RodSolver rods = Numerics::RodSolver::direct) {
   const int saved = omp_get_max_threads();
   omp_set_num_threads(threads);
   // 40 x 10 x 10 = 4000 particles: at the parallel threshold.
@@ -23,6 +24,7 @@ Eigen::Matrix3Xd run_with_threads(int threads) {
   n.spacing_m = 0.01;
   n.substeps = 5;
   n.iterations = 2;
+  n.rod_solver = rods;
   Model model = build_lattice_model(scene, n);
   EXPECT_GE(model.particles.size(), Solver::kParallelThreshold);
   Solver solver(model, n);
@@ -37,6 +39,15 @@ TEST(Parallel, OneAndTwoThreadsGiveTheSameState) {
   EXPECT_EQ((one - two).cwiseAbs().maxCoeff(), 0.0);
   // And the load did move the beam, so the comparison is not of two resting states: the tip has
   // gone down by more than round-off (its rest bottom face is at z = 0.005).
+  EXPECT_LT(one.row(2).minCoeff(), 0.005 - 1e-9);
+}
+
+// The same with the Gauss-Seidel rod kernels (batched across the constraints of a colour).
+TEST(Parallel, OneAndTwoThreadsGiveTheSameStateWithGaussSeidelRods) {
+  const Eigen::Matrix3Xd one = run_with_threads(1, Numerics::RodSolver::gauss_seidel),
+                         two = run_with_threads(2, Numerics::RodSolver::gauss_seidel);
+  ASSERT_EQ(one.cols(), two.cols());
+  EXPECT_EQ((one - two).cwiseAbs().maxCoeff(), 0.0);
   EXPECT_LT(one.row(2).minCoeff(), 0.005 - 1e-9);
 }
 

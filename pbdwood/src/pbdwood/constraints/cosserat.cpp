@@ -1,6 +1,10 @@
 #include "pbdwood/constraints/cosserat.hpp"
 
+#include <algorithm>
+#include <cassert>
+
 #include "pbdwood/constraints/kernel_dispatch.hpp"
+#include "pbdwood/constraints/lanes.hpp"
 #include "pbdwood/model/quaternion.hpp"
 
 namespace pbdwood {
@@ -132,6 +136,137 @@ double bend_twist_energy(const Eigen::Quaterniond& q0, const Eigen::Quaterniond&
 double orientation_coupling_energy(const Eigen::Quaterniond& qp, const Eigen::Quaterniond& qe,
                                    const Eigen::Quaterniond& rest_relative, double compliance) {
   return 0.5 * rotation_difference(qp * rest_relative, qe).squaredNorm() / compliance;
+}
+
+}  // namespace pbdwood
+
+namespace pbdwood {
+
+namespace {
+
+using namespace lanes;
+
+PBDWOOD_LANE Q4 gather_q(const std::vector<Eigen::Quaterniond>& q, const int (&index)[kLanes]) {
+  Q4 r;
+  for (int l = 0; l < kLanes; ++l) {
+    const Eigen::Quaterniond& ql = q[index[l]];
+    r.w[l] = ql.w(), r.x[l] = ql.x(), r.y[l] = ql.y(), r.z[l] = ql.z();
+  }
+  return r;
+}
+PBDWOOD_LANE V3 gather_col(const Eigen::Matrix3Xd& a, const int (&index)[kLanes]) {
+  V3 r;
+  for (int l = 0; l < kLanes; ++l)
+    r.x[l] = a(0, index[l]), r.y[l] = a(1, index[l]), r.z[l] = a(2, index[l]);
+  return r;
+}
+PBDWOOD_LANE void scatter_col(const V3& v, Eigen::Matrix3Xd& a, const int (&index)[kLanes],
+                              int count) {
+  for (int l = 0; l < count; ++l) {
+    double* c = &a(0, index[l]);
+    c[0] = v.x[l], c[1] = v.y[l], c[2] = v.z[l];
+  }
+}
+PBDWOOD_LANE void scatter_q(const Q4& v, std::vector<Eigen::Quaterniond>& q,
+                            const int (&index)[kLanes], int count) {
+  for (int l = 0; l < count; ++l) {
+    Eigen::Quaterniond& ql = q[index[l]];
+    ql.w() = v.w[l], ql.x() = v.x[l], ql.y() = v.y[l], ql.z() = v.z[l];
+  }
+}
+/// xpbd_increment lane-wise: (-C - alpha~ lambda) / (W + alpha~), 0 where W + alpha~ = 0.
+PBDWOOD_LANE vd xpbd_increment(const vd& C, const vd& W, const vd& alpha_t, const vd& lambda) {
+  const vd denom = W + alpha_t;
+  const auto active = denom > 0.0;
+  return select(active, (-C - alpha_t * lambda) / select(active, denom, splat(1)), splat(0));
+}
+/// Eigen's q * v (Quaternion::_transformVector): v + 2 w (q_v x v) + q_v x (2 q_v x v).
+PBDWOOD_LANE V3 rotate(const Q4& q, const V3& v) {
+  V3 uv = cross(q.vec(), v);
+  uv = uv + uv;
+  return v + q.w * uv + cross(q.vec(), uv);
+}
+
+}  // namespace
+
+PBDWOOD_KERNEL void project_stretch_shear_batch(RodSet& rods, Particles& p, int k0, int count,
+                                                double dt) {
+  assert(count >= 1 && count <= kLanes);
+  // Lanes past `count` repeat the last constraint (nothing written back).
+  int k[kLanes], i0[kLanes], i1[kLanes], e[kLanes];
+  vd w0, w1, wq, inv_length;
+  V3 compliance;
+  for (int l = 0; l < kLanes; ++l) {
+    k[l] = k0 + std::min(l, count - 1);
+    const StretchShearConstraint& s = rods.stretch_shear[k[l]];
+    i0[l] = s.p0, i1[l] = s.p1, e[l] = s.edge;
+    w0[l] = p.inv_mass[s.p0], w1[l] = p.inv_mass[s.p1], wq[l] = rods.edges.inv_inertia[s.edge];
+    inv_length[l] = s.rest_length;
+    compliance.x[l] = s.compliance.x(), compliance.y[l] = s.compliance.y(),
+    compliance.z[l] = s.compliance.z();
+  }
+  inv_length = 1.0 / inv_length;
+  const V3 x0 = gather_col(p.x, i0), x1 = gather_col(p.x, i1);
+  const Q4 q = gather_q(rods.edges.q, e);
+  V3 lambda = gather_col(rods.lambda_ss, k);
+
+  const M3 R = rotation_matrix(q);
+  V3 C = inv_length * transpose_times(R, x1 - x0);
+  C.z = C.z - 1.0;
+  const vd wp = (w0 + w1) * (inv_length * inv_length);
+  const vd inv_dt2 = splat(1.0 / (dt * dt));
+  const V3 alpha_t = inv_dt2 * compliance;
+  const V3 dlambda = {xpbd_increment(C.x, wp + wq, alpha_t.x, lambda.x),
+                      xpbd_increment(C.y, wp + wq, alpha_t.y, lambda.y),
+                      xpbd_increment(C.z, wp, alpha_t.z, lambda.z)};
+  lambda = lambda + dlambda;
+  // apply_stretch_shear
+  const V3 dl_world = R * dlambda;
+  const V3 x0_new = x0 - (w0 * inv_length) * dl_world;
+  const V3 x1_new = x1 + (w1 * inv_length) * dl_world;
+  const Q4 q_new = select(wq > 0.0, rotated_by(q, wq * cross(dl_world, R.col(2))), q);
+
+  scatter_col(lambda, rods.lambda_ss, k, count);
+  scatter_col(x0_new, p.x, i0, count);
+  scatter_col(x1_new, p.x, i1, count);
+  scatter_q(q_new, rods.edges.q, e, count);
+}
+
+PBDWOOD_KERNEL void project_bend_twist_batch(RodSet& rods, int k0, int count, double dt) {
+  assert(count >= 1 && count <= kLanes);
+  int k[kLanes], e0[kLanes], e1[kLanes];
+  vd wq0, wq1;
+  V3 rest, compliance;
+  for (int l = 0; l < kLanes; ++l) {
+    k[l] = k0 + std::min(l, count - 1);
+    const BendTwistConstraint& b = rods.bend_twist[k[l]];
+    e0[l] = b.e0, e1[l] = b.e1;
+    wq0[l] = rods.edges.inv_inertia[b.e0], wq1[l] = rods.edges.inv_inertia[b.e1];
+    rest.x[l] = b.rest_darboux.x(), rest.y[l] = b.rest_darboux.y(), rest.z[l] = b.rest_darboux.z();
+    compliance.x[l] = b.compliance.x(), compliance.y[l] = b.compliance.y(),
+    compliance.z[l] = b.compliance.z();
+  }
+  const Q4 q0 = gather_q(rods.edges.q, e0), q1 = gather_q(rods.edges.q, e1);
+  V3 lambda = gather_col(rods.lambda_bt, k);
+
+  // bend_twist_violation: the w >= 0 representative of conj(q0) q1.
+  const Q4 d = conjugate(q0) * q1;
+  const vd sign = select(d.w >= 0.0, splat(1), splat(-1));
+  const V3 C = sign * d.vec() - rest;
+  const V3 alpha_t = splat(1.0 / (dt * dt)) * compliance;
+  const vd W = 0.25 * (wq0 + wq1);
+  const V3 dlambda = {xpbd_increment(C.x, W, alpha_t.x, lambda.x),
+                      xpbd_increment(C.y, W, alpha_t.y, lambda.y),
+                      xpbd_increment(C.z, W, alpha_t.z, lambda.z)};
+  lambda = lambda + dlambda;
+  // apply_bend_twist with sign * dlambda
+  const V3 dtheta = splat(0.5) * rotate(q0, sign * dlambda);
+  const Q4 q0_new = select(wq0 > 0.0, rotated_by(q0, -wq0 * dtheta), q0);
+  const Q4 q1_new = select(wq1 > 0.0, rotated_by(q1, wq1 * dtheta), q1);
+
+  scatter_col(lambda, rods.lambda_bt, k, count);
+  scatter_q(q0_new, rods.edges.q, e0, count);
+  scatter_q(q1_new, rods.edges.q, e1, count);
 }
 
 }  // namespace pbdwood

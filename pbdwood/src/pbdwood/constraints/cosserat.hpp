@@ -6,6 +6,9 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
+#include "pbdwood/model/particles.hpp"
+#include "pbdwood/model/rods.hpp"
+
 namespace pbdwood {
 
 /// Stretch-shear constraint of one segment, resolved in the edge frame (d1, d2, d3) = R(q):
@@ -25,6 +28,17 @@ void project_stretch_shear(Eigen::Ref<Eigen::Vector3d> x0, Eigen::Ref<Eigen::Vec
 void project_bend_twist(Eigen::Quaterniond& q0, double wq0, Eigen::Quaterniond& q1, double wq1,
                         const Eigen::Vector3d& rest_darboux, const Eigen::Vector3d& compliance,
                         double dt, Eigen::Ref<Eigen::Vector3d> lambda);
+
+/// Number of constraints the batched rod kernels below project at once (one per SIMD lane).
+inline constexpr int kRodBatch = 4;
+
+/// Projects rods.stretch_shear[k0 .. k0 + count) (1 <= count <= kRodBatch, one colour: no shared
+/// particle or edge) once, each exactly as project_stretch_shear does (same formulas and order;
+/// FMA contraction and rounding aside), one constraint per SIMD lane, multipliers in
+/// rods.lambda_ss, edge inverse inertias from rods.edges.inv_inertia.
+void project_stretch_shear_batch(RodSet& rods, Particles& p, int k0, int count, double dt);
+/// The same for rods.bend_twist[k0 .. k0 + count) and project_bend_twist.
+void project_bend_twist_batch(RodSet& rods, int k0, int count, double dt);
 
 /// Orientation coupling of a particle and a rod edge relative to their rest configuration:
 ///   C = -theta,  theta = rotation vector from q_e to q_p r0,  E = 0.5 |C|^2 / alpha.

@@ -138,23 +138,19 @@ void Solver::project(double h) {
 #pragma omp for schedule(dynamic, 4)
       for (int r = 0; r < static_cast<int>(rods.rods.size()); ++r) solve_rod_direct(rods, r, p, h);
     } else {
+      // Constraints of one colour in batches of kRodBatch, one per SIMD lane, fixed by the
+      // colour's start (the same on any thread count).
       for (std::size_t c = 0; c + 1 < rods.ss_colours.size(); ++c) {
+        const int first = rods.ss_colours[c], last = rods.ss_colours[c + 1];
 #pragma omp for schedule(static)
-        for (int k = rods.ss_colours[c]; k < rods.ss_colours[c + 1]; ++k) {
-          const StretchShearConstraint& s = rods.stretch_shear[k];
-          project_stretch_shear(p.x.col(s.p0), p.x.col(s.p1), p.inv_mass[s.p0], p.inv_mass[s.p1],
-                                edges.q[s.edge], edges.inv_inertia[s.edge], s.rest_length,
-                                s.compliance, h, rods.lambda_ss.col(k));
-        }
+        for (int k = first; k < last; k += kRodBatch)
+          project_stretch_shear_batch(rods, p, k, std::min(kRodBatch, last - k), h);
       }
       for (std::size_t c = 0; c + 1 < rods.bt_colours.size(); ++c) {
+        const int first = rods.bt_colours[c], last = rods.bt_colours[c + 1];
 #pragma omp for schedule(static)
-        for (int k = rods.bt_colours[c]; k < rods.bt_colours[c + 1]; ++k) {
-          const BendTwistConstraint& b = rods.bend_twist[k];
-          project_bend_twist(edges.q[b.e0], edges.inv_inertia[b.e0], edges.q[b.e1],
-                             edges.inv_inertia[b.e1], b.rest_darboux, b.compliance, h,
-                             rods.lambda_bt.col(k));
-        }
+        for (int k = first; k < last; k += kRodBatch)
+          project_bend_twist_batch(rods, k, std::min(kRodBatch, last - k), h);
       }
     }  // Gauss-Seidel rods
     for (std::size_t c = 0; c + 1 < rods.c_colours.size(); ++c) {
