@@ -90,6 +90,10 @@ void BM_ShapeMatchingGroupsBatched(benchmark::State& state) {
   state.counters["members_per_group"] = double(G.member_count()) / G.size();
   state.counters["member_projections_per_s"] = benchmark::Counter(
       double(state.iterations()) * G.member_count(), benchmark::Counter::kIsRate);
+  int batches = 0;  // calls per sweep (colour tails make some batches partial)
+  for (std::size_t c = 0; c + 1 < G.colour_offsets.size(); ++c)
+    batches += (G.colour_offsets[c + 1] - G.colour_offsets[c] + kGroupBatch - 1) / kGroupBatch;
+  state.counters["groups_per_call"] = double(G.size()) / batches;
 }
 
 void BM_RodSegmentsDirect(benchmark::State& state) {
@@ -208,14 +212,22 @@ void sizes(benchmark::internal::Benchmark* b) {
   b->UseRealTime()->Unit(benchmark::kMillisecond);
 }
 
+/// Shape matching at two beam sections: the 1.25 k-particle beam's groups have fewer members on
+/// average (more boundary), which separates the per-group from the per-member cost.
+void group_sizes(benchmark::internal::Benchmark* b) {
+  for (int n : {1000, 10000})
+    for (int threads : {1, 2}) b->Args({n, threads});
+  b->UseRealTime()->Unit(benchmark::kMillisecond);
+}
+
 void substep_sizes(benchmark::internal::Benchmark* b) {
   for (int n : {1000, 10000, 100000})
     for (int threads : {1, 2}) b->Args({n, threads});
   b->UseRealTime()->Unit(benchmark::kMillisecond);
 }
 
-BENCHMARK(BM_ShapeMatchingGroups)->Apply(sizes);
-BENCHMARK(BM_ShapeMatchingGroupsBatched)->Apply(sizes);
+BENCHMARK(BM_ShapeMatchingGroups)->Apply(group_sizes);
+BENCHMARK(BM_ShapeMatchingGroupsBatched)->Apply(group_sizes);
 BENCHMARK(BM_RodSegmentsDirect)->Apply(sizes);
 BENCHMARK(BM_RodSegmentsGaussSeidel)->Apply(sizes);
 BENCHMARK(BM_RodSegmentsGaussSeidelBatched)->Apply(sizes);

@@ -223,5 +223,62 @@ TEST(RodBatch, EqualsTheScalarGaussSeidelKernels) {
   }
 }
 
+// The orientation coupling kernel, likewise: every colour twice, scalar against batches of
+// cycling counts; clamped particles and fixed edges (inverse inertia 0) are among them.
+TEST(CouplingBatch, EqualsTheScalarKernel) {
+  Model scalar = deformed_lattice();
+  std::mt19937 rng(13);
+  std::uniform_real_distribution<double> u(-1, 1);
+  RodEdges& edges = scalar.rods.edges;
+  for (int e = 0; e < edges.size(); ++e) {
+    edges.inv_inertia[e] = edges.fixed[e] ? 0.0 : 1.0 / edges.inertia[e];
+    if (!edges.fixed[e]) rotate_by(edges.q[e], 0.05 * Vector3d(u(rng), u(rng), u(rng)));
+  }
+  Model batched = scalar;
+  const Model start = scalar;
+  const double dt = 1e-4;
+  int batches_of[kRodBatch + 1] = {};
+  for (int it = 0; it < 2; ++it) {
+    RodSet& r = scalar.rods;
+    Particles& p = scalar.particles;
+    for (std::size_t k = 0; k < r.coupling.size(); ++k) {
+      const CouplingConstraint& c = r.coupling[k];
+      project_orientation_coupling(p.q[c.particle], p.inv_inertia[c.particle], r.edges.q[c.edge],
+                                   r.edges.inv_inertia[c.edge], c.rest_relative, c.compliance, dt,
+                                   r.lambda_c.col(static_cast<Eigen::Index>(k)));
+    }
+    RodSet& rb = batched.rods;
+    for (std::size_t c = 0; c + 1 < rb.c_colours.size(); ++c) {
+      int want = kRodBatch;
+      for (int k = rb.c_colours[c]; k < rb.c_colours[c + 1];) {
+        const int count = std::min(want, rb.c_colours[c + 1] - k);
+        project_orientation_coupling_batch(rb, batched.particles, k, count, dt);
+        ++batches_of[count];
+        k += count;
+        want = want == 1 ? kRodBatch : want - 1;
+      }
+    }
+  }
+  for (int count = 1; count <= kRodBatch; ++count) EXPECT_GT(batches_of[count], 0) << count;
+  const Eigen::Matrix3Xd zero = Eigen::Matrix3Xd::Zero(3, scalar.rods.lambda_c.cols());
+  const double dqp = relative_difference(quaternion_vectors(scalar.particles.q),
+                                         quaternion_vectors(batched.particles.q),
+                                         quaternion_vectors(start.particles.q));
+  const double dqe = relative_difference(quaternion_vectors(scalar.rods.edges.q),
+                                         quaternion_vectors(batched.rods.edges.q),
+                                         quaternion_vectors(start.rods.edges.q));
+  const double dl = relative_difference(scalar.rods.lambda_c, batched.rods.lambda_c, zero);
+  std::cout << "[ figure ] batched - scalar, relative to the change: particle q " << dqp
+            << ", edge q " << dqe << ", lambda_c " << dl << "\n";
+  EXPECT_LT(dqp, 1e-12);
+  EXPECT_LT(dqe, 1e-12);
+  EXPECT_LT(dl, 1e-12);
+  for (int i = 0; i < batched.particles.size(); ++i) {
+    if (batched.particles.inv_inertia[i] == 0.0) {
+      EXPECT_EQ(batched.particles.q[i].coeffs(), start.particles.q[i].coeffs());
+    }
+  }
+}
+
 }  // namespace
 }  // namespace pbdwood

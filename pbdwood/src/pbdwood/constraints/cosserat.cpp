@@ -269,4 +269,40 @@ PBDWOOD_KERNEL void project_bend_twist_batch(RodSet& rods, int k0, int count, do
   scatter_q(q1_new, rods.edges.q, e1, count);
 }
 
+PBDWOOD_KERNEL void project_orientation_coupling_batch(RodSet& rods, Particles& p, int k0,
+                                                       int count, double dt) {
+  assert(count >= 1 && count <= kLanes);
+  int k[kLanes], ip[kLanes], e[kLanes];
+  vd wp, we, compliance;
+  Q4 rest;
+  for (int l = 0; l < kLanes; ++l) {
+    k[l] = k0 + std::min(l, count - 1);
+    const CouplingConstraint& c = rods.coupling[k[l]];
+    ip[l] = c.particle, e[l] = c.edge;
+    wp[l] = p.inv_inertia[c.particle], we[l] = rods.edges.inv_inertia[c.edge];
+    compliance[l] = c.compliance;
+    rest.w[l] = c.rest_relative.w(), rest.x[l] = c.rest_relative.x(),
+    rest.y[l] = c.rest_relative.y(), rest.z[l] = c.rest_relative.z();
+  }
+  const Q4 qp = gather_q(p.q, ip), qe = gather_q(rods.edges.q, e);
+  V3 lambda = gather_col(rods.lambda_c, k);
+
+  const V3 theta = rotation_difference(qp * rest, qe);
+  const vd alpha_t = compliance / (dt * dt);
+  const vd denom = wp + we + alpha_t;
+  const auto active = denom != 0.0;  // the scalar kernel returns where denom = 0
+  const vd inv_denom = select(active, 1.0 / select(active, denom, splat(1)), splat(0));
+  const V3 dlambda = {(theta.x - alpha_t * lambda.x) * inv_denom,
+                      (theta.y - alpha_t * lambda.y) * inv_denom,
+                      (theta.z - alpha_t * lambda.z) * inv_denom};
+  lambda = lambda + dlambda;
+  // apply_orientation_coupling
+  const Q4 qe_new = select(we > 0.0, rotated_by(qe, we * dlambda), qe);
+  const Q4 qp_new = select(wp > 0.0, rotated_by(qp, -wp * dlambda), qp);
+
+  scatter_col(lambda, rods.lambda_c, k, count);
+  scatter_q(qe_new, rods.edges.q, e, count);
+  scatter_q(qp_new, p.q, ip, count);
+}
+
 }  // namespace pbdwood

@@ -39,6 +39,9 @@ inline constexpr int kRodBatch = 4;
 void project_stretch_shear_batch(RodSet& rods, Particles& p, int k0, int count, double dt);
 /// The same for rods.bend_twist[k0 .. k0 + count) and project_bend_twist.
 void project_bend_twist_batch(RodSet& rods, int k0, int count, double dt);
+/// The same for rods.coupling[k0 .. k0 + count) and project_orientation_coupling (particle
+/// inverse inertias from p.inv_inertia, multipliers in rods.lambda_c).
+void project_orientation_coupling_batch(RodSet& rods, Particles& p, int k0, int count, double dt);
 
 /// Orientation coupling of a particle and a rod edge relative to their rest configuration:
 ///   C = -theta,  theta = rotation vector from q_e to q_p r0,  E = 0.5 |C|^2 / alpha.

@@ -121,7 +121,6 @@ void Solver::project(double h) {
   Particles& p = m_model.particles;
   RodSet& rods = m_model.rods;
   ShapeMatchingGroups& groups = m_model.groups;
-  RodEdges& edges = rods.edges;
   stabilise_edges();
   rods.lambda_ss.setZero();
   rods.lambda_bt.setZero();
@@ -154,13 +153,10 @@ void Solver::project(double h) {
       }
     }  // Gauss-Seidel rods
     for (std::size_t c = 0; c + 1 < rods.c_colours.size(); ++c) {
+      const int first = rods.c_colours[c], last = rods.c_colours[c + 1];
 #pragma omp for schedule(static)
-      for (int k = rods.c_colours[c]; k < rods.c_colours[c + 1]; ++k) {
-        const CouplingConstraint& cc = rods.coupling[k];
-        project_orientation_coupling(p.q[cc.particle], p.inv_inertia[cc.particle], edges.q[cc.edge],
-                                     edges.inv_inertia[cc.edge], cc.rest_relative, cc.compliance, h,
-                                     rods.lambda_c.col(k));
-      }
+      for (int k = first; k < last; k += kRodBatch)
+        project_orientation_coupling_batch(rods, p, k, std::min(kRodBatch, last - k), h);
     }
     // Groups of one colour in batches of kGroupBatch, one per SIMD lane; the batches start at the
     // colour's first group whatever the thread count, so every group is computed alike on 1 or
