@@ -1,5 +1,6 @@
 #include "pbdwood/build/lattice_builder.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <map>
 #include <random>
@@ -71,6 +72,12 @@ void build_groups(Model& model, const Eigen::Matrix3Xi& index) {
   });
   std::vector<int> order;
   colour_order(colours, order, G.colour_offsets);
+  // Within a colour the order is free (no shared particle); largest groups first, so that the
+  // batched kernel's batches of kGroupBatch consecutive groups pad few dummy members (a batch
+  // costs as much as its largest group).
+  for (std::size_t c = 0; c + 1 < G.colour_offsets.size(); ++c)
+    std::stable_sort(order.begin() + G.colour_offsets[c], order.begin() + G.colour_offsets[c + 1],
+                     [&](int a, int b) { return member_lists[a].size() > member_lists[b].size(); });
 
   G.offsets.assign(1, 0);
   G.members.clear();
