@@ -6,6 +6,7 @@
 #include <benchmark/benchmark.h>
 #include <omp.h>
 
+#include <algorithm>
 #include <cmath>
 #include <sstream>
 #include <string>
@@ -62,6 +63,37 @@ void BM_ShapeMatchingGroups(benchmark::State& state) {
   }
   state.SetItemsProcessed(state.iterations() * G.size());
   state.counters["members_per_group"] = double(G.member_count()) / G.size();
+  state.counters["member_projections_per_s"] = benchmark::Counter(
+      double(state.iterations()) * G.member_count(), benchmark::Counter::kIsRate);
+}
+
+/// The same sweep through the batched kernel (kGroupBatch groups per call, one per SIMD lane), as
+/// the solver runs it.
+void BM_ShapeMatchingGroupsBatched(benchmark::State& state) {
+  set_threads(state);
+  Numerics n;
+  Model m = beam(static_cast<int>(state.range(0)), n);
+  ShapeMatchingGroups& G = m.groups;
+  const double h = n.substep_s();
+  for (auto _ : state) {
+#pragma omp parallel
+    for (std::size_t c = 0; c + 1 < G.colour_offsets.size(); ++c) {
+      const int first = G.colour_offsets[c], last = G.colour_offsets[c + 1];
+#pragma omp for schedule(static)
+      for (int g = first; g < last; g += kGroupBatch)
+        project_shape_matching_batch(G, g, std::min(kGroupBatch, last - g), m.particles, h,
+                                     n.rotation_iterations);
+    }
+    benchmark::ClobberMemory();
+  }
+  state.SetItemsProcessed(state.iterations() * G.size());
+  state.counters["members_per_group"] = double(G.member_count()) / G.size();
+  state.counters["member_projections_per_s"] = benchmark::Counter(
+      double(state.iterations()) * G.member_count(), benchmark::Counter::kIsRate);
+  int batches = 0;  // calls per sweep (colour tails make some batches partial)
+  for (std::size_t c = 0; c + 1 < G.colour_offsets.size(); ++c)
+    batches += (G.colour_offsets[c + 1] - G.colour_offsets[c] + kGroupBatch - 1) / kGroupBatch;
+  state.counters["groups_per_call"] = double(G.size()) / batches;
 }
 
 void BM_RodSegmentsDirect(benchmark::State& state) {
@@ -113,6 +145,35 @@ void BM_RodSegmentsGaussSeidel(benchmark::State& state) {
   state.SetItemsProcessed(state.iterations() * rods.stretch_shear.size());
 }
 
+/// The same sweeps through the batched kernels (kRodBatch constraints per call), as the solver
+/// runs them.
+void BM_RodSegmentsGaussSeidelBatched(benchmark::State& state) {
+  set_threads(state);
+  Numerics n;
+  Model m = beam(static_cast<int>(state.range(0)), n);
+  RodSet& rods = m.rods;
+  const double h = n.substep_s();
+  for (auto _ : state) {
+#pragma omp parallel
+    {
+      for (std::size_t c = 0; c + 1 < rods.ss_colours.size(); ++c) {
+        const int first = rods.ss_colours[c], last = rods.ss_colours[c + 1];
+#pragma omp for schedule(static)
+        for (int k = first; k < last; k += kRodBatch)
+          project_stretch_shear_batch(rods, m.particles, k, std::min(kRodBatch, last - k), h);
+      }
+      for (std::size_t c = 0; c + 1 < rods.bt_colours.size(); ++c) {
+        const int first = rods.bt_colours[c], last = rods.bt_colours[c + 1];
+#pragma omp for schedule(static)
+        for (int k = first; k < last; k += kRodBatch)
+          project_bend_twist_batch(rods, k, std::min(kRodBatch, last - k), h);
+      }
+    }
+    benchmark::ClobberMemory();
+  }
+  state.SetItemsProcessed(state.iterations() * rods.stretch_shear.size());
+}
+
 /// Bytes held by the model's arrays, per particle (capacity, not size, of every container).
 double model_bytes(const Model& m) {
   auto mat = [](const auto& a) { return double(a.size()) * sizeof(double); };
@@ -151,15 +212,25 @@ void sizes(benchmark::internal::Benchmark* b) {
   b->UseRealTime()->Unit(benchmark::kMillisecond);
 }
 
+/// Shape matching at two beam sections: the 1.25 k-particle beam's groups have fewer members on
+/// average (more boundary), which separates the per-group from the per-member cost.
+void group_sizes(benchmark::internal::Benchmark* b) {
+  for (int n : {1000, 10000})
+    for (int threads : {1, 2}) b->Args({n, threads});
+  b->UseRealTime()->Unit(benchmark::kMillisecond);
+}
+
 void substep_sizes(benchmark::internal::Benchmark* b) {
   for (int n : {1000, 10000, 100000})
     for (int threads : {1, 2}) b->Args({n, threads});
   b->UseRealTime()->Unit(benchmark::kMillisecond);
 }
 
-BENCHMARK(BM_ShapeMatchingGroups)->Apply(sizes);
+BENCHMARK(BM_ShapeMatchingGroups)->Apply(group_sizes);
+BENCHMARK(BM_ShapeMatchingGroupsBatched)->Apply(group_sizes);
 BENCHMARK(BM_RodSegmentsDirect)->Apply(sizes);
 BENCHMARK(BM_RodSegmentsGaussSeidel)->Apply(sizes);
+BENCHMARK(BM_RodSegmentsGaussSeidelBatched)->Apply(sizes);
 BENCHMARK(BM_Substep)->Apply(substep_sizes);
 
 }  // namespace

@@ -1,5 +1,6 @@
 #include "pbdwood/solver/solver.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <sstream>
 
@@ -121,7 +122,6 @@ void Solver::project(double h) {
   Particles& p = m_model.particles;
   RodSet& rods = m_model.rods;
   ShapeMatchingGroups& groups = m_model.groups;
-  RodEdges& edges = rods.edges;
   stabilise_edges();
   rods.lambda_ss.setZero();
   rods.lambda_bt.setZero();
@@ -146,38 +146,36 @@ void Solver::project(double h) {
 #pragma omp for schedule(dynamic, 4)
       for (int r = 0; r < static_cast<int>(rods.rods.size()); ++r) solve_rod_direct(rods, r, p, h);
     } else {
+      // Constraints of one colour in batches of kRodBatch, one per SIMD lane, fixed by the
+      // colour's start (the same on any thread count).
       for (std::size_t c = 0; c + 1 < rods.ss_colours.size(); ++c) {
+        const int first = rods.ss_colours[c], last = rods.ss_colours[c + 1];
 #pragma omp for schedule(static)
-        for (int k = rods.ss_colours[c]; k < rods.ss_colours[c + 1]; ++k) {
-          const StretchShearConstraint& s = rods.stretch_shear[k];
-          project_stretch_shear(p.x.col(s.p0), p.x.col(s.p1), p.inv_mass[s.p0], p.inv_mass[s.p1],
-                                edges.q[s.edge], edges.inv_inertia[s.edge], s.rest_length,
-                                s.compliance, h, rods.lambda_ss.col(k));
-        }
+        for (int k = first; k < last; k += kRodBatch)
+          project_stretch_shear_batch(rods, p, k, std::min(kRodBatch, last - k), h);
       }
       for (std::size_t c = 0; c + 1 < rods.bt_colours.size(); ++c) {
+        const int first = rods.bt_colours[c], last = rods.bt_colours[c + 1];
 #pragma omp for schedule(static)
-        for (int k = rods.bt_colours[c]; k < rods.bt_colours[c + 1]; ++k) {
-          const BendTwistConstraint& b = rods.bend_twist[k];
-          project_bend_twist(edges.q[b.e0], edges.inv_inertia[b.e0], edges.q[b.e1],
-                             edges.inv_inertia[b.e1], b.rest_darboux, b.compliance, h,
-                             rods.lambda_bt.col(k));
-        }
+        for (int k = first; k < last; k += kRodBatch)
+          project_bend_twist_batch(rods, k, std::min(kRodBatch, last - k), h);
       }
     }  // Gauss-Seidel rods
     for (std::size_t c = 0; c + 1 < rods.c_colours.size(); ++c) {
+      const int first = rods.c_colours[c], last = rods.c_colours[c + 1];
 #pragma omp for schedule(static)
-      for (int k = rods.c_colours[c]; k < rods.c_colours[c + 1]; ++k) {
-        const CouplingConstraint& cc = rods.coupling[k];
-        project_orientation_coupling(p.q[cc.particle], p.inv_inertia[cc.particle], edges.q[cc.edge],
-                                     edges.inv_inertia[cc.edge], cc.rest_relative, cc.compliance, h,
-                                     rods.lambda_c.col(k));
-      }
+      for (int k = first; k < last; k += kRodBatch)
+        project_orientation_coupling_batch(rods, p, k, std::min(kRodBatch, last - k), h);
     }
+    // Groups of one colour in batches of kGroupBatch, one per SIMD lane; the batches start at the
+    // colour's first group whatever the thread count, so every group is computed alike on 1 or
+    // 2 threads.
     for (std::size_t c = 0; c + 1 < groups.colour_offsets.size(); ++c) {
+      const int first = groups.colour_offsets[c], last = groups.colour_offsets[c + 1];
 #pragma omp for schedule(static)
-      for (int g = groups.colour_offsets[c]; g < groups.colour_offsets[c + 1]; ++g)
-        project_shape_matching_group(groups, g, p, h, rot_it, it == 0);
+      for (int g = first; g < last; g += kGroupBatch)
+        project_shape_matching_batch(groups, g, std::min(kGroupBatch, last - g), p, h, rot_it,
+                                     it == 0);
     }
     if (ground.enabled) {
 #pragma omp for schedule(static)
