@@ -1,14 +1,19 @@
 // Throughput of the FE reference on the example cantilever (issue 3): one linear elastic solve of
 // scenes/spruce-cantilever.json (its material, fibres, clamp and load boxes) on a refined mesh.
 //   mpirun -np N bench_fem_reference [SCENE.json] [--cells NX NY NZ] [--degree P]
-//                                    [--rtol R] [--check-timoshenko TOL]
+//                                    [--solver matrix_free|amg] [--rtol R]
+//                                    [--check-timoshenko TOL]
 //                                    [PETSc options, e.g. -log_view]
 // Default mesh: 150 x 16 x 16 Q2 hexahedra, 983 367 DoFs. 150 cells along x make h_x = 1/300 m, so
 // x = 0.01 (clamp) and x = 0.49 (start of the load slab) are cell faces: the clamp is exactly the
 // scene's and the body force acts on whole cells (fem_reference/README.md, "Supports and loads").
 // Meshes whose cells straddle x = 0.49 put only part of a cell's quadrature points under the load
 // and shift its centroid (75 cells along x: -0.9 % against beam theory instead of -0.17 %).
-// Prints, on rank 0: wall time of mesh + DoF set-up, assembly, AMG set-up, CG, the rest
+// --solver: "matrix_free" (default: the faster one, fem_reference/README.md) = matrix-free
+// operator + CG with p-multigrid (Q2 Chebyshev, Q1 GAMG), "amg" = assembled matrix + CG/GAMG.
+// Prints, on rank 0: wall time of mesh + DoF set-up, assembly (matrix-free: residuals only),
+// operator set-up (matrix-free: MatrixFree data, stiffness, diagonal), preconditioner (AMG or
+// multigrid) set-up, CG, the rest
 // (handle reactions and energies, the Newton residual check) and the total; DoFs/s = DoFs /
 // total; CG iterations; peak resident memory (getrusage ru_maxrss) per rank and summed.
 // With --check-timoshenko TOL it exits 1 unless the load-slab mean deflection is within TOL
@@ -38,12 +43,13 @@ namespace {
 
 constexpr const char* usage =
     "usage: bench_fem_reference [SCENE.json] [--cells NX NY NZ] [--degree P] "
-    "[--rtol R] [--check-timoshenko TOL] [PETSc options]";
+    "[--solver matrix_free|amg] [--rtol R] [--check-timoshenko TOL] [PETSc options]";
 
 struct Arguments {
   std::string scene = PBDWOOD_SCENES_DIR "/spruce-cantilever.json";
   std::array<unsigned int, 3> cells{{150, 16, 16}};
   unsigned int degree = 2;
+  std::string solver = "matrix_free";
   double check_tolerance = -1;  // < 0: no check
   // CG: ||b - A x|| <= rtol ||b||. 1e-6 rather than the library's 1e-10 (which the tests need for
   // their 1e-8..1e-13 checks): on the 50 x 5 x 5 mesh the load-slab deflection at rtol 1e-4, 1e-6
@@ -78,6 +84,11 @@ Arguments parse(const std::vector<std::string>& args) {
       for (auto& c : a.cells) c = positive(value(), "--cells");
     } else if (args[i] == "--degree") {
       a.degree = positive(value(), "--degree");
+    } else if (args[i] == "--solver") {
+      a.solver = value();
+      if (a.solver != "matrix_free" && a.solver != "amg")
+        throw std::invalid_argument("--solver: expected matrix_free or amg, got '" + a.solver +
+                                    "'");
     } else if (args[i] == "--rtol") {
       a.rtol = std::stod(value());
       if (!(a.rtol > 0 && a.rtol < 1))
@@ -135,6 +146,7 @@ int main(int argc, char** argv) {
     // Linear problem: Newton's residual after the first solve is CG's, so the Newton tolerance
     // must not be tighter than CG's or a second, useless solve follows.
     s.linear.relative_tolerance = a.rtol;
+    s.linear.method = a.solver;
     s.newton_tolerance = std::max(s.newton_tolerance, 10 * a.rtol);
     if (scene.supports.empty() || scene.loads.empty())
       throw wood::SceneError(scene.file.string() + ": the benchmark needs a support and a load");
@@ -162,18 +174,27 @@ int main(int argc, char** argv) {
     const double error = deflection / timoshenko - 1;
 
     if (root) {
-      const double other = r.wall_time_s - r.setup_s - r.assembly_s - r.amg_setup_s - r.cg_solve_s;
+      const double other = r.wall_time_s - r.setup_s - r.assembly_s - r.operator_setup_s -
+                           r.amg_setup_s - r.cg_solve_s;
+      const bool mf = s.linear.method == "matrix_free";
       std::cout << std::fixed << std::setprecision(2);
       std::cout << "bench_fem_reference: " << scene.name << " (" << a.scene << "), Q" << s.degree
                 << ", " << s.cells[0] << " x " << s.cells[1] << " x " << s.cells[2] << " = "
                 << r.cells << " cells, " << r.dofs << " DoFs, " << r.ranks << " rank(s), "
                 << "linear elastic, 1 load step, CG rtol " << std::scientific
                 << std::setprecision(1) << s.linear.relative_tolerance << std::fixed << " + "
-                << s.linear.preconditioner << '\n'
+                << (mf ? "matrix-free, p-multigrid (Q2 Chebyshev, Q1 " + s.linear.preconditioner +
+                             ")"
+                       : "assembled, " + s.linear.preconditioner)
+                << '\n'
                 << std::setprecision(2) << "  mesh + DoF set-up [s]  " << std::setw(8) << r.setup_s
                 << '\n'
-                << "  assembly [s]           " << std::setw(8) << r.assembly_s << '\n'
-                << "  AMG set-up [s]         " << std::setw(8) << r.amg_setup_s << '\n'
+                << (mf ? "  residual assembly [s]  " : "  assembly [s]           ") << std::setw(8)
+                << r.assembly_s << '\n'
+                << "  operator set-up [s]    " << std::setw(8) << r.operator_setup_s
+                << (mf ? "   (MatrixFree data, stiffness, diagonal)\n" : "\n")
+                << (mf ? "  multigrid set-up [s]   " : "  AMG set-up [s]         ") << std::setw(8)
+                << r.amg_setup_s << '\n'
                 << "  CG solve [s]           " << std::setw(8) << r.cg_solve_s << '\n'
                 << "  other [s]              " << std::setw(8) << other
                 << "   (reactions, energies, residual check)\n"

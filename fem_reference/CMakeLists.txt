@@ -9,6 +9,9 @@ target_sources(pbdwood_fem PRIVATE
   src/fem_reference/voigt.cpp
   src/fem_reference/constitutive.cpp
   src/fem_reference/amg_cg_solver.cpp
+  src/fem_reference/rigid_body_modes.cpp
+  src/fem_reference/elasticity_operator.cpp
+  src/fem_reference/matrix_free_solver.cpp
   src/fem_reference/problem_settings.cpp
   src/fem_reference/mesh_from_scene.cpp
   src/fem_reference/orthotropic_problem.cpp

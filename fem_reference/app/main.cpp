@@ -59,8 +59,9 @@ int main(int argc, char** argv) {
       std::cout << "fem_reference: " << scene.name << ": " << r.cells << " cells, " << r.dofs
                 << " DoFs, " << r.ranks << " rank(s), " << r.load_steps << " load steps, "
                 << r.newton_iterations << " Newton / " << r.linear_iterations << " CG iterations ("
-                << settings.linear.preconditioner << "), " << std::setprecision(3) << r.wall_time_s
-                << " s\n";
+                << (settings.linear.method == "matrix_free" ? "matrix-free, p-multigrid"
+                                                            : settings.linear.preconditioner)
+                << "), " << std::setprecision(3) << r.wall_time_s << " s\n";
       for (const auto& h : r.handles) {
         const auto& u = h.displacement_m.back();
         const auto& f = h.reaction_force_N.back();

@@ -104,4 +104,12 @@ LinearSolveInfo AmgCgSolver::solve(dealii::PETScWrappers::MPI::Vector& x,
   return info;
 }
 
+void AmgCgSolver::precondition(const dealii::PETScWrappers::MPI::Vector& r,
+                               dealii::PETScWrappers::MPI::Vector& z) const {
+  if (m_ksp == nullptr) throw std::logic_error("AmgCgSolver::precondition before setup");
+  PC pc;
+  check(KSPGetPC(m_ksp, &pc), "KSPGetPC");
+  check(PCApply(pc, static_cast<const Vec&>(r), static_cast<const Vec&>(z)), "PCApply");
+}
+
 }  // namespace fem_reference

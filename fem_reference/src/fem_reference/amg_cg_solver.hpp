@@ -20,6 +20,10 @@
 namespace fem_reference {
 
 struct LinearSolverSettings {
+  /// "amg": assembled matrix, CG + AMG (this class); "matrix_free": matrix-free operator with
+  /// polynomial multigrid (matrix_free_solver.hpp), elastic runs only. Scene key
+  /// fem.linear_solver.
+  std::string method = "amg";
   std::string preconditioner = "gamg";  ///< "gamg" or "boomeramg"
   /// CG stops when the true (unpreconditioned) residual ||b - A x||_2 <= rtol ||b||_2.
   double relative_tolerance = 1e-10;
@@ -51,6 +55,11 @@ class AmgCgSolver {
   /// std::runtime_error if CG does not converge.
   LinearSolveInfo solve(dealii::PETScWrappers::MPI::Vector& x,
                         const dealii::PETScWrappers::MPI::Vector& b);
+
+  /// One application of the preconditioner of the last setup(), z = P^-1 r (one AMG V-cycle):
+  /// the coarse level of the matrix-free multigrid.
+  void precondition(const dealii::PETScWrappers::MPI::Vector& r,
+                    dealii::PETScWrappers::MPI::Vector& z) const;
 
   const LinearSolverSettings& settings() const { return m_settings; }
 

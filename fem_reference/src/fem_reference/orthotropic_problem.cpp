@@ -22,6 +22,7 @@
 #include <set>
 #include <stdexcept>
 
+#include "fem_reference/rigid_body_modes.hpp"
 #include "fem_reference/voigt.hpp"
 
 namespace fem_reference {
@@ -65,7 +66,9 @@ OrthotropicProblem<dim>::OrthotropicProblem(const wood::Scene& scene, ProblemSet
       // exactly, and is the standard choice for FE_Q(degree) (step-8).
       m_quadrature(m_settings.degree + 1),
       m_face_quadrature(m_settings.degree + 1),
-      m_solver(comm, m_settings.linear) {}
+      m_solver(comm, m_settings.linear),
+      m_matrix_free(m_settings.linear.method == "matrix_free"),
+      m_mf_solver(comm, m_settings.linear) {}
 
 template <int dim>
 void OrthotropicProblem<dim>::make_grid() {
@@ -165,6 +168,7 @@ void OrthotropicProblem<dim>::setup_system() {
   // The set of constrained DoFs is the same in every step, only the values change, so one
   // sparsity pattern (built with the constraints, as in step-40) serves the whole run.
   make_constraints(0.0, 0.0, false);
+  if (m_matrix_free) return;  // no matrix: the memory point of the matrix-free solver
   DynamicSparsityPattern dsp(m_locally_relevant);
   DoFTools::make_sparsity_pattern(m_dof_handler, dsp, m_constraints, false);
   SparsityTools::distribute_sparsity_pattern(dsp, m_locally_owned, m_comm, m_locally_relevant);
@@ -182,6 +186,11 @@ void OrthotropicProblem<dim>::setup_quadrature_point_history() {
                              mat.fracture.G_f90 > 0;
   m_model = DamageModel{};
   m_model.damage = m_settings.damage.value_or(has_strengths);
+  if (m_model.damage && m_matrix_free)
+    throw wood::SceneError(m_scene.file.string() +
+                           ": fem.linear_solver: \"matrix_free\" is for elastic runs only, and "
+                           "the damage model is active (the material has every strength and "
+                           "fracture energy); use \"amg\"");
   if (m_model.damage && !has_strengths)
     throw wood::SceneError(m_scene.file.string() +
                            ": material: the damage model needs every strength and fracture energy");
@@ -645,30 +654,43 @@ void OrthotropicProblem<dim>::assemble_system(const double time, const bool with
 
 template <int dim>
 std::vector<PETScWrappers::MPI::Vector> OrthotropicProblem<dim>::rigid_body_modes() const {
-  // Translations and the three infinitesimal rotations about the box centre, at every locally
-  // owned DoF's support point: the near-null space of elasticity for smoothed-aggregation AMG.
-  std::vector<PETScWrappers::MPI::Vector> modes(6);
-  for (auto& m : modes) m.reinit(m_locally_owned, m_comm);
+  // Translations and the three infinitesimal rotations about the box centre.
   const Eigen::Vector3d c = 0.5 * (m_bbox_lo + m_bbox_hi);
-  const Quadrature<dim> support_q(m_fe.get_unit_support_points());
-  FEValues<dim> fe_values(m_mapping, m_fe, support_q, update_quadrature_points);
-  std::vector<types::global_dof_index> dofs(m_fe.n_dofs_per_cell());
-  for (const auto& cell : m_dof_handler.active_cell_iterators()) {
-    if (!cell->is_locally_owned()) continue;
-    fe_values.reinit(cell);
-    cell->get_dof_indices(dofs);
-    for (unsigned int i = 0; i < dofs.size(); ++i) {
-      if (!m_locally_owned.is_element(dofs[i])) continue;
-      const Eigen::Vector3d x = to_eigen(fe_values.quadrature_point(i)) - c;
-      const unsigned int comp = m_fe.system_to_component_index(i).first;
-      modes[comp](dofs[i]) = 1.0;
-      // Rotation about axis a: u = e_a x (x - c).
-      const double rot[3][3] = {{0, -x[2], x[1]}, {x[2], 0, -x[0]}, {-x[1], x[0], 0}};
-      for (unsigned int a = 0; a < 3; ++a) modes[3 + a](dofs[i]) = rot[a][comp];
+  return fem_reference::rigid_body_modes(m_mapping, m_dof_handler, Point<3>(c[0], c[1], c[2]),
+                                         m_comm);
+}
+
+template <int dim>
+void OrthotropicProblem<dim>::setup_matrix_free() {
+  // The stiffness of the assembled path at any point: the material's rotated by the fibre frame
+  // there (setup_quadrature_point_history), reused while the frame repeats (uniform fibres).
+  const SymmetricTensor<4, dim> C_material =
+      stiffness_from_voigt(m_scene.material.elastic.stiffness());
+  StiffnessField stiffness = [this, C_material, last_Q = Tensor<2, dim>(),
+                              last_C = SymmetricTensor<4, dim>(),
+                              have_last = false](const Point<dim>& x) mutable {
+    Eigen::Matrix3d frame = Eigen::Matrix3d::Identity();
+    try {
+      frame = m_scene.fibers.frame_at(to_eigen(x));
+    } catch (const std::domain_error&) {
+      // On an arc's axis: refused in setup_quadrature_point_history for the quadrature points
+      // of the problem; a Q1-level point there keeps the identity frame.
     }
-  }
-  for (auto& m : modes) m.compress(VectorOperation::insert);
-  return modes;
+    const Tensor<2, dim> Q = frame_to_tensor(frame);
+    if (!have_last || Q != last_Q) {
+      last_C = rotate_to_world(C_material, Q);
+      last_Q = Q;
+      have_last = true;
+    }
+    return last_C;
+  };
+  const Eigen::Vector3d c = 0.5 * (m_bbox_lo + m_bbox_hi);
+  const MatrixFreeSetup s = m_mf_solver.setup(m_mapping, m_dof_handler, m_constraints, stiffness,
+                                              Point<dim>(c[0], c[1], c[2]));
+  m_result.operator_setup_s += s.operator_s;
+  m_result.amg_setup_s += s.preconditioner_s;
+  m_pcout << "  matrix-free: " << (s.uniform_stiffness ? "uniform" : "per-point")
+          << " stiffness, Q1 coarse level " << s.coarse_dofs << " DoFs\n";
 }
 
 template <int dim>
@@ -687,8 +709,18 @@ bool OrthotropicProblem<dim>::solve_load_step(const unsigned int step, const dou
   for (unsigned int it = 0;; ++it) {
     Timer assembly_timer(m_comm, true);
     make_constraints(time, load_factor, it == 0);
+    if (m_matrix_free && it == 0) {
+      // No matrix to lift the jump of the prescribed values into the right-hand side with: the
+      // jump goes into the iterate instead, and the rest is solved for with du = 0 there (the
+      // same increment for the linear elastic tangent, the only one this solver takes).
+      PETScWrappers::MPI::Vector jump(m_locally_owned, m_comm);
+      m_constraints.distribute(jump);
+      m_solution += jump;
+      m_ghosted = m_solution;
+      make_constraints(time, load_factor, false);
+    }
     // The first iteration always needs the tangent; later ones first check the residual.
-    assemble_system(time, it == 0, m_constraints);
+    assemble_system(time, it == 0 && !m_matrix_free, m_constraints);
     m_result.assembly_s += assembly_timer.wall_time();
     const double norm = m_system_rhs.l2_norm();
     if (it == 0) reference = norm;
@@ -709,25 +741,37 @@ bool OrthotropicProblem<dim>::solve_load_step(const unsigned int step, const dou
               << " iterations, relative residual " << relative << '\n';
       return fail();
     }
-    if (it > 0) {
+    if (it > 0 && !m_matrix_free) {
       Timer tangent_timer(m_comm, true);
       assemble_system(time, true, m_constraints);
       m_result.assembly_s += tangent_timer.wall_time();
     }
     // The AMG hierarchy is rebuilt whenever the secant tangent may have changed (any damage).
-    if (!m_solver.is_set_up() || m_any_damage)
+    if (m_matrix_free) {
+      if (!m_mf_solver.is_set_up()) setup_matrix_free();
+    } else if (!m_solver.is_set_up() || m_any_damage) {
       m_result.amg_setup_s += m_solver.setup(m_system_matrix, rigid_body_modes());
+    }
     PETScWrappers::MPI::Vector du(m_locally_owned, m_comm);
     // Predictor: the first increment of a step starts CG from the previous step's increment,
     // which equal load steps on a linear problem make exact (CG then stops at once).
     if (it == 0) {
       du = m_previous_increment;
       PETScWrappers::MPI::Vector r(m_locally_owned, m_comm);
-      if (m_system_matrix.residual(r, du, m_system_rhs) > m_system_rhs.l2_norm()) du = 0;
+      double r_norm = 0;
+      if (m_matrix_free) {
+        m_constraints.set_zero(du);  // the jump is in the iterate already
+        m_mf_solver.vmult(r, du);
+        r -= m_system_rhs;
+        r_norm = r.l2_norm();
+      } else {
+        r_norm = m_system_matrix.residual(r, du, m_system_rhs);
+      }
+      if (r_norm > m_system_rhs.l2_norm()) du = 0;
     }
     LinearSolveInfo info;
     try {
-      info = m_solver.solve(du, m_system_rhs);
+      info = m_matrix_free ? m_mf_solver.solve(du, m_system_rhs) : m_solver.solve(du, m_system_rhs);
     } catch (const std::exception& e) {
       m_pcout << "  step at load factor " << load_factor << ": CG failed\n";
       return fail();

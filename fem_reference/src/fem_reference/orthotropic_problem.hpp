@@ -43,6 +43,7 @@
 
 #include "fem_reference/amg_cg_solver.hpp"
 #include "fem_reference/constitutive.hpp"
+#include "fem_reference/matrix_free_solver.hpp"
 #include "fem_reference/mesh_from_scene.hpp"
 #include "fem_reference/problem_settings.hpp"
 #include "wood/scene.hpp"
@@ -87,6 +88,9 @@ struct RunResult {
   unsigned int ranks = 0, load_steps = 0;
   unsigned int newton_iterations = 0, linear_iterations = 0;
   double wall_time_s = 0, assembly_s = 0, amg_setup_s = 0, cg_solve_s = 0;
+  /// Matrix-free solver only: MatrixFree data, C per point, fine diagonal; amg_setup_s then holds
+  /// the rest of the multigrid set-up (Q1 level and matrix, GAMG, transfer, Chebyshev).
+  double operator_setup_s = 0;
   double setup_s = 0;      ///< mesh, DoFs, sparsity pattern, handles, quadrature-point data
   bool damage = false;     ///< the damage model was active
   bool fractured = false;  ///< some point's damage reached 0.99 (a fully softened band)
@@ -162,6 +166,8 @@ class OrthotropicProblem {
                        const dealii::AffineConstraints<double>& constraints,
                        bool internal_only = false);
   LinearSolveInfo solve_linear_system();
+  /// Matrix-free operator and p-multigrid from the current constraints (their set is fixed).
+  void setup_matrix_free();
   bool solve_load_step(unsigned int step, double time, double load_factor, StepRecord& record);
   void record_handles(double time, StepRecord& record);
   void commit_history();
@@ -188,6 +194,9 @@ class OrthotropicProblem {
   dealii::PETScWrappers::MPI::Vector m_system_rhs;          // owned
   dealii::PETScWrappers::MPI::Vector m_previous_increment;  // solution change of the last step
   AmgCgSolver m_solver;
+  /// fem.linear_solver "matrix_free": never assembles the matrix (m_system_matrix stays empty).
+  bool m_matrix_free = false;
+  MatrixFreeSolver m_mf_solver;
   dealii::CellDataStorage<typename dealii::Triangulation<dim>::cell_iterator, QuadraturePointData>
       m_qp_data;
 

@@ -26,6 +26,12 @@ ProblemSettings settings_from_scene(const wood::Scene& scene) {
     s.load_steps = static_cast<unsigned int>(*fem.load_steps);
   }
   s.viscosity_s = fem.viscosity_s.value_or(0.0);
+  s.linear.method = fem.linear_solver.value_or("amg");
+  // The matrix-free operator is instantiated for degrees 1 and 2 (elasticity_operator.cpp).
+  // Whether the run is elastic is decided with the material (orthotropic_problem.cpp).
+  if (s.linear.method == "matrix_free" && s.degree > 2)
+    throw wood::SceneError(where + "fem.degree: the \"matrix_free\" linear solver is built for " +
+                           "degrees 1 and 2, got " + std::to_string(s.degree));
 
   if (scene.geometry.type == wood::Geometry::Type::mesh) {
     // The resolution is the .msh file's; a cell density would be silently ignored.

@@ -153,13 +153,18 @@ void write_summary_json(const fs::path& file, const RunResult& result, const woo
                {"fem",
                 {{"degree", settings.degree},
                  {"cells_per_axis", settings.cells},
-                 {"preconditioner", settings.linear.preconditioner},
+                 {"linear_solver", settings.linear.method},
+                 {"preconditioner",
+                  settings.linear.method == "matrix_free"
+                      ? "p-multigrid (Chebyshev; Q1 + " + settings.linear.preconditioner + ")"
+                      : settings.linear.preconditioner},
                  {"cg_relative_tolerance", settings.linear.relative_tolerance},
                  {"newton_tolerance", settings.newton_tolerance},
                  {"viscosity_s", settings.viscosity_s},
                  {"tangent", "secant"}}},
                {"timings_s",
                 {{"assembly", result.assembly_s},
+                 {"operator_setup", result.operator_setup_s},
                  {"amg_setup", result.amg_setup_s},
                  {"cg_solve", result.cg_solve_s}}}};
   std::ofstream out(file);

@@ -128,6 +128,9 @@ struct FemSection {
   std::optional<int> load_steps;
   /// Duvaut-Lions viscosity of the damage model [s of the scene's time axis]; 0 = rate independent.
   std::optional<double> viscosity_s;
+  /// fem_reference's linear solver: "amg" (assembled matrix, CG + AMG) or "matrix_free"
+  /// (matrix-free operator, CG + polynomial multigrid; elastic runs only).
+  std::optional<std::string> linear_solver;
 };
 
 struct Scene {
