@@ -130,3 +130,12 @@ add_test(NAME fem.notched_beam_objectivity
   COMMAND ${PBDWOOD_FEM_MPIEXEC} $<TARGET_FILE:fem_notched_beam_tests>
           --gtest_filter=NotchedBeamObjectivity.*)
 set_tests_properties(fem.notched_beam_objectivity PROPERTIES LABELS "fem;sweep;mpi" TIMEOUT 21600)
+
+# Matrix-free solver (fem.linear_solver "matrix_free") against the assembled path, beam theory,
+# and its refusal of damage runs; 1 and 2 ranks.
+pbdwood_fem_test(fem_matrix_free_tests test_matrix_free.cpp)
+add_test(NAME fem.matrix_free COMMAND fem_matrix_free_tests)
+set_tests_properties(fem.matrix_free PROPERTIES LABELS "fem;physics" TIMEOUT 120)
+add_test(NAME fem.matrix_free_mpi
+  COMMAND ${PBDWOOD_FEM_MPIEXEC} $<TARGET_FILE:fem_matrix_free_tests>)
+set_tests_properties(fem.matrix_free_mpi PROPERTIES LABELS "fem;mpi;physics" TIMEOUT 120)
