@@ -11,14 +11,23 @@
 // lifted with the matrix) with its reaction force, and an arc grain (C differs at every point,
 // so the operator stores it per quadrature point).
 #include <deal.II/base/mpi.h>
+#include <deal.II/distributed/tria.h>
+#include <deal.II/dofs/dof_tools.h>
+#include <deal.II/fe/fe_q.h>
+#include <deal.II/fe/fe_system.h>
+#include <deal.II/fe/mapping_q1.h>
+#include <deal.II/grid/grid_generator.h>
+#include <deal.II/grid/grid_tools.h>
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <iostream>
 #include <string>
 
+#include "fem_reference/elasticity_operator.hpp"
 #include "fem_reference/orthotropic_problem.hpp"
 #include "fem_reference/problem_settings.hpp"
+#include "fem_reference/voigt.hpp"
 #include "fem_test_scenes.hpp"
 
 using namespace fem_reference;
@@ -181,3 +190,58 @@ TEST(MatrixFree, UnknownSolverIsRefused) {
       example_json(R"({"linear_solver": "matrix_free", "degree": 3})"), "cubic.json");
   EXPECT_THROW(settings_from_scene(cubic), wood::SceneError);
 }
+
+// The Jacobi diagonal of the smoother, computed directly with FEValues, equals
+// MatrixFreeTools::compute_diagonal (the operator applied to unit vectors) on a randomly
+// distorted mesh (general Jacobians) with the arc grain (C different at every point), to
+// rounding: both sum the same quadrature terms. (On constrained rows compute_diagonal gives 0,
+// the operator's identity rows 1.)
+template <int degree>
+void expect_diagonals_agree() {
+  using namespace dealii;
+  parallel::distributed::Triangulation<3> tria(MPI_COMM_WORLD);
+  GridGenerator::subdivided_hyper_rectangle(tria, {6, 2, 2}, Point<3>(), Point<3>(0.3, 0.05, 0.05));
+  GridTools::distort_random(0.2, tria);
+  const FESystem<3> fe(FE_Q<3>(static_cast<unsigned int>(degree)), 3);
+  DoFHandler<3> dof_handler(tria);
+  dof_handler.distribute_dofs(fe);
+  IndexSet relevant;
+  DoFTools::extract_locally_relevant_dofs(dof_handler, relevant);
+  AffineConstraints<double> constraints;
+  constraints.reinit(relevant);
+  DoFTools::make_zero_boundary_constraints(dof_handler, 0, constraints);  // face x = 0
+  constraints.close();
+  const wood::Scene scene = arc_grain();
+  const SymmetricTensor<4, 3> C_material = stiffness_from_voigt(scene.material.elastic.stiffness());
+  const StiffnessField stiffness = [&](const Point<3>& x) {
+    return rotate_to_world(C_material, frame_to_tensor(scene.fibers.frame_at({x[0], x[1], x[2]})));
+  };
+  MappingQ1<3> mapping;
+  ElasticityOperator<degree> op;
+  op.reinit(mapping, dof_handler, constraints, stiffness);
+  EXPECT_FALSE(op.uniform_stiffness());
+  op.compute_diagonal();
+  typename ElasticityOperator<degree>::VectorType reference;
+  op.compute_diagonal_by_unit_vectors(reference);
+  const auto& inverse = op.get_matrix_diagonal_inverse()->get_vector();
+  double worst = 0;
+  // compute_diagonal leaves constrained rows 0; the operator's are identity rows (diagonal 1).
+  const IndexSet owned = reference.locally_owned_elements();
+  unsigned int constrained = 0;
+  for (unsigned int i = 0; i < reference.locally_owned_size(); ++i) {
+    if (constraints.is_constrained(owned.nth_index_in_set(i))) {
+      EXPECT_EQ(inverse.local_element(i), 1.0);
+      ++constrained;
+      continue;
+    }
+    worst = std::max(worst, std::abs(inverse.local_element(i) * reference.local_element(i) - 1));
+  }
+  EXPECT_GT(Utilities::MPI::sum(constrained, MPI_COMM_WORLD), 0u);
+  worst = Utilities::MPI::max(worst, MPI_COMM_WORLD);
+  if (root())
+    std::cout << "  Q" << degree << " diagonal: max |D_direct / D_unit - 1| = " << worst << '\n';
+  EXPECT_LT(worst, 1e-12);
+}
+
+TEST(MatrixFree, DiagonalEqualsUnitVectorDiagonalQ1) { expect_diagonals_agree<1>(); }
+TEST(MatrixFree, DiagonalEqualsUnitVectorDiagonalQ2) { expect_diagonals_agree<2>(); }

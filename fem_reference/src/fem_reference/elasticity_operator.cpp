@@ -1,9 +1,12 @@
 #include "fem_reference/elasticity_operator.hpp"
 
 #include <deal.II/base/quadrature_lib.h>
+#include <deal.II/fe/fe_values.h>
 #include <deal.II/matrix_free/tools.h>
 
+#include <algorithm>
 #include <cmath>
+#include <vector>
 
 namespace fem_reference {
 
@@ -23,6 +26,9 @@ void ElasticityOperator<degree, Number>::reinit(const Mapping<3>& mapping,
   // an affine cell, deal.II step-8).
   m_data->reinit(mapping, dof_handler, constraints, QGauss<1>(degree + 1), settings);
   m_constraints = &constraints;
+  m_mapping = &mapping;
+  m_dof_handler = &dof_handler;
+  m_stiffness = stiffness;
   Base::initialize(m_data);
 
   // Pass 1: is C the same at every point (uniform fibres)? Pass 2 stores it per point only if
@@ -116,12 +122,52 @@ void ElasticityOperator<degree, Number>::compute_diagonal() {
   this->inverse_diagonal_entries = std::make_shared<DiagonalMatrix<VectorType>>();
   VectorType& diagonal = this->inverse_diagonal_entries->get_vector();
   m_data->initialize_dof_vector(diagonal);
-  MatrixFreeTools::compute_diagonal(*m_data, diagonal, &ElasticityOperator::local_cell, this);
-  // compute_diagonal puts 1 on constrained rows, the identity rows of the operator.
+  const FiniteElement<3>& fe = m_dof_handler->get_fe();
+  const QGauss<3> quadrature(degree + 1);  // the operator's rule
+  FEValues<3> fe_values(*m_mapping, fe, quadrature,
+                        update_gradients | update_quadrature_points | update_JxW_values);
+  const unsigned int n_dofs = fe.n_dofs_per_cell();
+  std::vector<types::global_dof_index> dofs(n_dofs);
+  std::vector<unsigned int> comp(n_dofs);
+  for (unsigned int i = 0; i < n_dofs; ++i) comp[i] = fe.system_to_component_index(i).first;
+  std::vector<double> cell_diagonal(n_dofs);
+  for (const auto& cell : m_dof_handler->active_cell_iterators()) {
+    if (!cell->is_locally_owned()) continue;
+    fe_values.reinit(cell);
+    std::fill(cell_diagonal.begin(), cell_diagonal.end(), 0.0);
+    for (unsigned int q = 0; q < quadrature.size(); ++q) {
+      const SymmetricTensor<4, 3> C = m_stiffness(fe_values.quadrature_point(q));
+      const double JxW = fe_values.JxW(q);
+      for (unsigned int i = 0; i < n_dofs; ++i) {
+        // The one non-zero component c of shape function i carries the scalar gradient g.
+        const unsigned int c = comp[i];
+        const Tensor<1, 3> g = fe_values.shape_grad_component(i, q, c);
+        double a = 0;
+        for (unsigned int k = 0; k < 3; ++k)
+          for (unsigned int l = 0; l < 3; ++l) a += g[k] * C[c][k][c][l] * g[l];
+        cell_diagonal[i] += a * JxW;
+      }
+    }
+    cell->get_dof_indices(dofs);
+    for (unsigned int i = 0; i < n_dofs; ++i) diagonal(dofs[i]) += cell_diagonal[i];
+  }
+  diagonal.compress(VectorOperation::add);
+  // Constrained rows are identity rows of the operator.
+  const IndexSet owned = diagonal.locally_owned_elements();
+  for (const auto& line : m_constraints->get_lines())
+    if (owned.is_element(line.index)) diagonal(line.index) = 1;
   for (unsigned int i = 0; i < diagonal.locally_owned_size(); ++i) {
     const Number d = diagonal.local_element(i);
     diagonal.local_element(i) = d > Number(0) ? Number(1) / d : Number(1);
   }
+}
+
+template <int degree, typename Number>
+void ElasticityOperator<degree, Number>::compute_diagonal_by_unit_vectors(
+    VectorType& diagonal) const {
+  m_data->initialize_dof_vector(diagonal);
+  // compute_diagonal puts 1 on constrained rows, the identity rows of the operator.
+  MatrixFreeTools::compute_diagonal(*m_data, diagonal, &ElasticityOperator::local_cell, this);
 }
 
 template <int degree, typename Number>

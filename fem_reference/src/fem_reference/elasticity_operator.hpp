@@ -47,9 +47,14 @@ class ElasticityOperator
               const dealii::AffineConstraints<Number>& constraints,
               const StiffnessField& stiffness);
 
-  /// Jacobi diagonal for the Chebyshev smoother (MatrixFreeTools::compute_diagonal); constrained
-  /// entries 1.
+  /// Jacobi diagonal for the Chebyshev smoother; constrained entries 1. Computed directly,
+  /// A_ii = sum_q grad phi_a . C^(cc) grad phi_a JxW for DoF i = (scalar function a, component
+  /// c), C^(cd)_kl = C_ckdl, with FEValues: ~10x fewer operations than
+  /// MatrixFreeTools::compute_diagonal, which applies the cell operator to each of the 81 unit
+  /// vectors of a Q2 cell.
   void compute_diagonal() override;
+  /// The same diagonal by MatrixFreeTools::compute_diagonal (tests: the two must agree).
+  void compute_diagonal_by_unit_vectors(VectorType& diagonal) const;
 
   /// The same operator as an assembled sparse matrix (for the coarse level of the multigrid,
   /// where it is cheap: MatrixFreeTools::compute_matrix); `matrix` must have the sparsity of
@@ -71,6 +76,9 @@ class ElasticityOperator
 
   std::shared_ptr<dealii::MatrixFree<3, Number>> m_data;
   const dealii::AffineConstraints<Number>* m_constraints = nullptr;
+  const dealii::Mapping<3>* m_mapping = nullptr;
+  const dealii::DoFHandler<3>* m_dof_handler = nullptr;
+  StiffnessField m_stiffness;
   bool m_uniform = true;
   dealii::SymmetricTensor<4, 3, dealii::VectorizedArray<Number>> m_C_uniform;
   /// [cell batch][quadrature point]; empty when m_uniform.

@@ -180,13 +180,17 @@ struct Levels final : MatrixFreeSolver::Impl {
           std::make_unique<Transfer>(transfers, [this](const unsigned int level, VectorType& v) {
             ops[level]->initialize_dof_vector(v);
           });
-      // Chebyshev of degree 5 over [lambda_max / 20, 1.2 lambda_max] of D^-1 A, lambda_max from
-      // 20 CG iterations: the settings of deal.II step-75's p-multigrid.
+      // Chebyshev over [lambda_max / 20, 1.2 lambda_max] of D^-1 A, lambda_max from 20 CG
+      // iterations (deal.II step-75's settings), of degree 2 rather than step-75's 5: measured
+      // on 75 x 8 x 8 Q2 (1 rank, rtol 1e-6), degree 1/2/3/5/8 take 52/33/29/25/23 CG
+      // iterations, i.e. 208/198/232/300/414 fine-level operator applications (2 degree + 2 per
+      // iteration), and on the 983k-DoF benchmark degree 2 takes 33 iterations against degree
+      // 5's 29, at 25 instead of 35 CPU-s per rank (fem_reference/README.md).
       MGLevelObject<typename Smoother::AdditionalData> data(0, 1);
       for (unsigned int level = 0; level <= 1; ++level) {
         data[level].preconditioner = ops[level]->get_matrix_diagonal_inverse();
         data[level].smoothing_range = 20.0;
-        data[level].degree = 5;
+        data[level].degree = 2;
         data[level].eig_cg_n_iterations = 20;
       }
       smoother.initialize(ops, data);

@@ -80,8 +80,22 @@ void OrthotropicProblem<dim>::make_grid() {
     const std::vector<unsigned int> reps(m_settings.cells.begin(), m_settings.cells.end());
     const auto& cutouts = m_scene.geometry.cutouts;
     if (cutouts.empty()) {
-      GridGenerator::subdivided_hyper_rectangle(m_triangulation, reps, Point<dim>(),
+      // p4est makes every coarse cell a tree of its forest, and the set-up cost grows with the
+      // number of trees (38 400 for the benchmark's 150 x 16 x 16). The same mesh is built as
+      // a coarse mesh refined globally k times, k the largest with every axis count divisible
+      // by 2^k (150 x 16 x 16: 75 x 8 x 8 refined once). The distorted-mesh hook keeps the
+      // single-level mesh (its vertex perturbation is defined on the coarse vertices).
+      std::vector<unsigned int> coarse = reps;
+      unsigned int refinements = 0;
+      if (m_settings.interior_distortion == 0)
+        while (
+            std::all_of(coarse.begin(), coarse.end(), [](unsigned int n) { return n % 2 == 0; })) {
+          for (auto& n : coarse) n /= 2;
+          ++refinements;
+        }
+      GridGenerator::subdivided_hyper_rectangle(m_triangulation, coarse, Point<dim>(),
                                                 Point<dim>(size[0], size[1], size[2]));
+      m_triangulation.refine_global(refinements);
     } else {
       // Cutouts (notches): the cells whose centre lies in a cutout are removed from the serial
       // coarse mesh (GridGenerator::create_triangulation_with_removed_cells), which p4est then
