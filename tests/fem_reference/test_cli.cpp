@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -102,6 +103,10 @@ TEST(Cli, BadInputIsRefusedWithOneLineAndNoOutput) {
           out.string(),
       "run " + write("bad_steps.json", example_with_fem({{"load_steps", 0}})).string() + " --out " +
           out.string(),
+      // The matrix-free solver with the damage model on (the preset's strengths).
+      "run " +
+          write("mf_damage.json", example_with_fem({{"linear_solver", "matrix_free"}})).string() +
+          " --out " + out.string(),
       "run " + (scenes / "spruce-cantilever.json").string(),  // no --out
       "frobnicate"};
   for (const auto& args : cases) {
@@ -112,4 +117,45 @@ TEST(Cli, BadInputIsRefusedWithOneLineAndNoOutput) {
     EXPECT_FALSE(fs::exists(out)) << args;
     EXPECT_TRUE(no_partial_left(out)) << args;
   }
+}
+
+// fem.linear_solver "matrix_free" from a scene file (with fem.damage false): the same contract and
+// the same answer as the assembled path. Both stop CG at rtol 1e-10, so the handle results agree to
+// 1e-8 relative (tests/fem_reference/test_matrix_free.cpp).
+TEST(Cli, MatrixFreeSceneGivesTheAssembledAnswer) {
+  nlohmann::json summary[2];
+  const char* solvers[2] = {"amg", "matrix_free"};
+  for (int k = 0; k < 2; ++k) {
+    const fs::path scene = write(std::string("elastic_") + solvers[k] + ".json",
+                                 example_with_fem({{"cells_per_m", 40},
+                                                   {"load_steps", 3},
+                                                   {"damage", false},
+                                                   {"linear_solver", solvers[k]}}));
+    const fs::path out = scratch(std::string("out_") + solvers[k]);
+    fs::remove_all(out);
+    const Outcome o = run("run " + scene.string() + " --out " + out.string());
+    ASSERT_EQ(o.status, 0) << o.err;
+    for (const char* f : {"series.pvd", "curves.h5", "summary.json", "solution_0003.pvtu"})
+      EXPECT_TRUE(fs::exists(out / f)) << f;
+    std::ifstream in(out / "summary.json");
+    summary[k] = nlohmann::json::parse(in);
+    EXPECT_EQ(summary[k]["fem"]["linear_solver"], solvers[k]);
+    EXPECT_EQ(summary[k]["damage_model"], false);
+    EXPECT_EQ(summary[k]["newton_iterations"], 3);
+    EXPECT_NEAR(summary[k]["supports"][0]["reaction_force_N"][2].get<double>(), 50.0, 1e-6);
+  }
+  for (const char* group : {"loads", "supports"})
+    for (const char* key : {"displacement_m", "reaction_force_N"}) {
+      double diff = 0, norm = 0;
+      for (int c = 0; c < 3; ++c) {
+        const double a = summary[0][group][0][key][c].get<double>();
+        const double b = summary[1][group][0][key][c].get<double>();
+        diff += (a - b) * (a - b);
+        norm += a * a;
+      }
+      if (norm > 0)
+        EXPECT_LT(std::sqrt(diff / norm), 1e-8) << group << " " << key;
+      else
+        EXPECT_EQ(diff, 0.0) << group << " " << key;
+    }
 }

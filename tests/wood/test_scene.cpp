@@ -81,7 +81,19 @@ TEST(Scene, ValidSceneParses) {
   EXPECT_EQ(s.fem->cells_per_m, 100.0);
   EXPECT_EQ(s.fem->load_steps, 10);
   EXPECT_EQ(s.fem->viscosity_s, 1e-4);
+  EXPECT_FALSE(s.fem->linear_solver.has_value());
+  EXPECT_FALSE(s.fem->damage.has_value());
   EXPECT_EQ(s.loads.at(0).ramp_s, 0.1);
+}
+
+TEST(Scene, FemSolverKeysAreRead) {
+  json j = valid_scene();
+  j["fem"]["linear_solver"] = "matrix_free";
+  j["fem"]["damage"] = false;
+  const wood::Scene s = wood::parse_scene(j.dump(), "solver.json");
+  ASSERT_TRUE(s.fem);
+  EXPECT_EQ(s.fem->linear_solver, "matrix_free");
+  EXPECT_EQ(s.fem->damage, false);
 }
 
 TEST(Scene, ExampleCantileverHasTheRightValues) {
@@ -403,6 +415,9 @@ const Case k_cases[] = {
   {"roller_zero_normal", [](json& j) { j["supports"][0]["type"] = "roller"; j["supports"][0]["normal"] = {0, 0, 0}; }, "supports[0].normal", "nonzero"},
   {"clamp_with_normal", [](json& j) { j["supports"][0]["normal"] = {0, 0, 1}; }, "supports[0].normal", "unknown key"},
   {"fem_viscosity_negative", [](json& j) { j["fem"]["viscosity_s"] = -1e-3; }, "fem.viscosity_s", "must be >= 0"},
+  {"fem_linear_solver_unknown", [](json& j) { j["fem"]["linear_solver"] = "direct"; }, "fem.linear_solver", "must be \"amg\" or \"matrix_free\""},
+  {"fem_linear_solver_not_string", [](json& j) { j["fem"]["linear_solver"] = 1; }, "fem.linear_solver", "must be a string"},
+  {"fem_damage_not_bool", [](json& j) { j["fem"]["damage"] = "no"; }, "fem.damage", "must be true or false"},
 };
 // clang-format on
 

@@ -204,7 +204,7 @@ void OrthotropicProblem<dim>::setup_quadrature_point_history() {
     throw wood::SceneError(m_scene.file.string() +
                            ": fem.linear_solver: \"matrix_free\" is for elastic runs only, and "
                            "the damage model is active (the material has every strength and "
-                           "fracture energy); use \"amg\"");
+                           "fracture energy); use \"amg\", or set fem.damage to false");
   if (m_model.damage && !has_strengths)
     throw wood::SceneError(m_scene.file.string() +
                            ": material: the damage model needs every strength and fracture energy");

@@ -26,6 +26,7 @@ ProblemSettings settings_from_scene(const wood::Scene& scene) {
     s.load_steps = static_cast<unsigned int>(*fem.load_steps);
   }
   s.viscosity_s = fem.viscosity_s.value_or(0.0);
+  s.damage = fem.damage;
   s.linear.method = fem.linear_solver.value_or("amg");
   // The matrix-free operator is instantiated for degrees 1 and 2 (elasticity_operator.cpp).
   // Whether the run is elastic is decided with the material (orthotropic_problem.cpp).

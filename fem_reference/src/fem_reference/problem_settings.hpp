@@ -75,6 +75,7 @@ struct ProblemSettings {
 ///   cells_per_m default 4 / (smallest box edge), i.e. four cells across the thinnest side
 ///   load_steps  default 10
 ///   linear_solver default "amg"; "matrix_free" (elastic runs only, degree 1 or 2)
+///   damage      default: on when the material has every strength and fracture energy
 /// Cells per axis = max(1, round(edge * cells_per_m)). Throws wood::SceneError for values out of
 /// range. With geometry.type "mesh" the .msh file sets the resolution and cells_per_m is refused.
 ProblemSettings settings_from_scene(const wood::Scene& scene);

@@ -131,6 +131,9 @@ struct FemSection {
   /// fem_reference's linear solver: "amg" (assembled matrix, CG + AMG) or "matrix_free"
   /// (matrix-free operator, CG + polynomial multigrid; elastic runs only).
   std::optional<std::string> linear_solver;
+  /// fem_reference's continuum damage model on (true) or off (false: linear elasticity); unset =
+  /// on when the material has every strength and fracture energy (always, for scene files).
+  std::optional<bool> damage;
 };
 
 struct Scene {

@@ -459,8 +459,9 @@ PbdSection parse_pbd(const Context& ctx, const json& v, const std::string& path)
 /// below, and a row in SCENE_SCHEMA.md.
 FemSection parse_fem(const Context& ctx, const json& v, const std::string& path) {
   require_object(ctx, v, path);
-  reject_unknown_keys(ctx, v, path,
-                      {"degree", "cells_per_m", "load_steps", "viscosity_s", "linear_solver"});
+  reject_unknown_keys(
+      ctx, v, path,
+      {"degree", "cells_per_m", "load_steps", "viscosity_s", "linear_solver", "damage"});
   FemSection f;
   f.degree = check(
       ctx, optional_integer(ctx, v, "degree", path), child(path, "degree"),
@@ -471,6 +472,12 @@ FemSection parse_fem(const Context& ctx, const json& v, const std::string& path)
                        is_at_least_one, ">= 1");
   f.viscosity_s = check(ctx, optional_number(ctx, v, "viscosity_s", path),
                         child(path, "viscosity_s"), is_non_negative, ">= 0");
+  if (v.contains("damage")) {
+    const json& d = v.at("damage");
+    if (!d.is_boolean())
+      fail(ctx, child(path, "damage"), std::string("must be true or false, got ") + d.type_name());
+    f.damage = d.get<bool>();
+  }
   if (v.contains("linear_solver")) {
     const std::string key = child(path, "linear_solver");
     f.linear_solver = as_string(ctx, v.at("linear_solver"), key);
