@@ -9,7 +9,8 @@
 // scene's and the body force acts on whole cells (fem_reference/README.md, "Supports and loads").
 // Meshes whose cells straddle x = 0.49 put only part of a cell's quadrature points under the load
 // and shift its centroid (75 cells along x: -0.9 % against beam theory instead of -0.17 %).
-// --solver: "matrix_free" (default: the faster one, fem_reference/README.md) = matrix-free
+// --solver: "matrix_free" (default: the faster one, 24-25 against ~90 CPU-s per rank on 2 ranks,
+// fem_reference/README.md) = matrix-free
 // operator + CG with p-multigrid (Q2 Chebyshev, Q1 GAMG), "amg" = assembled matrix + CG/GAMG.
 // Prints, on rank 0: wall time of mesh + DoF set-up, assembly (matrix-free: residuals only),
 // operator set-up (matrix-free: MatrixFree data, stiffness, diagonal), preconditioner (AMG or
