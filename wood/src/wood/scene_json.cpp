@@ -460,7 +460,8 @@ PbdSection parse_pbd(const Context& ctx, const json& v, const std::string& path)
 FemSection parse_fem(const Context& ctx, const json& v, const std::string& path) {
   require_object(ctx, v, path);
   reject_unknown_keys(ctx, v, path,
-                      {"degree", "cells_per_m", "load_steps", "viscosity_s", "tangent"});
+                      {"degree", "cells_per_m", "load_steps", "viscosity_s", "tangent",
+                       "linear_solver", "damage"});
   FemSection f;
   f.degree = check(
       ctx, optional_integer(ctx, v, "degree", path), child(path, "degree"),
@@ -476,6 +477,18 @@ FemSection parse_fem(const Context& ctx, const json& v, const std::string& path)
     if (*f.tangent != "secant" && *f.tangent != "consistent")
       fail(ctx, child(path, "tangent"),
            "must be \"secant\" or \"consistent\", got " + show(*f.tangent));
+  }
+  if (v.contains("damage")) {
+    const json& d = v.at("damage");
+    if (!d.is_boolean())
+      fail(ctx, child(path, "damage"), std::string("must be true or false, got ") + d.type_name());
+    f.damage = d.get<bool>();
+  }
+  if (v.contains("linear_solver")) {
+    const std::string key = child(path, "linear_solver");
+    f.linear_solver = as_string(ctx, v.at("linear_solver"), key);
+    if (*f.linear_solver != "amg" && *f.linear_solver != "matrix_free")
+      fail(ctx, key, "must be \"amg\" or \"matrix_free\", got \"" + *f.linear_solver + "\"");
   }
   return f;
 }
