@@ -459,9 +459,9 @@ PbdSection parse_pbd(const Context& ctx, const json& v, const std::string& path)
 /// below, and a row in SCENE_SCHEMA.md.
 FemSection parse_fem(const Context& ctx, const json& v, const std::string& path) {
   require_object(ctx, v, path);
-  reject_unknown_keys(ctx, v, path,
-                      {"degree", "cells_per_m", "load_steps", "viscosity_s", "tangent",
-                       "linear_solver", "damage"});
+  reject_unknown_keys(
+      ctx, v, path,
+      {"degree", "cells_per_m", "load_steps", "viscosity_s", "tangent", "linear_solver", "damage"});
   FemSection f;
   f.degree = check(
       ctx, optional_integer(ctx, v, "degree", path), child(path, "degree"),
