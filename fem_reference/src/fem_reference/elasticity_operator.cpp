@@ -166,7 +166,8 @@ template <int degree, typename Number>
 void ElasticityOperator<degree, Number>::compute_diagonal_by_unit_vectors(
     VectorType& diagonal) const {
   m_data->initialize_dof_vector(diagonal);
-  // compute_diagonal puts 1 on constrained rows, the identity rows of the operator.
+  // MatrixFreeTools::compute_diagonal leaves the constrained rows 0 (the operator's are identity
+  // rows, diagonal 1: the test compares the free rows).
   MatrixFreeTools::compute_diagonal(*m_data, diagonal, &ElasticityOperator::local_cell, this);
 }
 

@@ -2,7 +2,8 @@
 // Conjugate gradients on the matrix-free elasticity operator (elasticity_operator.hpp),
 // preconditioned by a two-level polynomial multigrid V-cycle (deal.II step-75 lineage):
 //   level 1: the operator of degree p >= 2 on the problem's DoFs, Chebyshev(Jacobi) smoothing
-//            (diagonal by MatrixFreeTools::compute_diagonal), never assembled;
+//            (Jacobi diagonal computed directly, ElasticityOperator::compute_diagonal), never
+//            assembled;
 //   level 0: Q1 on the same mesh (p-coarsening Q_p -> Q_1, MGTwoLevelTransfer), assembled
 //            (8x fewer DoFs than Q2, 81 nonzeros per row) from the same matrix-free kernel, and
 //            one V-cycle of PETSc GAMG with the six rigid-body modes as its coarse "solve".

@@ -106,7 +106,8 @@ void Solver::stabilise_edges() {
   // h -> 0.
   RodSet& rods = m_model.rods;
   RodEdges& edges = rods.edges;
-  Eigen::VectorXd boost = Eigen::VectorXd::Zero(edges.size());
+  Eigen::VectorXd& boost = m_edge_boost;  // called every iteration: reuse the storage
+  boost.setZero(edges.size());
   for (std::size_t k = 0; k < rods.stretch_shear.size(); ++k)
     boost[rods.stretch_shear[k].edge] += rods.lambda_ss.col(k).norm();
   for (std::size_t k = 0; k < rods.bend_twist.size(); ++k) {

@@ -84,6 +84,7 @@ class Solver {
   double m_energy_bound = 0;
   bool m_parallel = false;
   std::vector<HandleConstraints> m_handle_constraints;  ///< per handle, for its reaction
+  Eigen::VectorXd m_edge_boost;  ///< stabilise_edges() scratch, one per rod edge (no allocation)
 };
 
 /// Per-particle constraint forces (3xN) implied by the last substep's multipliers,
