@@ -22,14 +22,16 @@ bool root() { return dealii::Utilities::MPI::this_mpi_process(MPI_COMM_WORLD) ==
 struct Uniaxial {
   RunResult run;
   wood::Material material;
-  double a;  // cube edge = crack band width h [m]
+  Eigen::Vector3d edges;  // cell edges [m]; the crack band width is edges.x()
 };
 
-/// Cube of edge a, grain frame L along `axis_L`... : the bar axis is world x; the material's
-/// direction along x is `along` (L or R), the strain at the last step is `strain_end`.
-Uniaxial uniaxial(bool along_L, double strain_end, unsigned int steps, bool consistent = false) {
-  const double a = 0.01;
-  wood::Scene scene = fem_test::box_scene("one-element", {a, a, a});
+/// One cell with `edges`, the bar axis world x; the material's direction along x is `along` (L
+/// or R), the strain at the last step is `strain_end`.
+Uniaxial uniaxial(bool along_L, double strain_end, unsigned int steps, bool consistent = false,
+                  const Eigen::Vector3d& edges = Eigen::Vector3d::Constant(0.01),
+                  double viscosity_s = 0) {
+  const double a = edges.x(), b = edges.y(), c = edges.z();
+  wood::Scene scene = fem_test::box_scene("one-element", {a, b, c});
   scene.material = wood::material_preset("sitka-spruce");
   scene.fibers = along_L ? fem_test::fibers({1, 0, 0}, {0, 1, 0})
                          : fem_test::fibers({0, 1, 0}, {1, 0, 0});  // R = x
@@ -38,24 +40,25 @@ Uniaxial uniaxial(bool along_L, double strain_end, unsigned int steps, bool cons
   s.cells = {{1, 1, 1}};
   s.load_steps = steps;
   s.record_field_statistics = true;
+  s.viscosity_s = viscosity_s;
   if (consistent) {
     s.consistent_tangent = true;
     s.linear.preconditioner = "mumps";
   }
   const double u = strain_end * a;
-  for (const double y : {0.0, a})
-    for (const double z : {0.0, a}) {
+  for (const double y : {0.0, b})
+    for (const double z : {0.0, c}) {
       s.point_constraints.push_back({{0, y, z}, 0, 0});
       s.point_constraints.push_back({{a, y, z}, 0, u});
     }
-  const Eigen::Vector3d O(0, 0, 0), B(a, 0, 0), C(0, a, 0);
+  const Eigen::Vector3d O(0, 0, 0), B(a, 0, 0), C(0, b, 0);
   s.point_constraints.push_back({O, 1, 0});
   s.point_constraints.push_back({O, 2, 0});
   s.point_constraints.push_back({B, 1, 0});
   s.point_constraints.push_back({B, 2, 0});
   s.point_constraints.push_back({C, 2, 0});
   OrthotropicProblem<3> problem(scene, s, MPI_COMM_WORLD);
-  return {problem.run(), scene.material, a};
+  return {problem.run(), scene.material, edges};
 }
 
 /// Linear-softening law sigma(eps) of the crack band model (constitutive.hpp, item 4), with the
@@ -67,15 +70,17 @@ double tension_law(double eps, double E, double f, double G, double h) {
   return std::max(softening, (1 - DamageModel{}.d_max) * E * eps);
 }
 
-void check_tension(bool along_L, bool consistent = false) {
+void check_tension(bool along_L, bool consistent = false,
+                   const Eigen::Vector3d& edges = Eigen::Vector3d::Constant(0.01)) {
   const wood::Material m = wood::material_preset("sitka-spruce");
   const double E = along_L ? m.elastic.E_L : m.elastic.E_R;
   const double f = along_L ? m.strength.f_t0 : m.strength.f_t90;
   const double G = along_L ? m.fracture.G_f0 : m.fracture.G_f90;
-  const double h = 0.01;
+  // Crack band width: the cell's width along the crack normal, here the bar axis x.
+  const double h = edges.x();
   const double ef = 2 * G / (f * h);
   // 1.05 eps_f: the whole softening branch and a little of the fully damaged state.
-  const Uniaxial r = uniaxial(along_L, 1.05 * ef, 210, consistent);
+  const Uniaxial r = uniaxial(along_L, 1.05 * ef, 210, consistent, edges);
   ASSERT_FALSE(r.run.stopped) << r.run.stop_message;
   double worst = 0;
   for (const auto& st : r.run.steps) {
@@ -85,11 +90,12 @@ void check_tension(bool along_L, bool consistent = false) {
     EXPECT_LT(std::abs(st.stats.mean_stress[1][1]) + std::abs(st.stats.mean_stress[2][2]),
               1e-6 * f);
   }
-  const double area = r.a * r.a, D = r.run.steps.back().dissipated_energy_J;
+  const double area = edges.y() * edges.z(), D = r.run.steps.back().dissipated_energy_J;
   const double error = D / (G * area) - 1;
   if (root())
     std::cout << "  one element, " << (consistent ? "consistent" : "secant")
-              << " tangent, tension along " << (along_L ? "L" : "R")
+              << " tangent, tension along " << (along_L ? "L" : "R") << ", cell " << 1e3 * edges.x()
+              << " x " << 1e3 * edges.y() << " x " << 1e3 * edges.z() << " mm"
               << ": max |sigma - law| / f = " << worst << ", dissipated " << D
               << " J vs G A = " << G * area << " J, error " << 100 * error << " %, "
               << r.run.newton_iterations << " Newton its, " << r.run.cutbacks
@@ -106,6 +112,14 @@ void check_tension(bool along_L, bool consistent = false) {
 
 TEST(Damage, OneElementTensionAlongTheGrainDissipatesGf0) { check_tension(true); }
 TEST(Damage, OneElementTensionAcrossTheGrainDissipatesGf90) { check_tension(false); }
+// The crack band width is the cell's width along the crack normal (Oliver 1989), not
+// volume^(1/3): a cell 4 times thinner along the load than across it still dissipates G x its
+// cross-section A, and so does a cell 4 times longer. With volume^(1/3) as the band width they
+// would dissipate (width / volume^(1/3)) G A = 0.40 and 2.52 G A, far outside the test's 2 %.
+TEST(Damage, CrackBandIsTheCellWidthAlongTheCrackNormal) {
+  check_tension(false, true, {0.0025, 0.01, 0.01});
+  check_tension(true, true, {0.01, 0.0025, 0.0025});
+}
 // The same law and dissipation with the consistent tangent and the direct solver.
 TEST(Damage, ConsistentTangentFollowsTheSameLaw) {
   check_tension(true, true);
@@ -134,7 +148,7 @@ PointSetup point_setup(const Eigen::Matrix3d& frame) {
   p.model.E_T = m.elastic.E_T;
   p.committed.Q = frame_to_tensor(frame);
   p.committed.C_world = rotate_to_world(stiffness_from_voigt(p.model.C0), p.committed.Q);
-  p.committed.h = 0.01;
+  p.committed.width = {{0.01, 0.01, 0.01}};
   return p;
 }
 
@@ -201,6 +215,36 @@ TEST(Damage, ConsistentTangentIsTheDerivativeOfTheStressUpdate) {
     else
       EXPECT_NEAR(last, 2.0, 0.2);
   }
+}
+
+// Viscous regularisation (Duvaut-Lions, constitutive.hpp item 5) is a first-order relaxation of
+// the damage towards its rate-independent value: at a steady damage rate the lag is d - d_v =
+// eta dd/dt, and backward Euler reproduces that lag exactly. The stress then overshoots the
+// rate-independent law by (d - d_v) E eps, linear in eta while eta dd/dt << 1: the peak stress
+// exceeds the rate-independent one (the strength f) by an amount that halves when eta halves.
+// The peaks are compared on the same load steps, so their sampling largely cancels. Bound: ratio
+// 2 to 10 %, for the second-order term (eta dd/dt reaches ~0.05 here) and what is left of the
+// sampling.
+TEST(Damage, ViscousRegularisationOvershootIsFirstOrderInEta) {
+  const wood::Material m = wood::material_preset("sitka-spruce");
+  const double f = m.strength.f_t90, G = m.fracture.G_f90, h = 0.01;
+  const double ef = 2 * G / (f * h);
+  const auto overshoot = [&](double eta) {
+    const Uniaxial r = uniaxial(false, 1.05 * ef, 420, true, Eigen::Vector3d::Constant(h), eta);
+    EXPECT_FALSE(r.run.stopped) << r.run.stop_message;
+    double peak = 0;
+    for (const auto& st : r.run.steps) peak = std::max(peak, st.stats.mean_stress[0][0]);
+    if (root())
+      std::cout << "  one element, eta = " << eta << " s: peak " << peak / f << " f, dissipated "
+                << r.run.steps.back().dissipated_energy_J << " J\n";
+    return peak / f - 1;
+  };
+  const double d0 = overshoot(0), d1 = overshoot(0.02) - d0, d2 = overshoot(0.01) - d0;
+  // Rate independent: the peak is the strength, to the sampling of one load step, whose stress
+  // increment on the elastic branch is E_R 1.05 eps_f / 420.
+  EXPECT_LT(std::abs(d0), m.elastic.E_R * 1.05 * ef / 420 / f);
+  EXPECT_GT(d2, 0);
+  EXPECT_NEAR(d1 / d2, 2.0, 0.2);
 }
 
 // Compression along the grain: after the strength, the stress stays at f_c0 over the plateau

@@ -28,6 +28,8 @@ using namespace fem_reference;
 
 namespace {
 
+constexpr const char* k_gf90_scene = PBDWOOD_SCENES_DIR "/spruce-notched-3pb-gf90.json";
+
 bool root() { return dealii::Utilities::MPI::this_mpi_process(MPI_COMM_WORLD) == 0; }
 
 struct Notched {
@@ -40,11 +42,18 @@ struct Notched {
   unsigned int cells_through_depth = 0;
 };
 
-/// The scene's beam with its mesh refined `refinement` times per axis.
-Notched run_notched(unsigned int refinement, double viscosity_s) {
-  const wood::Scene scene = wood::load_scene(PBDWOOD_SCENES_DIR "/spruce-notched-3pb.json");
+/// A notched-beam scene with its mesh refined `refinement` times in the plane of bending (x, z).
+/// The slice stays one cell thick in y: everything is uniform across it and its faces are free
+/// (generalised plane stress), which Q1 through the thickness represents exactly. Along the span
+/// the count is made odd (35 k - 1 for even 35 k), so that mid-span is the centre of a cell
+/// column at every level: the notch removes that one column, and the crack band above it is one
+/// column wide, not a symmetric pair (which would dissipate twice the energy).
+Notched run_notched(const char* scene_file, unsigned int refinement, double viscosity_s) {
+  const wood::Scene scene = wood::load_scene(scene_file);
   ProblemSettings s = settings_from_scene(scene);
-  for (auto& n : s.cells) n *= refinement;
+  s.cells[0] *= refinement;
+  if (refinement > 1 && s.cells[0] % 2 == 0) s.cells[0] -= 1;
+  s.cells[2] *= refinement;
   s.viscosity_s = viscosity_s;
   OrthotropicProblem<3> problem(scene, s, MPI_COMM_WORLD);
   Notched r;
@@ -128,8 +137,10 @@ TEST(NotchedBeam, ElasticRollersCarryThePunchSymmetrically) {
 TEST(NotchedBeamSweep, CoarseMeshGoesPastThePeak) {
   const char* eta = std::getenv("PBDWOOD_NOTCHED_ETA");
   const char* ref = std::getenv("PBDWOOD_NOTCHED_REFINEMENT");
+  const char* scene = std::getenv("PBDWOOD_NOTCHED_SCENE");
   const Notched r =
-      run_notched(ref ? static_cast<unsigned int>(std::atoi(ref)) : 1, eta ? std::atof(eta) : 0.0);
+      run_notched(scene ? scene : k_gf90_scene, ref ? static_cast<unsigned int>(std::atoi(ref)) : 1,
+                  eta ? std::atof(eta) : 0.0);
   expect_past_peak(r);
 }
 
@@ -137,7 +148,8 @@ TEST(NotchedBeamSweep, CoarseMeshGoesPastThePeak) {
 // README): h, h/2, h/4. Peak load and dissipated energy of each mesh within 5 % of the
 // finest (see the header for why 5 %).
 TEST(NotchedBeamObjectivity, PeakLoadAndDissipationAreMeshObjective) {
-  const Notched r1 = run_notched(1, 0.0), r2 = run_notched(2, 0.0), r4 = run_notched(4, 0.0);
+  const Notched r1 = run_notched(k_gf90_scene, 1, 0.0), r2 = run_notched(k_gf90_scene, 2, 0.0),
+                r4 = run_notched(k_gf90_scene, 4, 0.0);
   for (const Notched* r : {&r1, &r2, &r4}) expect_past_peak(*r);
   for (const Notched* r : {&r1, &r2}) {
     EXPECT_LT(relative(r->peak_N, r4.peak_N), 0.05)

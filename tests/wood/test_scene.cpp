@@ -90,10 +90,14 @@ TEST(Scene, FemSolverKeysAreRead) {
   json j = valid_scene();
   j["fem"]["linear_solver"] = "matrix_free";
   j["fem"]["damage"] = false;
+  j["fem"]["elastic_regions"] = {{{0, -1, 0}, {0.01, 1, 0.002}}};
   const wood::Scene s = wood::parse_scene(j.dump(), "solver.json");
   ASSERT_TRUE(s.fem);
   EXPECT_EQ(s.fem->linear_solver, "matrix_free");
   EXPECT_EQ(s.fem->damage, false);
+  ASSERT_EQ(s.fem->elastic_regions.size(), 1u);
+  EXPECT_EQ(s.fem->elastic_regions[0].lo, Eigen::Vector3d(0, -1, 0));
+  EXPECT_EQ(s.fem->elastic_regions[0].hi, Eigen::Vector3d(0.01, 1, 0.002));
 }
 
 TEST(Scene, ExampleCantileverHasTheRightValues) {
@@ -420,6 +424,9 @@ const Case k_cases[] = {
   {"fem_linear_solver_unknown", [](json& j) { j["fem"]["linear_solver"] = "direct"; }, "fem.linear_solver", "must be \"amg\" or \"matrix_free\""},
   {"fem_linear_solver_not_string", [](json& j) { j["fem"]["linear_solver"] = 1; }, "fem.linear_solver", "must be a string"},
   {"fem_damage_not_bool", [](json& j) { j["fem"]["damage"] = "no"; }, "fem.damage", "must be true or false"},
+  {"fem_elastic_regions_not_array", [](json& j) { j["fem"]["elastic_regions"] = 1; }, "fem.elastic_regions", "must be an array of boxes"},
+  {"fem_elastic_region_lo_above_hi", [](json& j) { j["fem"]["elastic_regions"] = {{{0, 0, 0}, {0.1, 0.1, 0.1}}, {{0.5, 0, 0}, {0.4, 0.1, 0.05}}}; }, "fem.elastic_regions[1]", "lo[0]"},
+  {"fem_elastic_region_not_box", [](json& j) { j["fem"]["elastic_regions"] = {{0, 0, 0}}; }, "fem.elastic_regions[0]", "must be [[lo_x"},
 };
 // clang-format on
 

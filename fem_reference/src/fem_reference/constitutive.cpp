@@ -46,7 +46,7 @@ ConstitutiveResponse secant_response(const DamageModel& model,
                                      const double dt) {
   trial = committed;
   ConstitutiveResponse r;
-  if (!model.damage) {
+  if (!model.damage || !committed.damageable) {
     r.tangent = committed.C_world;
     r.stress = committed.C_world * strain;
     trial.stress = r.stress;
@@ -102,10 +102,11 @@ ConstitutiveResponse secant_response(const DamageModel& model,
     const wood::FailureIndices F = wood::failure_indices(g.effective, model.strength);
     const std::array<double, 4> index{
         {F.fibre_tension, F.fibre_compression, F.matrix_tension, F.matrix_compression}};
-    if (trial.E_matrix == 0 && (index[matrix_tension] >= 1 || index[matrix_compression] >= 1))
-      trial.E_matrix = std::abs(g.effective[wood::vR]) >= std::abs(g.effective[wood::vT])
-                           ? model.E_R
-                           : model.E_T;
+    if (trial.E_matrix == 0 && (index[matrix_tension] >= 1 || index[matrix_compression] >= 1)) {
+      const bool radial = std::abs(g.effective[wood::vR]) >= std::abs(g.effective[wood::vT]);
+      trial.E_matrix = radial ? model.E_R : model.E_T;
+      trial.h_matrix = radial ? committed.width[1] : committed.width[2];
+    }
     std::array<double, 4> d_new = committed.d;
     for (int m = 0; m < 4; ++m) {
       trial.kappa[m] = std::max(committed.kappa[m], std::sqrt(std::max(index[m], 0.0)));
@@ -116,8 +117,9 @@ ConstitutiveResponse secant_response(const DamageModel& model,
                              : (compression ? model.strength.f_c90 : model.strength.f_t90);
       const double G = fibre ? model.energy.G_f0 : model.energy.G_f90;
       const double E = fibre ? model.E_L : trial.E_matrix;
-      const double d_rate_free = damage_of_kappa(
-          trial.kappa[m], crack_band_ratio(G, E, f, committed.h), model.plateau_ratio, compression);
+      const double h = fibre ? committed.width[0] : trial.h_matrix;
+      const double d_rate_free = damage_of_kappa(trial.kappa[m], crack_band_ratio(G, E, f, h),
+                                                 model.plateau_ratio, compression);
       // 5. Duvaut-Lions (Lapczyk & Hurtado 2007, eq. 22), backward Euler over the step.
       const double d_v =
           eta > 0 && dt > 0 ? (dt * d_rate_free + eta * committed.d[m]) / (dt + eta) : d_rate_free;

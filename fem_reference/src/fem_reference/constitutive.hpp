@@ -24,7 +24,8 @@
 //       case, eps_0 = f / E), threshold kappa_m = max over the history of r_m (irreversible).
 //    4. Uniaxial law per mode in terms of kappa, g = sigma / f, with the crack band model
 //       (Bazant & Oh 1983, Materiaux et Constructions 16:155-177): the energy per unit volume
-//       after the peak is G / h, h = cell volume^(1/3):
+//       after the peak is G / h, h = the cell's width along the mode's crack normal
+//       (PointHistory::width):
 //         tension (ft, mt), linear softening: g = (r_f - r) / (r_f - 1) for 1 <= r <= r_f,
 //            r_f = eps_f / eps_0 = 2 G E / (f^2 h): with damage, unloading returns to the
 //            origin, so the energy dissipated to complete failure is the whole area under the
@@ -34,8 +35,9 @@
 //            the softening branch alone spans the crack-band strain 2 G / (f h); the plateau
 //            (crushing, r_p = plateau_ratio) dissipates f eps_0 (r_p - 1) per volume on top.
 //         G = G_f0 for the fibre modes, G_f90 for the matrix modes (assumption for compression:
-//         wood::FractureEnergies has no crushing energy). E = E_L for the fibre modes, E_R or
-//         E_T (the dominant transverse stress at initiation) for the matrix modes.
+//         wood::FractureEnergies has no crushing energy). E = E_L and h = width along L for the
+//         fibre modes; E_R or E_T and h = width along R or T (the dominant transverse stress at
+//         initiation) for the matrix modes.
 //       Damage from the secant: d = 1 - g(kappa) / kappa (so sigma = (1 - d) E eps in 1D).
 //    5. Viscous regularisation of Duvaut-Lions type (Lapczyk & Hurtado 2007, Composites A 38,
 //       eq. 22; Abaqus "viscous regularization"): d_v = (dt d + eta d_v,old) / (dt + eta).
@@ -100,8 +102,17 @@ struct PointHistory {
   dealii::Tensor<2, 3> Q;
   /// Stress at the end of the last converged load step, world frame [Pa].
   dealii::SymmetricTensor<2, 3> stress;
-  /// Crack band width: characteristic length of the cell, volume^(1/3) [m].
-  double h = 0;
+  /// Width of the cell along the material axes L, R, T [m]: the spread of n . x over the cell's
+  /// vertices for n = L, R, T. The crack band width of a mode is the width along its crack normal
+  /// (Oliver 1989, IJNME 28:461, the element's projection on the crack normal; Govindjee, Kay &
+  /// Simo 1995, IJNME 38:3611): L for the fibre modes, and R or T (the dominant transverse
+  /// stress at initiation) for the matrix modes. Volume^(1/3) would be the width only for cubes:
+  /// in a slice one cell thick it counts the thickness into the band.
+  std::array<double, 3> width{{0, 0, 0}};
+  /// Crack band width of the matrix modes, fixed at initiation with E_matrix; 0 until then.
+  double h_matrix = 0;
+  /// false: the point stays linear elastic whatever its stress (scene fem.elastic_regions).
+  bool damageable = true;
   std::array<double, 4> kappa{{0, 0, 0, 0}};  ///< max equivalent stretch per mode [-]
   std::array<double, 4> d{{0, 0, 0, 0}};      ///< damage per mode (after viscous regularisation)
   /// Modulus of the matrix modes, fixed at initiation from the dominant transverse stress

@@ -226,7 +226,9 @@ void OrthotropicProblem<dim>::setup_quadrature_point_history() {
   m_result.damage = m_model.damage;
 
   FEValues<dim> fe_values(m_mapping, m_fe, m_quadrature, update_quadrature_points);
-  double h_max = 0;
+  // Largest crack band widths of the damageable points, fibre (along L) and matrix (along R or
+  // T), for the snap-back check below.
+  double h_fibre_max = 0, h_matrix_max = 0;
   // The rank-4 basis transformation is the costly part of this loop (~1e6 points at 1 M DoFs).
   // Fibre fields repeat their frame over whole regions (uniform in every scene so far), so the
   // stiffness of the last frame seen is reused whenever the frame is exactly the same.
@@ -238,9 +240,10 @@ void OrthotropicProblem<dim>::setup_quadrature_point_history() {
     if (!cell->is_locally_owned()) continue;
     m_qp_data.initialize(cell, m_quadrature.size());
     fe_values.reinit(cell);
-    // Crack band width: the characteristic length of the cell, volume^(1/3) (issue 3).
-    const double h_cell = std::cbrt(cell->measure());
-    h_max = std::max(h_max, h_cell);
+    const Eigen::Vector3d centre = to_eigen(cell->center());
+    const bool damageable =
+        std::none_of(m_settings.elastic_regions.begin(), m_settings.elastic_regions.end(),
+                     [&](const wood::Box& box) { return inside(box, centre); });
     auto data = m_qp_data.get_data(cell);
     for (unsigned int q = 0; q < m_quadrature.size(); ++q) {
       PointHistory& h = data[q]->committed;
@@ -258,7 +261,22 @@ void OrthotropicProblem<dim>::setup_quadrature_point_history() {
       }
       h.C_world = last_C;
       h.stress = 0;
-      h.h = h_cell;
+      // Crack band widths (constitutive.hpp, PointHistory::width): the spread of the vertices
+      // along each material axis.
+      for (int a = 0; a < 3; ++a) {
+        double lo = std::numeric_limits<double>::max(), hi = -lo;
+        for (const unsigned int v : cell->vertex_indices()) {
+          const double s_v = frame.col(a).dot(to_eigen(cell->vertex(v)));
+          lo = std::min(lo, s_v);
+          hi = std::max(hi, s_v);
+        }
+        h.width[static_cast<std::size_t>(a)] = hi - lo;
+      }
+      h.damageable = damageable;
+      if (damageable) {
+        h_fibre_max = std::max(h_fibre_max, h.width[0]);
+        h_matrix_max = std::max({h_matrix_max, h.width[1], h.width[2]});
+      }
       data[q]->trial = h;
     }
   }
@@ -267,20 +285,22 @@ void OrthotropicProblem<dim>::setup_quadrature_point_history() {
                            ": fibers.center: the arc's axis passes through a quadrature point of "
                            "the body, where the radial direction is undefined; move the axis off "
                            "the body");
-  h_max = Utilities::MPI::max(h_max, m_comm);
+  h_fibre_max = Utilities::MPI::max(h_fibre_max, m_comm);
+  h_matrix_max = Utilities::MPI::max(h_matrix_max, m_comm);
   if (m_model.damage) {
     // Linear softening without snap-back of the local law needs eps_f > eps_0, i.e.
     // r_f = 2 G E / (f^2 h) > 1: h < 2 G E / f^2 (twice Hillerborg's characteristic length).
     const double E_90 = std::max(m_model.E_R, m_model.E_T);
     const double h_fibre = 2 * mat.fracture.G_f0 * m_model.E_L / (f.f_t0 * f.f_t0);
     const double h_matrix = 2 * mat.fracture.G_f90 * E_90 / (f.f_t90 * f.f_t90);
-    const double h_allowed = std::min(h_fibre, h_matrix);
-    if (!(h_max < h_allowed))
+    const bool fibre_fails = !(h_fibre_max < h_fibre);
+    if (fibre_fails || !(h_matrix_max < h_matrix))
       throw std::runtime_error(
-          "crack band: cell size h = volume^(1/3) = " + std::to_string(h_max) +
-          " m is too large for snap-back-free softening; need h < 2 G E / f^2 = " +
-          std::to_string(h_allowed) + " m (" + (h_matrix < h_fibre ? "matrix" : "fibre") +
-          " tension); refine the mesh (fem.cells_per_m)");
+          "crack band: cell width h = " + std::to_string(fibre_fails ? h_fibre_max : h_matrix_max) +
+          " m along " + (fibre_fails ? "L" : "R or T") +
+          " is too large for snap-back-free softening; need h < 2 G E / f^2 = " +
+          std::to_string(fibre_fails ? h_fibre : h_matrix) + " m (" +
+          (fibre_fails ? "fibre" : "matrix") + " tension); refine the mesh (fem.cells_per_m)");
   }
 }
 

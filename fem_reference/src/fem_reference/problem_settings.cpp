@@ -31,6 +31,7 @@ ProblemSettings settings_from_scene(const wood::Scene& scene) {
     s.linear.preconditioner = "mumps";
   }
   s.damage = fem.damage;
+  s.elastic_regions = fem.elastic_regions;
   s.linear.method = fem.linear_solver.value_or("amg");
   // The matrix-free operator is instantiated for degrees 1 and 2 (elasticity_operator.cpp).
   // Whether the run is elastic is decided with the material (orthotropic_problem.cpp).

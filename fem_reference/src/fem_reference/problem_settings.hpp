@@ -43,6 +43,9 @@ struct ProblemSettings {
   /// Continuum damage on/off; unset = on when every strength and fracture energy of the material
   /// is positive (the presets), off otherwise (the elastic verification materials).
   std::optional<bool> damage;
+  /// Cells whose centre lies in one of these boxes stay linear elastic (scene
+  /// fem.elastic_regions): bearing zones standing in for steel plates.
+  std::vector<wood::Box> elastic_regions;
   double viscosity_s = 0;  ///< Duvaut-Lions viscosity [s], scene fem.viscosity_s
   /// Newton tangent of the damage model, scene fem.tangent: false = secant C(d) (CG + AMG),
   /// true = consistent (finite-difference algorithmic tangent, constitutive.hpp; it needs the

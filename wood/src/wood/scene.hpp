@@ -136,6 +136,10 @@ struct FemSection {
   /// fem_reference's continuum damage model on (true) or off (false: linear elasticity); unset =
   /// on when the material has every strength and fracture energy (always, for scene files).
   std::optional<bool> damage;
+  /// Boxes whose cells fem_reference keeps linear elastic (no damage): bearing zones under loads
+  /// and supports, standing in for the steel plates of a test rig. A cell belongs to a box if its
+  /// centre lies in it. pbdwood ignores them.
+  std::vector<Box> elastic_regions;
 };
 
 struct Scene {

@@ -459,9 +459,9 @@ PbdSection parse_pbd(const Context& ctx, const json& v, const std::string& path)
 /// below, and a row in SCENE_SCHEMA.md.
 FemSection parse_fem(const Context& ctx, const json& v, const std::string& path) {
   require_object(ctx, v, path);
-  reject_unknown_keys(
-      ctx, v, path,
-      {"degree", "cells_per_m", "load_steps", "viscosity_s", "tangent", "linear_solver", "damage"});
+  reject_unknown_keys(ctx, v, path,
+                      {"degree", "cells_per_m", "load_steps", "viscosity_s", "tangent",
+                       "linear_solver", "damage", "elastic_regions"});
   FemSection f;
   f.degree = check(
       ctx, optional_integer(ctx, v, "degree", path), child(path, "degree"),
@@ -489,6 +489,13 @@ FemSection parse_fem(const Context& ctx, const json& v, const std::string& path)
     f.linear_solver = as_string(ctx, v.at("linear_solver"), key);
     if (*f.linear_solver != "amg" && *f.linear_solver != "matrix_free")
       fail(ctx, key, "must be \"amg\" or \"matrix_free\", got \"" + *f.linear_solver + "\"");
+  }
+  if (const json* regions = find(v, "elastic_regions")) {
+    const std::string list_path = child(path, "elastic_regions");
+    if (!regions->is_array())
+      fail(ctx, list_path, std::string("must be an array of boxes, got ") + regions->type_name());
+    for (std::size_t k = 0; k < regions->size(); ++k)
+      f.elastic_regions.push_back(as_box(ctx, (*regions)[k], index(list_path, k)));
   }
   return f;
 }
