@@ -6,9 +6,12 @@ here="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 build="${1:-$here/build}"
 shift || true
 
+# libopenblas0-serial: an optimised BLAS behind libblas.so.3 (Debian's alternatives pick it over
+# the reference BLAS). MUMPS, fem_reference's direct solver, spends its time in dgemm; one
+# thread per MPI rank, so the serial build.
 packages=(build-essential cmake libeigen3-dev nlohmann-json3-dev libgtest-dev libgmock-dev
   libbenchmark-dev libhdf5-dev libvtk9-dev libdeal.ii-dev openmpi-bin gmsh libgmsh-dev
-  python3-matplotlib python3-h5py clang-format)
+  libopenblas0-serial python3-matplotlib python3-h5py clang-format)
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

@@ -1,5 +1,5 @@
 // fem_reference: the FE reference solver of pbdwood.
-//   fem_reference run SCENE.json --out DIR [--preconditioner gamg|boomeramg|mumps]
+//   fem_reference run SCENE.json --out DIR [--preconditioner gamg|boomeramg|mumps] [--quiet]
 // Runs distributed under mpirun. PETSc options can be passed through PETSC_OPTIONS.
 #include <deal.II/base/mpi.h>
 
@@ -15,10 +15,12 @@
 namespace {
 
 constexpr const char* usage =
-    "usage: fem_reference run SCENE.json --out DIR [--preconditioner gamg|boomeramg|mumps]";
+    "usage: fem_reference run SCENE.json --out DIR [--preconditioner gamg|boomeramg|mumps] "
+    "[--quiet]";
 
 struct Arguments {
   std::string scene, out, preconditioner;  ///< empty: the scene's choice
+  bool quiet = false;                      ///< no line per load step
 };
 
 Arguments parse(const std::vector<std::string>& args) {
@@ -33,6 +35,8 @@ Arguments parse(const std::vector<std::string>& args) {
       a.out = value();
     else if (args[i] == "--preconditioner")
       a.preconditioner = value();
+    else if (args[i] == "--quiet")
+      a.quiet = true;
     else if (!args[i].empty() && args[i][0] != '-' && a.scene.empty())
       a.scene = args[i];
     else
@@ -54,6 +58,7 @@ int main(int argc, char** argv) {
     const wood::Scene scene = wood::load_scene(a.scene);
     fem_reference::ProblemSettings settings = fem_reference::settings_from_scene(scene);
     if (!a.preconditioner.empty()) settings.linear.preconditioner = a.preconditioner;
+    settings.progress = !a.quiet;
     const auto r = fem_reference::run_to_directory(scene, settings, a.out, comm);
     if (root) {
       std::cout << "fem_reference: " << scene.name << ": " << r.cells << " cells, " << r.dofs

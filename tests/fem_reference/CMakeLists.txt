@@ -115,9 +115,10 @@ set_tests_properties(fem.curved_branch_mpi PROPERTIES LABELS "fem;mpi;physics" T
 add_test(NAME fem.curved_branch_sweep
   COMMAND ${PBDWOOD_FEM_MPIEXEC} $<TARGET_FILE:fem_curved_branch_tests> --gtest_filter=CurvedBranchSweep.*)
 set_tests_properties(fem.curved_branch_sweep PROPERTIES LABELS "fem;sweep;mpi" TIMEOUT 1800)
-# Notched three-point bend (issue 3): elastic rollers and cutout in the default suite (~5 s); the
-# damage run of the coarse mesh past the peak (~3 min) with label sweep; the h, h/2, h/4 study
-# (hours) is fem.notched_beam_objectivity, also label sweep.
+# Notched three-point bends (issue 3): elastic rollers and cutout in the default suite (~5 s); the
+# damage run of the G_f90 beam on its own (converged) mesh past the peak on 2 ranks (~1 min),
+# label sweep; the study on that mesh and two refinements (~30 min) is
+# fem.notched_beam_objectivity, also label sweep.
 pbdwood_fem_test(fem_notched_beam_tests test_notched_beam.cpp)
 target_compile_definitions(fem_notched_beam_tests PRIVATE
   PBDWOOD_SCENES_DIR="${CMAKE_CURRENT_SOURCE_DIR}/../../scenes")
@@ -129,7 +130,7 @@ set_tests_properties(fem.notched_beam_sweep PROPERTIES LABELS "fem;sweep;mpi" TI
 add_test(NAME fem.notched_beam_objectivity
   COMMAND ${PBDWOOD_FEM_MPIEXEC} $<TARGET_FILE:fem_notched_beam_tests>
           --gtest_filter=NotchedBeamObjectivity.*)
-set_tests_properties(fem.notched_beam_objectivity PROPERTIES LABELS "fem;sweep;mpi" TIMEOUT 21600)
+set_tests_properties(fem.notched_beam_objectivity PROPERTIES LABELS "fem;sweep;mpi" TIMEOUT 7200)
 
 # Matrix-free solver (fem.linear_solver "matrix_free") against the assembled path, beam theory,
 # and its refusal of damage runs; 1 and 2 ranks.

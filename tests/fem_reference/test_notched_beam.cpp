@@ -1,17 +1,21 @@
 // Mesh objectivity of the crack band damage model (issue 3): the notched three-point bend of
-// scenes/spruce-notched-3pb.json at h, h/2, h/4 must give the same peak load and the same
-// dissipated energy to 5 %.
+// scenes/spruce-notched-3pb-gf90.json on its own mesh and refined twice (16, 32 and 64 cells
+// through the depth) must give the same peak load and the same dissipated energy to 5 %.
 //
-// Why 5 % is what the crack band model promises (Bazant & Oh 1983; Jirasek & Bauer 2012, Comput.
-// Struct. 110-111): scaling the softening strain with 1/h makes the energy dissipated per unit
-// crack area G_f whatever h, provided the damage localises in a band one cell wide that follows
-// mesh lines (here the crack runs along the cell faces above the notch). What remains
-// mesh dependent is (a) the discretisation error of the elastic field around the band, which for
-// Q1 in bending is O(h) on the coarsest mesh of 8 cells through the depth, (b) the position of
-// the band within one cell at the notch corner, i.e. an O(h) uncertainty in the ligament length,
-// and (c) the load-step chord at the peak. (a)-(c) shrink with h, so the finest mesh is the
-// reference, and a few per cent is the size of (a) and (b) at the coarsest mesh (h / ligament =
-// 0.25). The measured spread is printed and listed in fem_reference/README.md.
+// The beam is the G_f90 test of Larsen & Gustafsson (1990): the grain runs through the depth, so
+// the crack grows from the notch along the grain and opens across it (mode I, G_f90). It rests
+// on line rollers at its ends and is loaded by a narrow punch at mid-span, and the support
+// corners are kept elastic (fem.elastic_regions) so that their point-load singularities do not
+// crush wood at a mesh-dependent load. The crack band (Bazant & Oh 1983) fixes the energy per
+// unit crack area whatever h, provided the damage localises in a band one cell wide: the span
+// has an odd number of cells at every level, mid-span is the centre of a cell column, the notch
+// removes that column, and the band above it is one column, not a symmetric pair.
+//
+// Why 5 % (Jirasek & Bauer 2012, Comput. Struct. 110-111): what remains mesh dependent is (a)
+// the notch width, one cell (a sharp crack in the limit), (b) the stress singularity at the
+// notch tip, which initiates damage earlier on a finer mesh, and (c) the elastic discretisation
+// error of Q1 around the band. All shrink with h. Measured (fem_reference/README.md): 8 cells
+// through the depth give a peak 14 % above the finer meshes, 16 and 32 cells agree to 1.4 %.
 #include <deal.II/base/mpi.h>
 #include <gtest/gtest.h>
 
@@ -19,6 +23,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <iostream>
+#include <optional>
 
 #include "fem_reference/orthotropic_problem.hpp"
 #include "fem_reference/problem_settings.hpp"
@@ -48,13 +53,15 @@ struct Notched {
 /// the count is made odd (35 k - 1 for even 35 k), so that mid-span is the centre of a cell
 /// column at every level: the notch removes that one column, and the crack band above it is one
 /// column wide, not a symmetric pair (which would dissipate twice the energy).
-Notched run_notched(const char* scene_file, unsigned int refinement, double viscosity_s) {
+Notched run_notched(const char* scene_file, unsigned int refinement,
+                    std::optional<double> viscosity_s = std::nullopt) {
   const wood::Scene scene = wood::load_scene(scene_file);
   ProblemSettings s = settings_from_scene(scene);
   s.cells[0] *= refinement;
   if (refinement > 1 && s.cells[0] % 2 == 0) s.cells[0] -= 1;
   s.cells[2] *= refinement;
-  s.viscosity_s = viscosity_s;
+  if (viscosity_s) s.viscosity_s = *viscosity_s;
+  s.progress = std::getenv("PBDWOOD_NOTCHED_CURVE") != nullptr;
   OrthotropicProblem<3> problem(scene, s, MPI_COMM_WORLD);
   Notched r;
   r.run = problem.run();
@@ -78,7 +85,7 @@ Notched run_notched(const char* scene_file, unsigned int refinement, double visc
   r.work_J = r.run.steps.back().external_work_J;
   if (root())
     std::cout << "  notched 3PB, " << r.cells_through_depth
-              << " cells through the depth, eta = " << viscosity_s << " s: peak " << r.peak_N
+              << " cells through the depth, eta = " << s.viscosity_s << " s: peak " << r.peak_N
               << " N at " << 1e3 * r.peak_deflection_m << " mm, final " << r.final_N
               << " N, dissipated " << r.dissipated_J << " J of work " << r.work_J << " J, "
               << r.run.load_steps << " steps, " << r.run.newton_iterations << " Newton its, "
@@ -131,25 +138,26 @@ TEST(NotchedBeam, ElasticRollersCarryThePunchSymmetrically) {
   EXPECT_GT(F_clamped, F);
 }
 
-// Label sweep (~3 min of CPU): the coarse mesh (8 cells through the depth) traces the peak and
-// the load drop after it. PBDWOOD_NOTCHED_REFINEMENT and PBDWOOD_NOTCHED_ETA select another
-// mesh and viscosity for studies; PBDWOOD_NOTCHED_CURVE=1 prints the load-deflection curve.
-TEST(NotchedBeamSweep, CoarseMeshGoesPastThePeak) {
+// Label sweep (~1 min): the scene's own mesh (16 cells through the depth) traces the peak and
+// the load drop after it. PBDWOOD_NOTCHED_SCENE, PBDWOOD_NOTCHED_REFINEMENT and
+// PBDWOOD_NOTCHED_ETA select another scene, mesh and viscosity for studies;
+// PBDWOOD_NOTCHED_CURVE=1 prints the progress and the load-deflection curve.
+TEST(NotchedBeamSweep, SceneMeshGoesPastThePeak) {
   const char* eta = std::getenv("PBDWOOD_NOTCHED_ETA");
   const char* ref = std::getenv("PBDWOOD_NOTCHED_REFINEMENT");
   const char* scene = std::getenv("PBDWOOD_NOTCHED_SCENE");
   const Notched r =
       run_notched(scene ? scene : k_gf90_scene, ref ? static_cast<unsigned int>(std::atoi(ref)) : 1,
-                  eta ? std::atof(eta) : 0.0);
+                  eta ? std::optional<double>(std::atof(eta)) : std::nullopt);
   expect_past_peak(r);
 }
 
-// Label sweep, its own CTest entry (hours with the secant Newton; not yet run to the end, see the
-// README): h, h/2, h/4. Peak load and dissipated energy of each mesh within 5 % of the
-// finest (see the header for why 5 %).
+// Label sweep, its own CTest entry (~30 min on 1 rank): the scene's mesh and two refinements.
+// Peak load and dissipated energy at the end of the run (0.8 mm, the load down to about half
+// the peak) of each mesh within 5 % of the finest (see the header for why 5 %).
 TEST(NotchedBeamObjectivity, PeakLoadAndDissipationAreMeshObjective) {
-  const Notched r1 = run_notched(k_gf90_scene, 1, 0.0), r2 = run_notched(k_gf90_scene, 2, 0.0),
-                r4 = run_notched(k_gf90_scene, 4, 0.0);
+  const Notched r1 = run_notched(k_gf90_scene, 1), r2 = run_notched(k_gf90_scene, 2),
+                r4 = run_notched(k_gf90_scene, 4);
   for (const Notched* r : {&r1, &r2, &r4}) expect_past_peak(*r);
   for (const Notched* r : {&r1, &r2}) {
     EXPECT_LT(relative(r->peak_N, r4.peak_N), 0.05)

@@ -37,6 +37,19 @@ double AmgCgSolver::setup(dealii::PETScWrappers::MPI::SparseMatrix& A,
   MatSetBlockSize(mat, 3);
   PetscPopErrorHandler();
 
+  if (direct() && m_ksp != nullptr && m_factored == mat) {
+    // The same matrix object again (the next Newton iteration of the damage model): refactor the
+    // new values and keep MUMPS's ordering and symbolic analysis, which PCSetUp redoes only when
+    // the nonzero pattern has changed. The reuse flag is lifted for this one PCSetUp.
+    PC pc;
+    check(KSPGetPC(m_ksp, &pc), "KSPGetPC");
+    check(KSPSetReusePreconditioner(m_ksp, PETSC_FALSE), "KSPSetReusePreconditioner");
+    check(KSPSetOperators(m_ksp, mat, mat), "KSPSetOperators");
+    check(PCSetUp(pc), "PCSetUp(lu)");
+    check(KSPSetReusePreconditioner(m_ksp, PETSC_TRUE), "KSPSetReusePreconditioner");
+    m_setup_s = timer.wall_time();
+    return m_setup_s;
+  }
   if (m_settings.preconditioner == "gamg" && !modes.empty()) {
     // MatNullSpaceCreate requires an orthonormal basis: modified Gram-Schmidt.
     for (std::size_t i = 0; i < modes.size(); ++i) {
@@ -69,6 +82,7 @@ double AmgCgSolver::setup(dealii::PETScWrappers::MPI::SparseMatrix& A,
     check(KSPSetFromOptions(m_ksp), "KSPSetFromOptions");
     check(KSPSetUp(m_ksp), "KSPSetUp");
     check(PCSetUp(pc), "PCSetUp(lu)");
+    m_factored = mat;
     m_setup_s = timer.wall_time();
     return m_setup_s;
   }

@@ -12,7 +12,8 @@
 //
 // preconditioner = "mumps" is a sparse direct solve instead (issue 3: "or a direct solver for
 // small problems"): LU factorisation by MUMPS (Amestoy et al. 2001, SIAM J. Matrix Anal. Appl.
-// 23:15) through PETSc (KSPPREONLY + PCLU), refactored at every setup(). It needs no
+// 23:15) through PETSc (KSPPREONLY + PCLU), refactored at every setup() (numerically only, while
+// the matrix object is the same: the ordering and symbolic analysis are kept). It needs no
 // symmetry or definiteness, so it also takes a softening tangent, and on the damage runs'
 // small meshes (10^3..10^5 DoFs) one factorisation costs less than one GAMG set-up
 // (fem_reference/README.md, "Linear solver").
@@ -76,6 +77,8 @@ class AmgCgSolver {
   MPI_Comm m_comm;
   LinearSolverSettings m_settings;
   KSP m_ksp = nullptr;
+  /// The matrix the direct solver last factored (its symbolic analysis is reused for it).
+  Mat m_factored = nullptr;
   double m_setup_s = 0;
 };
 

@@ -58,7 +58,7 @@ OrthotropicProblem<dim>::OrthotropicProblem(const wood::Scene& scene, ProblemSet
     : m_comm(comm),
       m_scene(scene),
       m_settings(std::move(settings)),
-      m_pcout(std::cout, false),
+      m_pcout(std::cout, m_settings.progress && Utilities::MPI::this_mpi_process(comm) == 0),
       m_triangulation(comm),
       m_fe(FE_Q<dim>(m_settings.degree), dim),
       m_dof_handler(m_triangulation),
@@ -779,8 +779,10 @@ bool OrthotropicProblem<dim>::solve_load_step(const unsigned int step, const dou
     // For it = 0 the right-hand side holds the lifted increment of the prescribed DoFs and the
     // unbalanced loads; afterwards it is the free residual alone, since du = 0 is prescribed.
     if (it > 0 && (norm <= m_settings.newton_tolerance * reference || reference == 0)) break;
-    if (it >= m_settings.max_newton_iterations || !std::isfinite(norm) ||
-        (it > 0 && norm > 1e6 * reference)) {
+    const unsigned int max_iterations = m_model.consistent_tangent
+                                            ? m_settings.max_newton_iterations_consistent
+                                            : m_settings.max_newton_iterations;
+    if (it >= max_iterations || !std::isfinite(norm) || (it > 0 && norm > 1e6 * reference)) {
       m_pcout << "  step at load factor " << load_factor << ": Newton stopped after " << it
               << " iterations, relative residual " << relative << '\n';
       return fail();
@@ -1078,6 +1080,10 @@ RunResult OrthotropicProblem<dim>::run() {
     record_handles(time, record);
     m_result.steps.push_back(record);
     output_results(step, time);
+    m_pcout << "  step " << step << ": load factor " << load_factor << ", "
+            << record.newton_iterations << " Newton its, max damage " << record.max_damage
+            << ", dissipated " << record.dissipated_energy_J << " J, " << wall.wall_time() << " s"
+            << std::endl;
     if (record.newton_iterations <= m_settings.easy_newton_iterations)
       dlambda = std::min(2 * dlambda, nominal);
   }

@@ -40,6 +40,12 @@ struct ProblemSettings {
   /// halving the step does not help, since the tolerance is relative to the step's own first
   /// residual. Elastic steps take 1 iteration, so the cap only matters for damage.
   unsigned int max_newton_iterations = 200;
+  /// The same cap with the consistent tangent, which converges quadratically: the converged
+  /// steps of the notched beam (scenes/spruce-notched-3pb-gf90.json, 16 and 32 cells through the
+  /// depth) take at most 6 iterations, while a step that fails cycles to the cap (a switch of
+  /// the crack-closure side at some point, or a structural snap-back). 25 is four times what a
+  /// converged step needs; the secant retry then gets the full max_newton_iterations.
+  unsigned int max_newton_iterations_consistent = 25;
   /// Continuum damage on/off; unset = on when every strength and fracture energy of the material
   /// is positive (the presets), off otherwise (the elastic verification materials).
   std::optional<bool> damage;
@@ -61,6 +67,8 @@ struct ProblemSettings {
   unsigned int easy_newton_iterations = 6;
   /// Record volume-mean strain and stress at every step (tests).
   bool record_field_statistics = false;
+  /// Print a line per converged load step, cutbacks and retries (rank 0, stdout).
+  bool progress = false;
   std::filesystem::path output_dir;  ///< ParaView series goes here; empty = none
 
   // --- verification hooks (tests) ---
