@@ -111,6 +111,30 @@ void BM_RodSegmentsDirect(benchmark::State& state) {
   state.SetItemsProcessed(state.iterations() * rods.stretch_shear.size());
 }
 
+/// The same solves through the batched kernel (kRodDirectBatch rods per call), as the solver
+/// runs them.
+void BM_RodSegmentsDirectBatched(benchmark::State& state) {
+  set_threads(state);
+  Numerics n;
+  Model m = beam(static_cast<int>(state.range(0)), n);
+  RodSet& rods = m.rods;
+  const RodDirectBatches plan = plan_rod_direct_batches(rods);
+  const int batches = static_cast<int>(plan.batches.size());
+  const double h = n.substep_s();
+  for (auto _ : state) {
+#pragma omp parallel for schedule(dynamic, 1)
+    for (int t = 0; t < plan.tasks(); ++t) {
+      if (t < batches)
+        solve_rods_direct_batch(rods, plan.batches[t], m.particles, h);
+      else
+        solve_rod_direct(rods, plan.scalar_rods[t - batches], m.particles, h);
+    }
+    benchmark::ClobberMemory();
+  }
+  state.SetItemsProcessed(state.iterations() * rods.stretch_shear.size());
+  state.counters["rods_per_call"] = double(rods.rods.size()) / plan.tasks();
+}
+
 void BM_RodSegmentsGaussSeidel(benchmark::State& state) {
   set_threads(state);
   Numerics n;
@@ -204,7 +228,10 @@ void BM_Substep(benchmark::State& state) {
   Solver solver(m, n);
   for (auto _ : state) solver.substep(n.substep_s());
   state.counters["particles"] = m.particles.size();
-  state.counters["bytes_per_particle"] = model_bytes(m) / m.particles.size();
+  // The model's arrays plus the solver's rod batch plan (its per-thread scratch, sized by the
+  // longest rod, is not per particle and not counted).
+  state.counters["bytes_per_particle"] =
+      (model_bytes(m) + double(solver.rod_batches().bytes())) / m.particles.size();
 }
 
 void sizes(benchmark::internal::Benchmark* b) {
@@ -229,6 +256,7 @@ void substep_sizes(benchmark::internal::Benchmark* b) {
 BENCHMARK(BM_ShapeMatchingGroups)->Apply(group_sizes);
 BENCHMARK(BM_ShapeMatchingGroupsBatched)->Apply(group_sizes);
 BENCHMARK(BM_RodSegmentsDirect)->Apply(sizes);
+BENCHMARK(BM_RodSegmentsDirectBatched)->Apply(sizes);
 BENCHMARK(BM_RodSegmentsGaussSeidel)->Apply(sizes);
 BENCHMARK(BM_RodSegmentsGaussSeidelBatched)->Apply(sizes);
 BENCHMARK(BM_Substep)->Apply(substep_sizes);

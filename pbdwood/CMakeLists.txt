@@ -24,6 +24,7 @@ target_sources(pbdwood_core PRIVATE
 set_source_files_properties(
   src/pbdwood/constraints/shape_matching.cpp
   src/pbdwood/constraints/cosserat.cpp
+  src/pbdwood/constraints/rod_direct_solver.cpp
   PROPERTIES COMPILE_OPTIONS "-fno-math-errno;-Wno-psabi")
 target_include_directories(pbdwood_core PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/src>

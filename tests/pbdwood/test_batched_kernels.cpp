@@ -9,6 +9,7 @@
 
 #include "pbdwood/build/lattice_builder.hpp"
 #include "pbdwood/constraints/cosserat.hpp"
+#include "pbdwood/constraints/rod_direct_solver.hpp"
 #include "pbdwood/constraints/shape_matching.hpp"
 #include "pbdwood/model/quaternion.hpp"
 #include "scene_fixtures.hpp"
@@ -278,6 +279,169 @@ TEST(CouplingBatch, EqualsTheScalarKernel) {
       EXPECT_EQ(batched.particles.q[i].coeffs(), start.particles.q[i].coeffs());
     }
   }
+}
+
+/// Rods of spruce fibre along x at unequal lengths (particles per rod in `lengths`), 1 cm
+/// segments, square 1 cm section, no shape matching or coupling, with the clamps given per rod
+/// ('s': first particle, 'b': both end particles, 'f': the first two (a fixed first edge), 'e':
+/// last particle, '-': none). Then bent and twisted: particles moved off the straight line along
+/// a curve and at random, free edge frames turned at random by up to 0.1 rad.
+Model rod_set(const std::vector<int>& lengths, const std::string& clamps) {
+  Model m;
+  m.material = wood::material_preset("sitka-spruce");
+  const double l = 0.01;
+  m.cell_size = Vector3d(l, l, l);
+  int n = 0;
+  for (int len : lengths) n += len;
+  Particles& p = m.particles;
+  p.resize(n);
+  Eigen::Matrix3Xi index(3, n);
+  std::vector<std::vector<int>> chains;
+  const double mass = m.material.density * m.cell_size.prod();
+  int i = 0;
+  for (std::size_t r = 0; r < lengths.size(); ++r) {
+    std::vector<int> chain;
+    for (int k = 0; k < lengths[r]; ++k, ++i) {
+      const char c = clamps[r];
+      const bool clamped = (k == 0 && (c == 's' || c == 'b' || c == 'f')) || (k == 1 && c == 'f') ||
+                           (k + 1 == lengths[r] && (c == 'b' || c == 'e'));
+      p.rest_x.col(i) = p.x.col(i) = p.x_prev.col(i) = Vector3d(k * l, 2 * l * r, 0);
+      p.mass[i] = mass;
+      p.inv_mass[i] = clamped ? 0.0 : 1.0 / mass;
+      p.radius[i] = 0.5 * l;
+      p.inv_inertia[i] = clamped ? 0.0 : 1.0 / (0.4 * mass * 0.25 * l * l);
+      index.col(i) = Eigen::Vector3i(k, 2 * static_cast<int>(r), 0);
+      chain.push_back(i);
+    }
+    chains.push_back(chain);
+  }
+  finish_model(m, index, chains, ModelParts{false, false});
+  std::mt19937 rng(17);
+  std::uniform_real_distribution<double> u(-1, 1);
+  for (int j = 0; j < n; ++j) {
+    if (p.inv_mass[j] == 0.0) continue;
+    const double s = p.rest_x(0, j);
+    p.x.col(j) += Vector3d(0, 0.3 * s * s, 0.2 * s * s) + 2e-4 * Vector3d(u(rng), u(rng), u(rng));
+  }
+  RodEdges& edges = m.rods.edges;
+  for (int e = 0; e < edges.size(); ++e)
+    if (!edges.fixed[e]) rotate_by(edges.q[e], 0.1 * Vector3d(u(rng), u(rng), u(rng)));
+  return m;
+}
+
+// The batched direct rod solve against solve_rod_direct, rod by rod: two iterations (the second
+// starts from non-zero multipliers, and with the geometric-stiffness boost of the edge inertias
+// that the solver applies between them, here a fixed factor 2), on 7 bent, twisted rods of 2 to
+// 23 particles with every clamp layout the lattice builder produces (a fixed ghost frame at a
+// clamped end; a fixed first edge; free ends), so that a batch holds rods of unequal lengths, of
+// both shifts (first item bend-twist or stretch-shear) and with padding, and the second batch is
+// partial. The same expressions, FMA contraction and rounding apart; the tolerance is set against
+// the scalar solve's own rounding sensitivity (below).
+TEST(RodDirectBatch, EqualsTheScalarSolveOnBentTwistedRodsOfUnequalLengths) {
+  const std::vector<int> lengths = {23, 9, 16, 2, 20, 5, 12};
+  Model scalar = rod_set(lengths, "sbf-e-s");
+  const RodDirectBatches plan = plan_rod_direct_batches(scalar.rods);
+  EXPECT_TRUE(plan.scalar_rods.empty()) << "every lattice rod fits the batched layout";
+  ASSERT_EQ(plan.batches.size(), 2u);
+  EXPECT_EQ(plan.batches[0].count, 4);
+  EXPECT_EQ(plan.batches[1].count, 3);
+  int shifts[2] = {}, padded = 0;
+  for (const RodDirectBatches::Batch& b : plan.batches)
+    for (int l = 0; l < b.count; ++l) {
+      ++shifts[b.shift[l]];
+      padded += b.shift[l] + b.length[l] < b.positions;
+    }
+  EXPECT_GT(shifts[0], 0);
+  EXPECT_GT(shifts[1], 0);
+  EXPECT_GT(padded, 2);
+  Model batched = scalar;
+  const Model start = scalar;
+  // The scalar solve's own sensitivity to rounding: the same solve on inputs perturbed by at
+  // most 2 ulps (positions, inverse masses and inertias), the yardstick for the tolerance below.
+  Model perturbed = scalar;
+  for (int j = 0; j < perturbed.particles.size(); ++j) {
+    perturbed.particles.x.col(j) *= 1 + 4e-16 * ((j % 3) - 1);
+    perturbed.particles.inv_mass[j] *= 1 + 4e-16 * ((j % 5) - 2);
+  }
+  for (int e = 0; e < perturbed.rods.edges.size(); ++e)
+    perturbed.rods.edges.inv_inertia[e] *= 1 + 4e-16 * ((e % 5) - 2);
+
+  const double dt = 1e-4;
+  for (int it = 0; it < 2; ++it) {
+    for (Model* m : {&scalar, &batched, &perturbed}) {
+      RodEdges& e = m->rods.edges;
+      if (it == 1)
+        for (int k = 0; k < e.size(); ++k) e.inv_inertia[k] *= 0.5;
+    }
+    for (int r = 0; r < static_cast<int>(scalar.rods.rods.size()); ++r)
+      solve_rod_direct(scalar.rods, r, scalar.particles, dt);
+    for (int r = 0; r < static_cast<int>(scalar.rods.rods.size()); ++r)
+      solve_rod_direct(perturbed.rods, r, perturbed.particles, dt);
+    for (const RodDirectBatches::Batch& b : plan.batches)
+      solve_rods_direct_batch(batched.rods, b, batched.particles, dt);
+  }
+
+  const Eigen::Matrix3Xd zero_ss = Eigen::Matrix3Xd::Zero(3, scalar.rods.lambda_ss.cols());
+  const Eigen::Matrix3Xd zero_bt = Eigen::Matrix3Xd::Zero(3, scalar.rods.lambda_bt.cols());
+  const double dx = relative_difference(scalar.particles.x, batched.particles.x, start.particles.x);
+  const double dq = relative_difference(quaternion_vectors(scalar.rods.edges.q),
+                                        quaternion_vectors(batched.rods.edges.q),
+                                        quaternion_vectors(start.rods.edges.q));
+  const double dss = relative_difference(scalar.rods.lambda_ss, batched.rods.lambda_ss, zero_ss);
+  const double dbt = relative_difference(scalar.rods.lambda_bt, batched.rods.lambda_bt, zero_bt);
+  const double sx =
+      relative_difference(scalar.particles.x, perturbed.particles.x, start.particles.x);
+  const double sq = relative_difference(quaternion_vectors(scalar.rods.edges.q),
+                                        quaternion_vectors(perturbed.rods.edges.q),
+                                        quaternion_vectors(start.rods.edges.q));
+  const double sss = relative_difference(scalar.rods.lambda_ss, perturbed.rods.lambda_ss, zero_ss);
+  const double sbt = relative_difference(scalar.rods.lambda_bt, perturbed.rods.lambda_bt, zero_bt);
+  std::cout << "[ figure ] batched - scalar direct rod solve, relative to the change: x " << dx
+            << ", edge q " << dq << ", lambda_ss " << dss << ", lambda_bt " << dbt
+            << "; scalar on inputs perturbed by 2 ulps - scalar: x " << sx << ", edge q " << sq
+            << ", lambda_ss " << sss << ", lambda_bt " << sbt << "\n";
+  // The factorisation subtracts Schur complements of stiff blocks (W ~ 1e7 against alpha~ ~ 1e4
+  // here), so an ulp in a block becomes ~1e-12 of the solution: a 2-ulp perturbation of the
+  // inputs alone moves the scalar result by up to ~1e-12 (printed above). The batched solve
+  // rounds differently in each of the ~30 operations per block, not once: it may differ by a
+  // few times that, and by no more than 20 times (a wrong block would differ by O(1)).
+  EXPECT_LT(dx, 1e-11);
+  EXPECT_LT(dq, 1e-11);
+  EXPECT_LT(dss, 1e-11);
+  EXPECT_LT(dbt, 1e-11);
+  EXPECT_LT(dx, 20 * sx);
+  EXPECT_LT(dq, 20 * sq);
+  EXPECT_LT(dss, 20 * sss);
+  EXPECT_LT(dbt, 20 * sbt);
+  // The solve moved every rod, and neither moves what is held.
+  for (int j = 0; j < batched.particles.size(); ++j) {
+    const double moved = (batched.particles.x.col(j) - start.particles.x.col(j)).norm();
+    if (batched.particles.inv_mass[j] == 0.0) {
+      EXPECT_EQ(moved, 0.0) << j;
+    } else {
+      EXPECT_GT(moved, 0.0) << j;
+    }
+  }
+  for (int e = 0; e < batched.rods.edges.size(); ++e) {
+    if (batched.rods.edges.fixed[e]) {
+      EXPECT_EQ(batched.rods.edges.q[e].coeffs(), start.rods.edges.q[e].coeffs()) << e;
+    }
+  }
+}
+
+// A rod whose items break the alternation the batched layout needs goes to the scalar list.
+TEST(RodDirectBatch, PlanLeavesIrregularRodsToTheScalarSolve) {
+  Model m = rod_set({6, 7}, "s-");
+  RodSet& rods = m.rods;
+  // Swap two neighbouring items of rod 1: two stretch-shear constraints become adjacent.
+  const int begin = rods.item_offsets[1];
+  std::swap(rods.items[begin], rods.items[begin + 1]);
+  const RodDirectBatches plan = plan_rod_direct_batches(rods);
+  ASSERT_EQ(plan.scalar_rods.size(), 1u);
+  EXPECT_EQ(plan.scalar_rods[0], 1);
+  ASSERT_EQ(plan.batches.size(), 1u);
+  EXPECT_EQ(plan.batches[0].count, 1);
+  EXPECT_EQ(plan.batches[0].rod[0], 0);
 }
 
 }  // namespace

@@ -15,7 +15,8 @@ namespace pbdwood {
 Solver::Solver(Model& model, Numerics numerics)
     : m_model(model),
       m_numerics(std::move(numerics)),
-      m_parallel(model.particles.size() >= kParallelThreshold) {
+      m_parallel(model.particles.size() >= kParallelThreshold),
+      m_rod_batches(plan_rod_direct_batches(model.rods)) {
   m_handle_constraints.reserve(m_model.handles.size());
   for (const Handle& hd : m_model.handles)
     m_handle_constraints.push_back(hd.kinematic() ? handle_constraints(m_model, hd)
@@ -144,8 +145,17 @@ void Solver::project(double h) {
     }
     // Rods first: they carry the stiffest (longitudinal) part.
     if (direct_rods) {
-#pragma omp for schedule(dynamic, 4)
-      for (int r = 0; r < static_cast<int>(rods.rods.size()); ++r) solve_rod_direct(rods, r, p, h);
+      // Batches of kRodDirectBatch rods (one per SIMD lane), then any rod that does not fit the
+      // batched layout; rods share no degree of freedom, so the order and schedule do not
+      // change the result.
+      const int batches = static_cast<int>(m_rod_batches.batches.size());
+#pragma omp for schedule(dynamic, 1)
+      for (int t = 0; t < m_rod_batches.tasks(); ++t) {
+        if (t < batches)
+          solve_rods_direct_batch(rods, m_rod_batches.batches[t], p, h);
+        else
+          solve_rod_direct(rods, m_rod_batches.scalar_rods[t - batches], p, h);
+      }
     } else {
       // Constraints of one colour in batches of kRodBatch, one per SIMD lane, fixed by the
       // colour's start (the same on any thread count).

@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "pbdwood/constraints/rod_direct_solver.hpp"
 #include "pbdwood/model/model.hpp"
 #include "pbdwood/solver/numerics.hpp"
 
@@ -59,6 +60,8 @@ class Solver {
   long frame() const { return m_frame; }
   const Numerics& numerics() const { return m_numerics; }
   Model& model() { return m_model; }
+  /// The rods grouped for the batched direct solve (built with the solver from the model's rods).
+  const RodDirectBatches& rod_batches() const { return m_rod_batches; }
   const Model& model() const { return m_model; }
 
   Energies energies() const;
@@ -84,6 +87,7 @@ class Solver {
   double m_energy_bound = 0;
   bool m_parallel = false;
   std::vector<HandleConstraints> m_handle_constraints;  ///< per handle, for its reaction
+  RodDirectBatches m_rod_batches;                       ///< rods, 4 per batched direct solve
   Eigen::VectorXd m_edge_boost;  ///< stabilise_edges() scratch, one per rod edge (no allocation)
 };
 
