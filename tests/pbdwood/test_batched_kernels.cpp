@@ -145,11 +145,11 @@ TEST(ShapeMatchingBatch, EqualsTheScalarKernelOnADeformedJitteredLattice) {
 }
 
 // The Gauss-Seidel rod kernels: every stretch-shear colour, then every bend-twist colour, twice
-// (the second sweep starts from non-zero multipliers), scalar constraint by constraint against
-// batches whose counts cycle through 4, 3, 2, 1 (partial batches whatever the colour sizes).
-// The clamp fixes the first edges (inverse inertia 0) and particles (inverse mass 0), so the
-// masked updates are exercised. Tolerance as above: the same expressions, FMA contraction and
-// rounding apart, relative to the change the sweeps made.
+// (the first with first_iteration on stale multipliers, the second from non-zero ones), scalar
+// constraint by constraint against batches whose counts cycle through 4, 3, 2, 1 (partial batches
+// whatever the colour sizes). The clamp fixes the first edges (inverse inertia 0) and particles
+// (inverse mass 0), so the masked updates are exercised. Tolerance as above: the same expressions,
+// FMA contraction and rounding apart, relative to the change the sweeps made.
 TEST(RodBatch, EqualsTheScalarGaussSeidelKernels) {
   Model scalar = deformed_lattice();
   std::mt19937 rng(11);
@@ -164,6 +164,10 @@ TEST(RodBatch, EqualsTheScalarGaussSeidelKernels) {
   EXPECT_GT(fixed, 0);
   Model batched = scalar;
   const Model start = scalar;
+  // Stale multipliers (a previous substep's) in the batched copy: its first sweep takes them as
+  // zero (first_iteration), as the scalar copy's are.
+  batched.rods.lambda_ss.setConstant(0.37);
+  batched.rods.lambda_bt.setConstant(-0.21);
 
   const double dt = 1e-4;
   int batches_of[kRodBatch + 1] = {};
@@ -196,10 +200,10 @@ TEST(RodBatch, EqualsTheScalarGaussSeidelKernels) {
     }
     RodSet& rb = batched.rods;
     batched_sweep(rb.ss_colours, [&](int k, int count) {
-      project_stretch_shear_batch(rb, batched.particles, k, count, dt);
+      project_stretch_shear_batch(rb, batched.particles, k, count, dt, it == 0);
     });
     batched_sweep(rb.bt_colours,
-                  [&](int k, int count) { project_bend_twist_batch(rb, k, count, dt); });
+                  [&](int k, int count) { project_bend_twist_batch(rb, k, count, dt, it == 0); });
   }
   for (int count = 1; count <= kRodBatch; ++count) EXPECT_GT(batches_of[count], 0) << count;
 
@@ -237,6 +241,7 @@ TEST(CouplingBatch, EqualsTheScalarKernel) {
   }
   Model batched = scalar;
   const Model start = scalar;
+  batched.rods.lambda_c.setConstant(0.5);  // stale; the first sweep takes them as zero
   const double dt = 1e-4;
   int batches_of[kRodBatch + 1] = {};
   for (int it = 0; it < 2; ++it) {
@@ -253,7 +258,7 @@ TEST(CouplingBatch, EqualsTheScalarKernel) {
       int want = kRodBatch;
       for (int k = rb.c_colours[c]; k < rb.c_colours[c + 1];) {
         const int count = std::min(want, rb.c_colours[c + 1] - k);
-        project_orientation_coupling_batch(rb, batched.particles, k, count, dt);
+        project_orientation_coupling_batch(rb, batched.particles, k, count, dt, it == 0);
         ++batches_of[count];
         k += count;
         want = want == 1 ? kRodBatch : want - 1;
@@ -329,14 +334,14 @@ Model rod_set(const std::vector<int>& lengths, const std::string& clamps) {
   return m;
 }
 
-// The batched direct rod solve against solve_rod_direct, rod by rod: two iterations (the second
-// starts from non-zero multipliers, and with the geometric-stiffness boost of the edge inertias
-// that the solver applies between them, here a fixed factor 2), on 7 bent, twisted rods of 2 to
-// 23 particles with every clamp layout the lattice builder produces (a fixed ghost frame at a
-// clamped end; a fixed first edge; free ends), so that a batch holds rods of unequal lengths, of
-// both shifts (first item bend-twist or stretch-shear) and with padding, and the second batch is
-// partial. The same expressions, FMA contraction and rounding apart; the tolerance is set against
-// the scalar solve's own rounding sensitivity (below).
+// The batched direct rod solve against solve_rod_direct, rod by rod: two iterations (the first
+// with first_iteration on stale multipliers, the second from non-zero ones, and with the
+// geometric-stiffness boost of the edge inertias that the solver applies between them, here a fixed
+// factor 2), on 7 bent, twisted rods of 2 to 23 particles with every clamp layout the lattice
+// builder produces (a fixed ghost frame at a clamped end; a fixed first edge; free ends), so that a
+// batch holds rods of unequal lengths, of both shifts (first item bend-twist or stretch-shear) and
+// with padding, and the second batch is partial. The same expressions, FMA contraction and rounding
+// apart; the tolerance is set against the scalar solve's own rounding sensitivity (below).
 TEST(RodDirectBatch, EqualsTheScalarSolveOnBentTwistedRodsOfUnequalLengths) {
   const std::vector<int> lengths = {23, 9, 16, 2, 20, 5, 12};
   Model scalar = rod_set(lengths, "sbf-e-s");
@@ -356,6 +361,11 @@ TEST(RodDirectBatch, EqualsTheScalarSolveOnBentTwistedRodsOfUnequalLengths) {
   EXPECT_GT(padded, 2);
   Model batched = scalar;
   const Model start = scalar;
+  // Stale multipliers in the batched copy and in a second scalar copy: their first solve takes
+  // them as zero (first_iteration), which must give the scalar result exactly.
+  batched.rods.lambda_ss.setConstant(0.37);
+  batched.rods.lambda_bt.setConstant(-0.21);
+  Model scalar_stale = batched;
   // The scalar solve's own sensitivity to rounding: the same solve on inputs perturbed by at
   // most 2 ulps (positions, inverse masses and inertias), the yardstick for the tolerance below.
   Model perturbed = scalar;
@@ -368,7 +378,7 @@ TEST(RodDirectBatch, EqualsTheScalarSolveOnBentTwistedRodsOfUnequalLengths) {
 
   const double dt = 1e-4;
   for (int it = 0; it < 2; ++it) {
-    for (Model* m : {&scalar, &batched, &perturbed}) {
+    for (Model* m : {&scalar, &batched, &perturbed, &scalar_stale}) {
       RodEdges& e = m->rods.edges;
       if (it == 1)
         for (int k = 0; k < e.size(); ++k) e.inv_inertia[k] *= 0.5;
@@ -377,8 +387,10 @@ TEST(RodDirectBatch, EqualsTheScalarSolveOnBentTwistedRodsOfUnequalLengths) {
       solve_rod_direct(scalar.rods, r, scalar.particles, dt);
     for (int r = 0; r < static_cast<int>(scalar.rods.rods.size()); ++r)
       solve_rod_direct(perturbed.rods, r, perturbed.particles, dt);
+    for (int r = 0; r < static_cast<int>(scalar.rods.rods.size()); ++r)
+      solve_rod_direct(scalar_stale.rods, r, scalar_stale.particles, dt, it == 0);
     for (const RodDirectBatches::Batch& b : plan.batches)
-      solve_rods_direct_batch(batched.rods, b, batched.particles, dt);
+      solve_rods_direct_batch(batched.rods, b, batched.particles, dt, it == 0);
   }
 
   const Eigen::Matrix3Xd zero_ss = Eigen::Matrix3Xd::Zero(3, scalar.rods.lambda_ss.cols());
@@ -413,6 +425,9 @@ TEST(RodDirectBatch, EqualsTheScalarSolveOnBentTwistedRodsOfUnequalLengths) {
   EXPECT_LT(dq, 20 * sq);
   EXPECT_LT(dss, 20 * sss);
   EXPECT_LT(dbt, 20 * sbt);
+  EXPECT_EQ(scalar_stale.particles.x, scalar.particles.x);
+  EXPECT_EQ(scalar_stale.rods.lambda_ss, scalar.rods.lambda_ss);
+  EXPECT_EQ(scalar_stale.rods.lambda_bt, scalar.rods.lambda_bt);
   // The solve moved every rod, and neither moves what is held.
   for (int j = 0; j < batched.particles.size(); ++j) {
     const double moved = (batched.particles.x.col(j) - start.particles.x.col(j)).norm();

@@ -190,7 +190,7 @@ PBDWOOD_LANE V3 rotate(const Q4& q, const V3& v) {
 }  // namespace
 
 PBDWOOD_KERNEL void project_stretch_shear_batch(RodSet& rods, Particles& p, int k0, int count,
-                                                double dt) {
+                                                double dt, bool first_iteration) {
   assert(count >= 1 && count <= kLanes);
   // Lanes past `count` repeat the last constraint (nothing written back).
   int k[kLanes], i0[kLanes], i1[kLanes], e[kLanes];
@@ -208,7 +208,7 @@ PBDWOOD_KERNEL void project_stretch_shear_batch(RodSet& rods, Particles& p, int 
   inv_length = 1.0 / inv_length;
   const V3 x0 = gather_col(p.x, i0), x1 = gather_col(p.x, i1);
   const Q4 q = gather_q(rods.edges.q, e);
-  V3 lambda = gather_col(rods.lambda_ss, k);
+  V3 lambda = first_iteration ? zero3() : gather_col(rods.lambda_ss, k);
 
   const M3 R = rotation_matrix(q);
   V3 C = inv_length * transpose_times(R, x1 - x0);
@@ -232,7 +232,8 @@ PBDWOOD_KERNEL void project_stretch_shear_batch(RodSet& rods, Particles& p, int 
   scatter_q(q_new, rods.edges.q, e, count);
 }
 
-PBDWOOD_KERNEL void project_bend_twist_batch(RodSet& rods, int k0, int count, double dt) {
+PBDWOOD_KERNEL void project_bend_twist_batch(RodSet& rods, int k0, int count, double dt,
+                                             bool first_iteration) {
   assert(count >= 1 && count <= kLanes);
   int k[kLanes], e0[kLanes], e1[kLanes];
   vd wq0, wq1;
@@ -247,7 +248,7 @@ PBDWOOD_KERNEL void project_bend_twist_batch(RodSet& rods, int k0, int count, do
     compliance.z[l] = b.compliance.z();
   }
   const Q4 q0 = gather_q(rods.edges.q, e0), q1 = gather_q(rods.edges.q, e1);
-  V3 lambda = gather_col(rods.lambda_bt, k);
+  V3 lambda = first_iteration ? zero3() : gather_col(rods.lambda_bt, k);
 
   // bend_twist_violation: the w >= 0 representative of conj(q0) q1.
   const Q4 d = conjugate(q0) * q1;
@@ -270,7 +271,7 @@ PBDWOOD_KERNEL void project_bend_twist_batch(RodSet& rods, int k0, int count, do
 }
 
 PBDWOOD_KERNEL void project_orientation_coupling_batch(RodSet& rods, Particles& p, int k0,
-                                                       int count, double dt) {
+                                                       int count, double dt, bool first_iteration) {
   assert(count >= 1 && count <= kLanes);
   int k[kLanes], ip[kLanes], e[kLanes];
   vd wp, we, compliance;
@@ -285,7 +286,7 @@ PBDWOOD_KERNEL void project_orientation_coupling_batch(RodSet& rods, Particles& 
     rest.y[l] = c.rest_relative.y(), rest.z[l] = c.rest_relative.z();
   }
   const Q4 qp = gather_q(p.q, ip), qe = gather_q(rods.edges.q, e);
-  V3 lambda = gather_col(rods.lambda_c, k);
+  V3 lambda = first_iteration ? zero3() : gather_col(rods.lambda_c, k);
 
   const V3 theta = rotation_difference(qp * rest, qe);
   const vd alpha_t = compliance / (dt * dt);

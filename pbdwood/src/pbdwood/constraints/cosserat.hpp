@@ -35,13 +35,18 @@ inline constexpr int kRodBatch = 4;
 /// Projects rods.stretch_shear[k0 .. k0 + count) (1 <= count <= kRodBatch, one colour: no shared
 /// particle or edge) once, each exactly as project_stretch_shear does (same formulas and order;
 /// FMA contraction and rounding aside), one constraint per SIMD lane, multipliers in
-/// rods.lambda_ss, edge inverse inertias from rods.edges.inv_inertia.
-void project_stretch_shear_batch(RodSet& rods, Particles& p, int k0, int count, double dt);
+/// rods.lambda_ss, edge inverse inertias from rods.edges.inv_inertia. With first_iteration the
+/// stored multipliers are taken as zero (the substep's start) and overwritten, so that the
+/// solver needs no zeroing pass over them.
+void project_stretch_shear_batch(RodSet& rods, Particles& p, int k0, int count, double dt,
+                                 bool first_iteration = false);
 /// The same for rods.bend_twist[k0 .. k0 + count) and project_bend_twist.
-void project_bend_twist_batch(RodSet& rods, int k0, int count, double dt);
+void project_bend_twist_batch(RodSet& rods, int k0, int count, double dt,
+                              bool first_iteration = false);
 /// The same for rods.coupling[k0 .. k0 + count) and project_orientation_coupling (particle
 /// inverse inertias from p.inv_inertia, multipliers in rods.lambda_c).
-void project_orientation_coupling_batch(RodSet& rods, Particles& p, int k0, int count, double dt);
+void project_orientation_coupling_batch(RodSet& rods, Particles& p, int k0, int count, double dt,
+                                        bool first_iteration = false);
 
 /// Orientation coupling of a particle and a rod edge relative to their rest configuration:
 ///   C = -theta,  theta = rotation vector from q_e to q_p r0,  E = 0.5 |C|^2 / alpha.

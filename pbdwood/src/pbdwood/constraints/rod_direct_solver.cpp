@@ -118,7 +118,8 @@ struct Workspace {
 
 }  // namespace
 
-PBDWOOD_KERNEL void solve_rod_direct(RodSet& rods, int r, Particles& p, double dt) {
+PBDWOOD_KERNEL void solve_rod_direct(RodSet& rods, int r, Particles& p, double dt,
+                                     bool first_iteration) {
   thread_local Workspace ws;
   const int begin = rods.item_offsets[r], end = rods.item_offsets[r + 1];
   const int m = end - begin;
@@ -153,7 +154,8 @@ PBDWOOD_KERNEL void solve_rod_direct(RodSet& rods, int r, Particles& p, double d
       Jq.row(2).setZero();
       jac.add(n_particles + s.edge, edges.inv_inertia[s.edge], Jq);
       ws.alpha_t[a] = s.compliance * inv_dt2;
-      lambda = rods.lambda_ss.col(item.index);
+      lambda = first_iteration ? Eigen::Vector3d::Zero()
+                               : Eigen::Vector3d(rods.lambda_ss.col(item.index));
     } else {
       const BendTwistConstraint& b = rods.bend_twist[item.index];
       double sign = 1;
@@ -163,7 +165,8 @@ PBDWOOD_KERNEL void solve_rod_direct(RodSet& rods, int r, Particles& p, double d
       jac.add(n_particles + b.e1, edges.inv_inertia[b.e1], half_Rt);
       ws.alpha_t[a] = b.compliance * inv_dt2;
       ws.sign[a] = sign;
-      lambda = rods.lambda_bt.col(item.index);
+      lambda = first_iteration ? Eigen::Vector3d::Zero()
+                               : Eigen::Vector3d(rods.lambda_bt.col(item.index));
     }
     ws.rhs[a] = -C - ws.alpha_t[a].cwiseProduct(lambda);
   }
@@ -183,17 +186,27 @@ PBDWOOD_KERNEL void solve_rod_direct(RodSet& rods, int r, Particles& p, double d
       if (k == 0) block.diagonal() += ws.alpha_t[a];
     }
   }
-  if (!ws.matrix.factor()) return;  // only if every body is fixed and every compliance zero
+  if (!ws.matrix.factor()) {  // only if every body is fixed and every compliance zero
+    for (int a = 0; a < m && first_iteration; ++a) {
+      const RodChainItem item = rods.items[begin + a];
+      (item.kind == RodChainItem::Kind::stretch_shear ? rods.lambda_ss : rods.lambda_bt)
+          .col(item.index)
+          .setZero();
+    }
+    return;
+  }
   ws.matrix.solve(ws.rhs);
 
   // Multipliers and corrections dx = W J^T dlambda, with the Jacobians of the linearisation.
   for (int a = 0; a < m; ++a) {
     const RodChainItem item = rods.items[begin + a];
     const Eigen::Vector3d& dl = ws.rhs[a];
-    if (item.kind == RodChainItem::Kind::stretch_shear)
-      rods.lambda_ss.col(item.index) += dl;
+    auto lambda = (item.kind == RodChainItem::Kind::stretch_shear ? rods.lambda_ss : rods.lambda_bt)
+                      .col(item.index);
+    if (first_iteration)
+      lambda = dl;
     else
-      rods.lambda_bt.col(item.index) += dl;
+      lambda += dl;
     const Jacobian& jac = ws.jac[a];
     for (int u = 0; u < jac.count; ++u) {
       if (jac.w[u] == 0) continue;
@@ -384,13 +397,22 @@ PBDWOOD_LANE void store(const V3& v, int l, double* c) {
 PBDWOOD_LANE void store(const Q4& q, int l, Eigen::Quaterniond& e) {
   e.w() = q.w[l], e.x() = q.x[l], e.y() = q.y[l], e.z() = q.z[l];
 }
+/// lambda += dlambda (lane l), or lambda = dlambda in the first iteration; a lane that was not
+/// solved (`solved` false) leaves lambda as it was, zero in the first iteration.
+PBDWOOD_LANE void update_multiplier(double* lambda, const V3& dl, int l, bool solved, bool first) {
+  const double x = solved ? dl.x[l] : 0.0, y = solved ? dl.y[l] : 0.0, z = solved ? dl.z[l] : 0.0;
+  if (first)
+    lambda[0] = x, lambda[1] = y, lambda[2] = z;
+  else
+    lambda[0] += x, lambda[1] += y, lambda[2] += z;
+}
 /// Row r of M as a V3.
 PBDWOOD_LANE V3 row(const M3& M, int r) { return {M.m[r][0], M.m[r][1], M.m[r][2]}; }
 
 }  // namespace
 
 PBDWOOD_KERNEL void solve_rods_direct_batch(RodSet& rods, const RodDirectBatches::Batch& batch,
-                                            Particles& p, double dt) {
+                                            Particles& p, double dt, bool first_iteration) {
   thread_local std::vector<Position> ws;  // grows to the longest rod once, then is reused
   const int m = batch.positions;
   if (static_cast<int>(ws.size()) < m) ws.resize(m);
@@ -428,7 +450,7 @@ PBDWOOD_KERNEL void solve_rods_direct_batch(RodSet& rods, const RodDirectBatches
         load(x0, l, &p.x(0, s.p0));
         load(x1, l, &p.x(0, s.p1));
         load(q, l, edges.q[s.edge]);
-        load(lambda, l, &rods.lambda_ss(0, k));
+        if (!first_iteration) load(lambda, l, &rods.lambda_ss(0, k));
         load(compliance, l, s.compliance.data());
         P.w0[l] = p.inv_mass[s.p0], P.w1[l] = p.inv_mass[s.p1], P.wq[l] = edges.inv_inertia[s.edge];
         rest_length[l] = s.rest_length;
@@ -474,7 +496,7 @@ PBDWOOD_KERNEL void solve_rods_direct_batch(RodSet& rods, const RodDirectBatches
         P.body[0][l] = bt.e0, P.body[1][l] = bt.e1;
         load(q0, l, edges.q[bt.e0]);
         load(q1, l, edges.q[bt.e1]);
-        load(lambda, l, &rods.lambda_bt(0, k));
+        if (!first_iteration) load(lambda, l, &rods.lambda_bt(0, k));
         load(rest, l, bt.rest_darboux.data());
         load(compliance, l, bt.compliance.data());
         P.w0[l] = edges.inv_inertia[bt.e0], P.w1[l] = edges.inv_inertia[bt.e1];
@@ -547,7 +569,8 @@ PBDWOOD_KERNEL void solve_rods_direct_batch(RodSet& rods, const RodDirectBatches
 
   // Multipliers and corrections dx = W J^T dlambda, in the scalar solve's order (item after item
   // along the rod, so that each edge's three rotations compose in the same order). A lane whose
-  // matrix was not positive definite writes nothing, as solve_rod_direct returns early.
+  // matrix was not positive definite changes nothing (its multipliers stay zero in the first
+  // iteration), as solve_rod_direct returns early.
   bool write[kLanes];
   for (int l = 0; l < kLanes; ++l) write[l] = ok[l] != 0;
   for (int a = 0; a < m; ++a) {
@@ -560,9 +583,9 @@ PBDWOOD_KERNEL void solve_rods_direct_batch(RodSet& rods, const RodDirectBatches
       V3 x0 = zero3(), x1 = zero3();
       Q4 q{splat(1), zero, zero, zero};
       for (int l = 0; l < kLanes; ++l) {
-        if (P.index[l] < 0 || !write[l]) continue;
-        double* lambda = &rods.lambda_ss(0, P.index[l]);
-        lambda[0] += dl.x[l], lambda[1] += dl.y[l], lambda[2] += dl.z[l];
+        if (P.index[l] < 0) continue;
+        update_multiplier(&rods.lambda_ss(0, P.index[l]), dl, l, write[l], first_iteration);
+        if (!write[l]) continue;
         load(x0, l, &p.x(0, P.body[0][l]));
         load(x1, l, &p.x(0, P.body[1][l]));
         load(q, l, edges.q[P.body[2][l]]);
@@ -579,9 +602,9 @@ PBDWOOD_KERNEL void solve_rods_direct_batch(RodSet& rods, const RodDirectBatches
     } else {
       Q4 q0{splat(1), zero, zero, zero}, q1 = q0;
       for (int l = 0; l < kLanes; ++l) {
-        if (P.index[l] < 0 || !write[l]) continue;
-        double* lambda = &rods.lambda_bt(0, P.index[l]);
-        lambda[0] += dl.x[l], lambda[1] += dl.y[l], lambda[2] += dl.z[l];
+        if (P.index[l] < 0) continue;
+        update_multiplier(&rods.lambda_bt(0, P.index[l]), dl, l, write[l], first_iteration);
+        if (!write[l]) continue;
         load(q0, l, edges.q[P.body[0][l]]);
         load(q1, l, edges.q[P.body[1][l]]);
       }

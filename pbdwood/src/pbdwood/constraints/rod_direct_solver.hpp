@@ -18,7 +18,9 @@ namespace pbdwood {
 
 /// One linearised solve of rod r; applies the corrections and accumulates the multipliers. The
 /// reference for solve_rods_direct_batch, and the solver for rods that do not fit its layout.
-void solve_rod_direct(RodSet& rods, int r, Particles& p, double dt);
+/// With first_iteration the rod's stored multipliers are taken as zero (the substep's start) and
+/// overwritten, so that the solver needs no zeroing pass over them.
+void solve_rod_direct(RodSet& rods, int r, Particles& p, double dt, bool first_iteration = false);
 
 /// Number of rods solve_rods_direct_batch solves at once (one per SIMD lane).
 inline constexpr int kRodDirectBatch = 4;
@@ -55,6 +57,6 @@ RodDirectBatches plan_rod_direct_batches(const RodSet& rods);
 /// order per rod (results differ from the scalar solve by FMA contraction and rounding only).
 /// Rods of a batch share no degree of freedom, and different batches none either.
 void solve_rods_direct_batch(RodSet& rods, const RodDirectBatches::Batch& batch, Particles& p,
-                             double dt);
+                             double dt, bool first_iteration = false);
 
 }  // namespace pbdwood

@@ -125,10 +125,9 @@ void Solver::project(double h) {
   RodSet& rods = m_model.rods;
   ShapeMatchingGroups& groups = m_model.groups;
   stabilise_edges();
-  rods.lambda_ss.setZero();
-  rods.lambda_bt.setZero();
-  rods.lambda_c.setZero();
-  // The group multipliers (6 doubles per member) are zeroed by the kernel in the first iteration.
+  // Every multiplier starts the substep at zero: the kernels take them as zero in the first
+  // iteration and overwrite them (stabilise_edges above has read the previous substep's), so no
+  // zeroing pass runs over them (10 MB of rod and 87 MB of group multipliers at 100 k particles).
   const int rot_it = m_numerics.rotation_iterations;
   const bool direct_rods = m_numerics.rod_solver == Numerics::RodSolver::direct;
   const GroundPlane ground = m_model.ground;
@@ -152,9 +151,9 @@ void Solver::project(double h) {
 #pragma omp for schedule(dynamic, 1)
       for (int t = 0; t < m_rod_batches.tasks(); ++t) {
         if (t < batches)
-          solve_rods_direct_batch(rods, m_rod_batches.batches[t], p, h);
+          solve_rods_direct_batch(rods, m_rod_batches.batches[t], p, h, it == 0);
         else
-          solve_rod_direct(rods, m_rod_batches.scalar_rods[t - batches], p, h);
+          solve_rod_direct(rods, m_rod_batches.scalar_rods[t - batches], p, h, it == 0);
       }
     } else {
       // Constraints of one colour in batches of kRodBatch, one per SIMD lane, fixed by the
@@ -163,20 +162,20 @@ void Solver::project(double h) {
         const int first = rods.ss_colours[c], last = rods.ss_colours[c + 1];
 #pragma omp for schedule(static)
         for (int k = first; k < last; k += kRodBatch)
-          project_stretch_shear_batch(rods, p, k, std::min(kRodBatch, last - k), h);
+          project_stretch_shear_batch(rods, p, k, std::min(kRodBatch, last - k), h, it == 0);
       }
       for (std::size_t c = 0; c + 1 < rods.bt_colours.size(); ++c) {
         const int first = rods.bt_colours[c], last = rods.bt_colours[c + 1];
 #pragma omp for schedule(static)
         for (int k = first; k < last; k += kRodBatch)
-          project_bend_twist_batch(rods, k, std::min(kRodBatch, last - k), h);
+          project_bend_twist_batch(rods, k, std::min(kRodBatch, last - k), h, it == 0);
       }
     }  // Gauss-Seidel rods
     for (std::size_t c = 0; c + 1 < rods.c_colours.size(); ++c) {
       const int first = rods.c_colours[c], last = rods.c_colours[c + 1];
 #pragma omp for schedule(static)
       for (int k = first; k < last; k += kRodBatch)
-        project_orientation_coupling_batch(rods, p, k, std::min(kRodBatch, last - k), h);
+        project_orientation_coupling_batch(rods, p, k, std::min(kRodBatch, last - k), h, it == 0);
     }
     // Groups of one colour in batches of kGroupBatch, one per SIMD lane; the batches start at the
     // colour's first group whatever the thread count, so every group is computed alike on 1 or
