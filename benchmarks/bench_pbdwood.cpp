@@ -234,6 +234,16 @@ void BM_Substep(benchmark::State& state) {
       (model_bytes(m) + double(solver.rod_batches().bytes())) / m.particles.size();
 }
 
+/// One frame (numerics.substeps = 30 substeps, then the blow-up guard), against 30 x BM_Substep.
+void BM_Frame(benchmark::State& state) {
+  set_threads(state);
+  Numerics n;
+  Model m = beam(static_cast<int>(state.range(0)), n);
+  Solver solver(m, n);
+  for (auto _ : state) solver.step();
+  state.counters["substeps"] = n.substeps;
+}
+
 void sizes(benchmark::internal::Benchmark* b) {
   for (int threads : {1, 2}) b->Args({10000, threads});
   b->UseRealTime()->Unit(benchmark::kMillisecond);
@@ -260,6 +270,7 @@ BENCHMARK(BM_RodSegmentsDirectBatched)->Apply(sizes);
 BENCHMARK(BM_RodSegmentsGaussSeidel)->Apply(sizes);
 BENCHMARK(BM_RodSegmentsGaussSeidelBatched)->Apply(sizes);
 BENCHMARK(BM_Substep)->Apply(substep_sizes);
+BENCHMARK(BM_Frame)->Apply(sizes);
 
 }  // namespace
 

@@ -243,9 +243,9 @@ void Solver::check_state() const {
   // Energy enters only through the loads and the initial state, so kinetic energy far above
   // that is an instability (PBD's failure mode at too large steps, PositionBasedDynamics PR #11).
   // The elastic energy is not bounded this way: an unconverged XPBD iterate leaves residuals
-  // whose energy at the physical compliance exceeds the work done, without being unstable.
-  const Energies e = energies();
-  const double total = e.kinetic;
+  // whose energy at the physical compliance exceeds the work done, without being unstable; so
+  // it is not computed here (a pass over every constraint, once per frame, for nothing).
+  const double total = kinetic_energy();
   const double bound = 2.0 * (m_energy_bound + std::max(0.0, m_external_work)) + 1e-9;
   if (total > bound) {
     int worst = 0;
@@ -261,21 +261,28 @@ void Solver::check_state() const {
   }
 }
 
-Energies Solver::energies() const {
+double Solver::kinetic_energy() const {
   const Particles& p = m_model.particles;
-  const RodSet& rods = m_model.rods;
-  const ShapeMatchingGroups& groups = m_model.groups;
-  Energies e;
-  double kin = 0, el = 0;
+  const RodEdges& edges = m_model.rods.edges;
+  double kin = 0;
   const int n = p.size();
 #pragma omp parallel for reduction(+ : kin) if (m_parallel)
   for (int i = 0; i < n; ++i) {
     if (p.inv_mass[i] > 0) kin += 0.5 * p.mass[i] * p.v.col(i).squaredNorm();
     if (p.inv_inertia[i] > 0) kin += 0.5 / p.inv_inertia[i] * p.omega.col(i).squaredNorm();
   }
-  for (int k = 0; k < rods.edges.size(); ++k)
-    if (!rods.edges.fixed[k])
-      kin += 0.5 * rods.edges.inertia[k] * rods.edges.omega.col(k).squaredNorm();
+  for (int k = 0; k < edges.size(); ++k)
+    if (!edges.fixed[k]) kin += 0.5 * edges.inertia[k] * edges.omega.col(k).squaredNorm();
+  return kin;
+}
+
+Energies Solver::energies() const {
+  const Particles& p = m_model.particles;
+  const RodSet& rods = m_model.rods;
+  const ShapeMatchingGroups& groups = m_model.groups;
+  Energies e;
+  const double kin = kinetic_energy();
+  double el = 0;
   for (const auto& s : rods.stretch_shear)
     el += stretch_shear_energy(p.x.col(s.p0), p.x.col(s.p1), rods.edges.q[s.edge], s.rest_length,
                                s.compliance);

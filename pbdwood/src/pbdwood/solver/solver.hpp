@@ -76,6 +76,7 @@ class Solver {
   void project(double h);
   void update_velocities(double h);
   void check_state() const;
+  double kinetic_energy() const;
   void stabilise_edges();
 
   Model& m_model;
