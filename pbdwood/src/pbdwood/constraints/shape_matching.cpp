@@ -204,36 +204,45 @@ PBDWOOD_KERNEL void project_shape_matching_batch(ShapeMatchingGroups& groups, in
     kappa.z[l] = groups.kappa(2, g);
     c0.x[l] = groups.rest_centroid(0, g), c0.y[l] = groups.rest_centroid(1, g),
     c0.z[l] = groups.rest_centroid(2, g);
-    for (int j = 0; j < slots; ++j) {
+    // Real members (the multipliers start at zero in the substep's first iteration), then the
+    // dummies up to the batch's largest group.
+    for (int j = 0; j < size[l]; ++j) {
       MemberSlot& sj = s[j];
-      if (j < size[l]) {
-        const int k = begin[l] + j, i = groups.members[k];
-        sj.x.x[l] = p.x(0, i), sj.x.y[l] = p.x(1, i), sj.x.z[l] = p.x(2, i);
-        sj.r.x[l] = p.rest_x(0, i), sj.r.y[l] = p.rest_x(1, i), sj.r.z[l] = p.rest_x(2, i);
-        const Eigen::Quaterniond &qi = p.q[i], &q0i = p.rest_q[i];
-        sj.q.w[l] = qi.w(), sj.q.x[l] = qi.x(), sj.q.y[l] = qi.y(), sj.q.z[l] = qi.z();
-        sj.p.w[l] = q0i.w(), sj.p.x[l] = q0i.x(), sj.p.y[l] = q0i.y(), sj.p.z[l] = q0i.z();
-        sj.m[l] = p.mass[i], sj.w[l] = p.inv_mass[i], sj.wq[l] = p.inv_inertia[i];
-        sj.radius[l] = p.radius[i];
-        if (p.inv_mass[i] == 0.0) kinematic[l] = 1;
-        if (first_iteration) {
-          sj.lx.x[l] = sj.lx.y[l] = sj.lx.z[l] = 0;
-          sj.lq.x[l] = sj.lq.y[l] = sj.lq.z[l] = 0;
-        } else {
-          sj.lx.x[l] = groups.lambda_x(0, k), sj.lx.y[l] = groups.lambda_x(1, k),
-          sj.lx.z[l] = groups.lambda_x(2, k);
-          sj.lq.x[l] = groups.lambda_q(0, k), sj.lq.y[l] = groups.lambda_q(1, k),
-          sj.lq.z[l] = groups.lambda_q(2, k);
-        }
-      } else {  // dummy member: contributes exact zeros to every sum below
-        sj.x.x[l] = sj.x.y[l] = sj.x.z[l] = 0;
-        sj.r.x[l] = c0.x[l], sj.r.y[l] = c0.y[l], sj.r.z[l] = c0.z[l];
-        sj.q.w[l] = sj.p.w[l] = 1;
-        sj.q.x[l] = sj.q.y[l] = sj.q.z[l] = sj.p.x[l] = sj.p.y[l] = sj.p.z[l] = 0;
-        sj.m[l] = sj.w[l] = sj.wq[l] = sj.radius[l] = 0;
+      const int k = begin[l] + j, i = groups.members[k];
+      sj.x.x[l] = p.x(0, i), sj.x.y[l] = p.x(1, i), sj.x.z[l] = p.x(2, i);
+      sj.r.x[l] = p.rest_x(0, i), sj.r.y[l] = p.rest_x(1, i), sj.r.z[l] = p.rest_x(2, i);
+      const Eigen::Quaterniond &qi = p.q[i], &q0i = p.rest_q[i];
+      sj.q.w[l] = qi.w(), sj.q.x[l] = qi.x(), sj.q.y[l] = qi.y(), sj.q.z[l] = qi.z();
+      sj.p.w[l] = q0i.w(), sj.p.x[l] = q0i.x(), sj.p.y[l] = q0i.y(), sj.p.z[l] = q0i.z();
+      sj.m[l] = p.mass[i], sj.w[l] = p.inv_mass[i], sj.wq[l] = p.inv_inertia[i];
+      sj.radius[l] = p.radius[i];
+      if (p.inv_mass[i] == 0.0) kinematic[l] = 1;
+    }
+    if (first_iteration) {
+      for (int j = 0; j < size[l]; ++j) {
+        MemberSlot& sj = s[j];
         sj.lx.x[l] = sj.lx.y[l] = sj.lx.z[l] = 0;
         sj.lq.x[l] = sj.lq.y[l] = sj.lq.z[l] = 0;
       }
+    } else {
+      for (int j = 0; j < size[l]; ++j) {
+        MemberSlot& sj = s[j];
+        const int k = begin[l] + j;
+        sj.lx.x[l] = groups.lambda_x(0, k), sj.lx.y[l] = groups.lambda_x(1, k),
+        sj.lx.z[l] = groups.lambda_x(2, k);
+        sj.lq.x[l] = groups.lambda_q(0, k), sj.lq.y[l] = groups.lambda_q(1, k),
+        sj.lq.z[l] = groups.lambda_q(2, k);
+      }
+    }
+    for (int j = size[l]; j < slots; ++j) {  // dummy member: exact zeros in every sum below
+      MemberSlot& sj = s[j];
+      sj.x.x[l] = sj.x.y[l] = sj.x.z[l] = 0;
+      sj.r.x[l] = c0.x[l], sj.r.y[l] = c0.y[l], sj.r.z[l] = c0.z[l];
+      sj.q.w[l] = sj.p.w[l] = 1;
+      sj.q.x[l] = sj.q.y[l] = sj.q.z[l] = sj.p.x[l] = sj.p.y[l] = sj.p.z[l] = 0;
+      sj.m[l] = sj.w[l] = sj.wq[l] = sj.radius[l] = 0;
+      sj.lx.x[l] = sj.lx.y[l] = sj.lx.z[l] = 0;
+      sj.lq.x[l] = sj.lq.y[l] = sj.lq.z[l] = 0;
     }
   }
 
