@@ -169,10 +169,11 @@ void BM_RodSegmentsGaussSeidel(benchmark::State& state) {
   state.SetItemsProcessed(state.iterations() * rods.stretch_shear.size());
 }
 
-/// The same sweeps through the batched kernels (kRodBatch constraints per call), as the solver
-/// runs them.
+/// The same sweeps through the batched kernels (kRodBatch constraints per SIMD batch, 16 batches
+/// per call of the range kernels), as the solver runs them.
 void BM_RodSegmentsGaussSeidelBatched(benchmark::State& state) {
   set_threads(state);
+  constexpr int kChunk = 16 * kRodBatch;  // the solver's kRodChunk
   Numerics n;
   Model m = beam(static_cast<int>(state.range(0)), n);
   RodSet& rods = m.rods;
@@ -183,14 +184,14 @@ void BM_RodSegmentsGaussSeidelBatched(benchmark::State& state) {
       for (std::size_t c = 0; c + 1 < rods.ss_colours.size(); ++c) {
         const int first = rods.ss_colours[c], last = rods.ss_colours[c + 1];
 #pragma omp for schedule(static)
-        for (int k = first; k < last; k += kRodBatch)
-          project_stretch_shear_batch(rods, m.particles, k, std::min(kRodBatch, last - k), h);
+        for (int k = first; k < last; k += kChunk)
+          project_stretch_shear_range(rods, m.particles, k, std::min(last, k + kChunk), h);
       }
       for (std::size_t c = 0; c + 1 < rods.bt_colours.size(); ++c) {
         const int first = rods.bt_colours[c], last = rods.bt_colours[c + 1];
 #pragma omp for schedule(static)
-        for (int k = first; k < last; k += kRodBatch)
-          project_bend_twist_batch(rods, k, std::min(kRodBatch, last - k), h);
+        for (int k = first; k < last; k += kChunk)
+          project_bend_twist_range(rods, k, std::min(last, k + kChunk), h);
       }
     }
     benchmark::ClobberMemory();

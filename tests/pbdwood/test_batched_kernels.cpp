@@ -168,6 +168,9 @@ TEST(RodBatch, EqualsTheScalarGaussSeidelKernels) {
   // zero (first_iteration), as the scalar copy's are.
   batched.rods.lambda_ss.setConstant(0.37);
   batched.rods.lambda_bt.setConstant(-0.21);
+  // The range kernels over whole colours (batches of 4 from each colour's start): lanes do not
+  // interact, so they must give the cycling-count batches' result bit for bit.
+  Model ranged = batched;
 
   const double dt = 1e-4;
   int batches_of[kRodBatch + 1] = {};
@@ -204,7 +207,17 @@ TEST(RodBatch, EqualsTheScalarGaussSeidelKernels) {
     });
     batched_sweep(rb.bt_colours,
                   [&](int k, int count) { project_bend_twist_batch(rb, k, count, dt, it == 0); });
+    RodSet& rr = ranged.rods;
+    for (std::size_t c = 0; c + 1 < rr.ss_colours.size(); ++c)
+      project_stretch_shear_range(rr, ranged.particles, rr.ss_colours[c], rr.ss_colours[c + 1], dt,
+                                  it == 0);
+    for (std::size_t c = 0; c + 1 < rr.bt_colours.size(); ++c)
+      project_bend_twist_range(rr, rr.bt_colours[c], rr.bt_colours[c + 1], dt, it == 0);
   }
+  EXPECT_EQ(ranged.particles.x, batched.particles.x);
+  EXPECT_EQ(quaternion_vectors(ranged.rods.edges.q), quaternion_vectors(batched.rods.edges.q));
+  EXPECT_EQ(ranged.rods.lambda_ss, batched.rods.lambda_ss);
+  EXPECT_EQ(ranged.rods.lambda_bt, batched.rods.lambda_bt);
   for (int count = 1; count <= kRodBatch; ++count) EXPECT_GT(batches_of[count], 0) << count;
 
   const Eigen::Matrix3Xd zero_ss = Eigen::Matrix3Xd::Zero(3, scalar.rods.lambda_ss.cols());
@@ -242,6 +255,7 @@ TEST(CouplingBatch, EqualsTheScalarKernel) {
   Model batched = scalar;
   const Model start = scalar;
   batched.rods.lambda_c.setConstant(0.5);  // stale; the first sweep takes them as zero
+  Model ranged = batched;  // the range kernel over whole colours, as for the rod kernels
   const double dt = 1e-4;
   int batches_of[kRodBatch + 1] = {};
   for (int it = 0; it < 2; ++it) {
@@ -264,7 +278,14 @@ TEST(CouplingBatch, EqualsTheScalarKernel) {
         want = want == 1 ? kRodBatch : want - 1;
       }
     }
+    RodSet& rr = ranged.rods;
+    for (std::size_t c = 0; c + 1 < rr.c_colours.size(); ++c)
+      project_orientation_coupling_range(rr, ranged.particles, rr.c_colours[c], rr.c_colours[c + 1],
+                                         dt, it == 0);
   }
+  EXPECT_EQ(quaternion_vectors(ranged.particles.q), quaternion_vectors(batched.particles.q));
+  EXPECT_EQ(quaternion_vectors(ranged.rods.edges.q), quaternion_vectors(batched.rods.edges.q));
+  EXPECT_EQ(ranged.rods.lambda_c, batched.rods.lambda_c);
   for (int count = 1; count <= kRodBatch; ++count) EXPECT_GT(batches_of[count], 0) << count;
   const Eigen::Matrix3Xd zero = Eigen::Matrix3Xd::Zero(3, scalar.rods.lambda_c.cols());
   const double dqp = relative_difference(quaternion_vectors(scalar.particles.q),

@@ -187,10 +187,8 @@ PBDWOOD_LANE V3 rotate(const Q4& q, const V3& v) {
   return v + q.w * uv + cross(q.vec(), uv);
 }
 
-}  // namespace
-
-PBDWOOD_KERNEL void project_stretch_shear_batch(RodSet& rods, Particles& p, int k0, int count,
-                                                double dt, bool first_iteration) {
+PBDWOOD_LANE void stretch_shear_lanes(RodSet& rods, Particles& p, int k0, int count, double dt,
+                                      bool first_iteration) {
   assert(count >= 1 && count <= kLanes);
   // Lanes past `count` repeat the last constraint (nothing written back).
   int k[kLanes], i0[kLanes], i1[kLanes], e[kLanes];
@@ -232,8 +230,8 @@ PBDWOOD_KERNEL void project_stretch_shear_batch(RodSet& rods, Particles& p, int 
   scatter_q(q_new, rods.edges.q, e, count);
 }
 
-PBDWOOD_KERNEL void project_bend_twist_batch(RodSet& rods, int k0, int count, double dt,
-                                             bool first_iteration) {
+PBDWOOD_LANE void bend_twist_lanes(RodSet& rods, int k0, int count, double dt,
+                                   bool first_iteration) {
   assert(count >= 1 && count <= kLanes);
   int k[kLanes], e0[kLanes], e1[kLanes];
   vd wq0, wq1;
@@ -270,8 +268,8 @@ PBDWOOD_KERNEL void project_bend_twist_batch(RodSet& rods, int k0, int count, do
   scatter_q(q1_new, rods.edges.q, e1, count);
 }
 
-PBDWOOD_KERNEL void project_orientation_coupling_batch(RodSet& rods, Particles& p, int k0,
-                                                       int count, double dt, bool first_iteration) {
+PBDWOOD_LANE void coupling_lanes(RodSet& rods, Particles& p, int k0, int count, double dt,
+                                 bool first_iteration) {
   assert(count >= 1 && count <= kLanes);
   int k[kLanes], ip[kLanes], e[kLanes];
   vd wp, we, compliance;
@@ -304,6 +302,36 @@ PBDWOOD_KERNEL void project_orientation_coupling_batch(RodSet& rods, Particles& 
   scatter_col(lambda, rods.lambda_c, k, count);
   scatter_q(qe_new, rods.edges.q, e, count);
   scatter_q(qp_new, p.q, ip, count);
+}
+
+}  // namespace
+
+PBDWOOD_KERNEL void project_stretch_shear_batch(RodSet& rods, Particles& p, int k0, int count,
+                                                double dt, bool first_iteration) {
+  stretch_shear_lanes(rods, p, k0, count, dt, first_iteration);
+}
+PBDWOOD_KERNEL void project_stretch_shear_range(RodSet& rods, Particles& p, int first, int last,
+                                                double dt, bool first_iteration) {
+  for (int k = first; k < last; k += kRodBatch)
+    stretch_shear_lanes(rods, p, k, std::min(kRodBatch, last - k), dt, first_iteration);
+}
+PBDWOOD_KERNEL void project_bend_twist_batch(RodSet& rods, int k0, int count, double dt,
+                                             bool first_iteration) {
+  bend_twist_lanes(rods, k0, count, dt, first_iteration);
+}
+PBDWOOD_KERNEL void project_bend_twist_range(RodSet& rods, int first, int last, double dt,
+                                             bool first_iteration) {
+  for (int k = first; k < last; k += kRodBatch)
+    bend_twist_lanes(rods, k, std::min(kRodBatch, last - k), dt, first_iteration);
+}
+PBDWOOD_KERNEL void project_orientation_coupling_batch(RodSet& rods, Particles& p, int k0,
+                                                       int count, double dt, bool first_iteration) {
+  coupling_lanes(rods, p, k0, count, dt, first_iteration);
+}
+PBDWOOD_KERNEL void project_orientation_coupling_range(RodSet& rods, Particles& p, int first,
+                                                       int last, double dt, bool first_iteration) {
+  for (int k = first; k < last; k += kRodBatch)
+    coupling_lanes(rods, p, k, std::min(kRodBatch, last - k), dt, first_iteration);
 }
 
 }  // namespace pbdwood

@@ -47,6 +47,16 @@ void project_bend_twist_batch(RodSet& rods, int k0, int count, double dt,
 /// inverse inertias from p.inv_inertia, multipliers in rods.lambda_c).
 void project_orientation_coupling_batch(RodSet& rods, Particles& p, int k0, int count, double dt,
                                         bool first_iteration = false);
+/// The batched kernels over rods.stretch_shear[first .. last) (likewise bend_twist, coupling) of
+/// one colour, in batches of kRodBatch from `first`, in one call: the same per-constraint
+/// arithmetic (bit for bit: lanes do not interact, so the partition into batches does not change
+/// any result), without a call and its set-up per batch.
+void project_stretch_shear_range(RodSet& rods, Particles& p, int first, int last, double dt,
+                                 bool first_iteration = false);
+void project_bend_twist_range(RodSet& rods, int first, int last, double dt,
+                              bool first_iteration = false);
+void project_orientation_coupling_range(RodSet& rods, Particles& p, int first, int last, double dt,
+                                        bool first_iteration = false);
 
 /// Orientation coupling of a particle and a rod edge relative to their rest configuration:
 ///   C = -theta,  theta = rotation vector from q_e to q_p r0,  E = 0.5 |C|^2 / alpha.

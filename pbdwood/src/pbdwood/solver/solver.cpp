@@ -120,6 +120,12 @@ void Solver::stabilise_edges() {
     edges.inv_inertia[e] = edges.fixed[e] ? 0.0 : 1.0 / (edges.inertia[e] + boost[e]);
 }
 
+namespace {
+/// Rod and coupling constraints per call of the range kernels: 16 batches, small enough to split
+/// a colour evenly over the threads, large enough to amortise a call.
+constexpr int kRodChunk = 16 * kRodBatch;
+}  // namespace
+
 void Solver::project(double h) {
   Particles& p = m_model.particles;
   RodSet& rods = m_model.rods;
@@ -157,25 +163,25 @@ void Solver::project(double h) {
       }
     } else {
       // Constraints of one colour in batches of kRodBatch, one per SIMD lane, fixed by the
-      // colour's start (the same on any thread count).
+      // colour's start (the same on any thread count), kRodChunk constraints per call.
       for (std::size_t c = 0; c + 1 < rods.ss_colours.size(); ++c) {
         const int first = rods.ss_colours[c], last = rods.ss_colours[c + 1];
 #pragma omp for schedule(static)
-        for (int k = first; k < last; k += kRodBatch)
-          project_stretch_shear_batch(rods, p, k, std::min(kRodBatch, last - k), h, it == 0);
+        for (int k = first; k < last; k += kRodChunk)
+          project_stretch_shear_range(rods, p, k, std::min(last, k + kRodChunk), h, it == 0);
       }
       for (std::size_t c = 0; c + 1 < rods.bt_colours.size(); ++c) {
         const int first = rods.bt_colours[c], last = rods.bt_colours[c + 1];
 #pragma omp for schedule(static)
-        for (int k = first; k < last; k += kRodBatch)
-          project_bend_twist_batch(rods, k, std::min(kRodBatch, last - k), h, it == 0);
+        for (int k = first; k < last; k += kRodChunk)
+          project_bend_twist_range(rods, k, std::min(last, k + kRodChunk), h, it == 0);
       }
     }  // Gauss-Seidel rods
     for (std::size_t c = 0; c + 1 < rods.c_colours.size(); ++c) {
       const int first = rods.c_colours[c], last = rods.c_colours[c + 1];
 #pragma omp for schedule(static)
-      for (int k = first; k < last; k += kRodBatch)
-        project_orientation_coupling_batch(rods, p, k, std::min(kRodBatch, last - k), h, it == 0);
+      for (int k = first; k < last; k += kRodChunk)
+        project_orientation_coupling_range(rods, p, k, std::min(last, k + kRodChunk), h, it == 0);
     }
     // Groups of one colour in batches of kGroupBatch, one per SIMD lane; the batches start at the
     // colour's first group whatever the thread count, so every group is computed alike on 1 or
