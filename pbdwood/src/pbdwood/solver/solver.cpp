@@ -15,7 +15,8 @@ namespace pbdwood {
 Solver::Solver(Model& model, Numerics numerics)
     : m_model(model),
       m_numerics(std::move(numerics)),
-      m_parallel(model.particles.size() >= kParallelThreshold) {
+      m_parallel(model.particles.size() >= kParallelThreshold),
+      m_rod_batches(plan_rod_direct_batches(model.rods)) {
   m_handle_constraints.reserve(m_model.handles.size());
   for (const Handle& hd : m_model.handles)
     m_handle_constraints.push_back(hd.kinematic() ? handle_constraints(m_model, hd)
@@ -119,15 +120,20 @@ void Solver::stabilise_edges() {
     edges.inv_inertia[e] = edges.fixed[e] ? 0.0 : 1.0 / (edges.inertia[e] + boost[e]);
 }
 
+namespace {
+/// Rod and coupling constraints per call of the range kernels: 16 batches, small enough to split
+/// a colour evenly over the threads, large enough to amortise a call.
+constexpr int kRodChunk = 16 * kRodBatch;
+}  // namespace
+
 void Solver::project(double h) {
   Particles& p = m_model.particles;
   RodSet& rods = m_model.rods;
   ShapeMatchingGroups& groups = m_model.groups;
   stabilise_edges();
-  rods.lambda_ss.setZero();
-  rods.lambda_bt.setZero();
-  rods.lambda_c.setZero();
-  // The group multipliers (6 doubles per member) are zeroed by the kernel in the first iteration.
+  // Every multiplier starts the substep at zero: the kernels take them as zero in the first
+  // iteration and overwrite them (stabilise_edges above has read the previous substep's), so no
+  // zeroing pass runs over them (10 MB of rod and 87 MB of group multipliers at 100 k particles).
   const int rot_it = m_numerics.rotation_iterations;
   const bool direct_rods = m_numerics.rod_solver == Numerics::RodSolver::direct;
   const GroundPlane ground = m_model.ground;
@@ -144,29 +150,38 @@ void Solver::project(double h) {
     }
     // Rods first: they carry the stiffest (longitudinal) part.
     if (direct_rods) {
-#pragma omp for schedule(dynamic, 4)
-      for (int r = 0; r < static_cast<int>(rods.rods.size()); ++r) solve_rod_direct(rods, r, p, h);
+      // Batches of kRodDirectBatch rods (one per SIMD lane), then any rod that does not fit the
+      // batched layout; rods share no degree of freedom, so the order and schedule do not
+      // change the result.
+      const int batches = static_cast<int>(m_rod_batches.batches.size());
+#pragma omp for schedule(dynamic, 1)
+      for (int t = 0; t < m_rod_batches.tasks(); ++t) {
+        if (t < batches)
+          solve_rods_direct_batch(rods, m_rod_batches.batches[t], p, h, it == 0);
+        else
+          solve_rod_direct(rods, m_rod_batches.scalar_rods[t - batches], p, h, it == 0);
+      }
     } else {
       // Constraints of one colour in batches of kRodBatch, one per SIMD lane, fixed by the
-      // colour's start (the same on any thread count).
+      // colour's start (the same on any thread count), kRodChunk constraints per call.
       for (std::size_t c = 0; c + 1 < rods.ss_colours.size(); ++c) {
         const int first = rods.ss_colours[c], last = rods.ss_colours[c + 1];
 #pragma omp for schedule(static)
-        for (int k = first; k < last; k += kRodBatch)
-          project_stretch_shear_batch(rods, p, k, std::min(kRodBatch, last - k), h);
+        for (int k = first; k < last; k += kRodChunk)
+          project_stretch_shear_range(rods, p, k, std::min(last, k + kRodChunk), h, it == 0);
       }
       for (std::size_t c = 0; c + 1 < rods.bt_colours.size(); ++c) {
         const int first = rods.bt_colours[c], last = rods.bt_colours[c + 1];
 #pragma omp for schedule(static)
-        for (int k = first; k < last; k += kRodBatch)
-          project_bend_twist_batch(rods, k, std::min(kRodBatch, last - k), h);
+        for (int k = first; k < last; k += kRodChunk)
+          project_bend_twist_range(rods, k, std::min(last, k + kRodChunk), h, it == 0);
       }
     }  // Gauss-Seidel rods
     for (std::size_t c = 0; c + 1 < rods.c_colours.size(); ++c) {
       const int first = rods.c_colours[c], last = rods.c_colours[c + 1];
 #pragma omp for schedule(static)
-      for (int k = first; k < last; k += kRodBatch)
-        project_orientation_coupling_batch(rods, p, k, std::min(kRodBatch, last - k), h);
+      for (int k = first; k < last; k += kRodChunk)
+        project_orientation_coupling_range(rods, p, k, std::min(last, k + kRodChunk), h, it == 0);
     }
     // Groups of one colour in batches of kGroupBatch, one per SIMD lane; the batches start at the
     // colour's first group whatever the thread count, so every group is computed alike on 1 or
@@ -234,9 +249,9 @@ void Solver::check_state() const {
   // Energy enters only through the loads and the initial state, so kinetic energy far above
   // that is an instability (PBD's failure mode at too large steps, PositionBasedDynamics PR #11).
   // The elastic energy is not bounded this way: an unconverged XPBD iterate leaves residuals
-  // whose energy at the physical compliance exceeds the work done, without being unstable.
-  const Energies e = energies();
-  const double total = e.kinetic;
+  // whose energy at the physical compliance exceeds the work done, without being unstable; so
+  // it is not computed here (a pass over every constraint, once per frame, for nothing).
+  const double total = kinetic_energy();
   const double bound = 2.0 * (m_energy_bound + std::max(0.0, m_external_work)) + 1e-9;
   if (total > bound) {
     int worst = 0;
@@ -252,21 +267,28 @@ void Solver::check_state() const {
   }
 }
 
-Energies Solver::energies() const {
+double Solver::kinetic_energy() const {
   const Particles& p = m_model.particles;
-  const RodSet& rods = m_model.rods;
-  const ShapeMatchingGroups& groups = m_model.groups;
-  Energies e;
-  double kin = 0, el = 0;
+  const RodEdges& edges = m_model.rods.edges;
+  double kin = 0;
   const int n = p.size();
 #pragma omp parallel for reduction(+ : kin) if (m_parallel)
   for (int i = 0; i < n; ++i) {
     if (p.inv_mass[i] > 0) kin += 0.5 * p.mass[i] * p.v.col(i).squaredNorm();
     if (p.inv_inertia[i] > 0) kin += 0.5 / p.inv_inertia[i] * p.omega.col(i).squaredNorm();
   }
-  for (int k = 0; k < rods.edges.size(); ++k)
-    if (!rods.edges.fixed[k])
-      kin += 0.5 * rods.edges.inertia[k] * rods.edges.omega.col(k).squaredNorm();
+  for (int k = 0; k < edges.size(); ++k)
+    if (!edges.fixed[k]) kin += 0.5 * edges.inertia[k] * edges.omega.col(k).squaredNorm();
+  return kin;
+}
+
+Energies Solver::energies() const {
+  const Particles& p = m_model.particles;
+  const RodSet& rods = m_model.rods;
+  const ShapeMatchingGroups& groups = m_model.groups;
+  Energies e;
+  const double kin = kinetic_energy();
+  double el = 0;
   for (const auto& s : rods.stretch_shear)
     el += stretch_shear_energy(p.x.col(s.p0), p.x.col(s.p1), rods.edges.q[s.edge], s.rest_length,
                                s.compliance);
