@@ -2,20 +2,26 @@
 // scenes/spruce-notched-3pb-gf90.json on its own mesh and refined twice (16, 32 and 64 cells
 // through the depth) must give the same peak load and the same dissipated energy to 5 %.
 //
-// The beam is the G_f90 test of Larsen & Gustafsson (1990): the grain runs through the depth, so
-// the crack grows from the notch along the grain and opens across it (mode I, G_f90). It rests
-// on line rollers at its ends and is loaded by a narrow punch at mid-span, and the support
-// corners are kept elastic (fem.elastic_regions) so that their point-load singularities do not
-// crush wood at a mesh-dependent load. The crack band (Bazant & Oh 1983) fixes the energy per
-// unit crack area whatever h, provided the damage localises in a band one cell wide: the span
-// has an odd number of cells at every level, mid-span is the centre of a cell column, the notch
-// removes that column, and the band above it is one column, not a symmetric pair.
+// The beam has the grain orientation of the G_f90 test of Larsen & Gustafsson (1990): the grain
+// runs through the depth, so the crack grows from the notch along the grain and opens across it
+// (mode I, G_f90). It rests on line rollers at its ends and is pushed down by a narrow punch at
+// mid-span. Three zones are kept elastic (fem.elastic_regions), standing in for a test rig's
+// steel: the support corners and a loading head 9.8 x 2.5 mm under the punch. Without the head,
+// the wood under the rigid punch crushes across the grain (f_c90) at its singular edges, which
+// depends on h and lowered the peak by 12 % on the scene's mesh. The run ends at 0.7 mm, with
+// the load down to two thirds of the peak and the crack just below the head. The crack band
+// (Bazant & Oh 1983) fixes the energy per unit crack area whatever h, provided the damage
+// localises in a band one cell wide: the span has an odd number of cells at every level, mid-span
+// is the centre of a cell column, the notch removes that column, and the band above it is one
+// column, not a symmetric pair (which would dissipate twice the energy).
 //
 // Why 5 % (Jirasek & Bauer 2012, Comput. Struct. 110-111): what remains mesh dependent is (a)
 // the notch width, one cell (a sharp crack in the limit), (b) the stress singularity at the
-// notch tip, which initiates damage earlier on a finer mesh, and (c) the elastic discretisation
-// error of Q1 around the band. All shrink with h. Measured (fem_reference/README.md): 8 cells
-// through the depth give a peak 14 % above the finer meshes, 16 and 32 cells agree to 1.4 %.
+// notch tip, which starts the damage earlier on a finer mesh, (c) the elastic discretisation
+// error of Q1 around the band, and (d) the head's width, which the non-nested meshes resolve to
+// within one cell. All shrink with h. Measured (fem_reference/README.md): the peak rises by
+// 2.5 % and then 1.6 % per refinement, D at 0.7 mm falls by 1.8 % per refinement both times.
+
 #include <deal.II/base/mpi.h>
 #include <gtest/gtest.h>
 
@@ -138,8 +144,8 @@ TEST(NotchedBeam, ElasticRollersCarryThePunchSymmetrically) {
   EXPECT_GT(F_clamped, F);
 }
 
-// Label sweep (~1 min): the scene's own mesh (16 cells through the depth) traces the peak and
-// the load drop after it. PBDWOOD_NOTCHED_SCENE, PBDWOOD_NOTCHED_REFINEMENT and
+// Label sweep (~10 s on 2 ranks): the scene's own mesh (16 cells through the depth) traces the peak
+// and the load drop after it. PBDWOOD_NOTCHED_SCENE, PBDWOOD_NOTCHED_REFINEMENT and
 // PBDWOOD_NOTCHED_ETA select another scene, mesh and viscosity for studies;
 // PBDWOOD_NOTCHED_CURVE=1 prints the progress and the load-deflection curve.
 TEST(NotchedBeamSweep, SceneMeshGoesPastThePeak) {
@@ -152,9 +158,9 @@ TEST(NotchedBeamSweep, SceneMeshGoesPastThePeak) {
   expect_past_peak(r);
 }
 
-// Label sweep, its own CTest entry (~30 min on 1 rank): the scene's mesh and two refinements.
-// Peak load and dissipated energy at the end of the run (0.8 mm, the load down to about half
-// the peak) of each mesh within 5 % of the finest (see the header for why 5 %).
+// Label sweep, its own CTest entry (~8 min on 2 ranks): the scene's mesh and two refinements.
+// Peak load and dissipated energy at the end of the run (0.7 mm) of each mesh within 5 % of the
+// finest (see the header for why 5 %).
 TEST(NotchedBeamObjectivity, PeakLoadAndDissipationAreMeshObjective) {
   const Notched r1 = run_notched(k_gf90_scene, 1), r2 = run_notched(k_gf90_scene, 2),
                 r4 = run_notched(k_gf90_scene, 4);
