@@ -290,3 +290,46 @@ TEST(Damage, ConsistentTangentWithCgIsRefused) {
     EXPECT_NE(std::string(e.what()).find("fem.tangent"), std::string::npos) << e.what();
   }
 }
+
+// fem.elastic_regions: a cell whose centre lies in a region never damages (the one element pulled
+// to 1.05 eps_f stays on E_R eps), and a region that holds no cell centre is refused, naming it.
+TEST(Damage, ElasticRegionKeepsItsCellsElastic) {
+  const wood::Material m = wood::material_preset("sitka-spruce");
+  const double ef = 2 * m.fracture.G_f90 / (m.strength.f_t90 * 0.01);
+  wood::Scene scene = fem_test::box_scene("one-element", {0.01, 0.01, 0.01});
+  scene.material = m;
+  scene.fibers = fem_test::fibers({0, 1, 0}, {1, 0, 0});  // R = x
+  ProblemSettings s;
+  s.degree = 1;
+  s.cells = {{1, 1, 1}};
+  s.load_steps = 4;
+  s.elastic_regions = {
+      wood::Box{Eigen::Vector3d(0.004, 0.004, 0.004), Eigen::Vector3d(0.006, 0.006, 0.006)}};
+  s.record_field_statistics = true;
+  const double a = 0.01, u = 1.05 * ef * a;
+  for (const double y : {0.0, a})
+    for (const double z : {0.0, a}) {
+      s.point_constraints.push_back({{0, y, z}, 0, 0});
+      s.point_constraints.push_back({{a, y, z}, 0, u});
+    }
+  s.point_constraints.push_back({{0, 0, 0}, 1, 0});
+  s.point_constraints.push_back({{0, 0, 0}, 2, 0});
+  s.point_constraints.push_back({{a, 0, 0}, 1, 0});
+  s.point_constraints.push_back({{a, 0, 0}, 2, 0});
+  s.point_constraints.push_back({{0, a, 0}, 2, 0});
+  {
+    OrthotropicProblem<3> problem(scene, s, MPI_COMM_WORLD);
+    const RunResult r = problem.run();
+    EXPECT_EQ(r.steps.back().max_damage, 0.0);
+    EXPECT_NEAR(r.steps.back().stats.mean_stress[0][0], m.elastic.E_R * 1.05 * ef,
+                1e-8 * m.elastic.E_R * ef);
+  }
+  s.elastic_regions.push_back(wood::Box{Eigen::Vector3d(1, 1, 1), Eigen::Vector3d(2, 2, 2)});
+  try {
+    OrthotropicProblem<3> problem(scene, s, MPI_COMM_WORLD);
+    problem.run();
+    FAIL() << "expected a SceneError";
+  } catch (const wood::SceneError& e) {
+    EXPECT_NE(std::string(e.what()).find("fem.elastic_regions[1]"), std::string::npos) << e.what();
+  }
+}

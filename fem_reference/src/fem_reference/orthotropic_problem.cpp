@@ -229,6 +229,7 @@ void OrthotropicProblem<dim>::setup_quadrature_point_history() {
   // Largest crack band widths of the damageable points, fibre (along L) and matrix (along R or
   // T), for the snap-back check below.
   double h_fibre_max = 0, h_matrix_max = 0;
+  std::vector<unsigned int> cells_in_region(m_settings.elastic_regions.size(), 0);
   // The rank-4 basis transformation is the costly part of this loop (~1e6 points at 1 M DoFs).
   // Fibre fields repeat their frame over whole regions (uniform in every scene so far), so the
   // stiffness of the last frame seen is reused whenever the frame is exactly the same.
@@ -241,9 +242,12 @@ void OrthotropicProblem<dim>::setup_quadrature_point_history() {
     m_qp_data.initialize(cell, m_quadrature.size());
     fe_values.reinit(cell);
     const Eigen::Vector3d centre = to_eigen(cell->center());
-    const bool damageable =
-        std::none_of(m_settings.elastic_regions.begin(), m_settings.elastic_regions.end(),
-                     [&](const wood::Box& box) { return inside(box, centre); });
+    bool damageable = true;
+    for (std::size_t k = 0; k < m_settings.elastic_regions.size(); ++k)
+      if (inside(m_settings.elastic_regions[k], centre)) {
+        damageable = false;
+        ++cells_in_region[k];
+      }
     auto data = m_qp_data.get_data(cell);
     for (unsigned int q = 0; q < m_quadrature.size(); ++q) {
       PointHistory& h = data[q]->committed;
@@ -285,6 +289,12 @@ void OrthotropicProblem<dim>::setup_quadrature_point_history() {
                            ": fibers.center: the arc's axis passes through a quadrature point of "
                            "the body, where the radial direction is undefined; move the axis off "
                            "the body");
+  // A region that holds no cell centre keeps nothing elastic: a typo, like a support that
+  // selects no node.
+  for (std::size_t k = 0; k < cells_in_region.size(); ++k)
+    if (Utilities::MPI::sum(cells_in_region[k], m_comm) == 0)
+      throw wood::SceneError(m_scene.file.string() + ": fem.elastic_regions[" + std::to_string(k) +
+                             "]: contains no cell centre of the mesh, so it keeps nothing elastic");
   h_fibre_max = Utilities::MPI::max(h_fibre_max, m_comm);
   h_matrix_max = Utilities::MPI::max(h_matrix_max, m_comm);
   if (m_model.damage) {
