@@ -6,6 +6,8 @@
 
 #include <cmath>
 #include <iostream>
+#include <string>
+#include <utility>
 #include <vector>
 
 #include "fem_reference/constitutive.hpp"
@@ -29,7 +31,7 @@ struct Uniaxial {
 /// or R), the strain at the last step is `strain_end`.
 Uniaxial uniaxial(bool along_L, double strain_end, unsigned int steps, bool consistent = false,
                   const Eigen::Vector3d& edges = Eigen::Vector3d::Constant(0.01),
-                  double viscosity_s = 0) {
+                  double viscosity_s = 0, std::vector<wood::Box> elastic_regions = {}) {
   const double a = edges.x(), b = edges.y(), c = edges.z();
   wood::Scene scene = fem_test::box_scene("one-element", {a, b, c});
   scene.material = wood::material_preset("sitka-spruce");
@@ -41,6 +43,7 @@ Uniaxial uniaxial(bool along_L, double strain_end, unsigned int steps, bool cons
   s.load_steps = steps;
   s.record_field_statistics = true;
   s.viscosity_s = viscosity_s;
+  s.elastic_regions = std::move(elastic_regions);
   if (consistent) {
     s.consistent_tangent = true;
     s.linear.preconditioner = "mumps";
@@ -59,6 +62,17 @@ Uniaxial uniaxial(bool along_L, double strain_end, unsigned int steps, bool cons
   s.point_constraints.push_back({C, 2, 0});
   OrthotropicProblem<3> problem(scene, s, MPI_COMM_WORLD);
   return {problem.run(), scene.material, edges};
+}
+
+/// `make_and_run` must throw a SceneError whose message names `key`.
+template <class F>
+void expect_scene_error(F make_and_run, const std::string& key) {
+  try {
+    make_and_run();
+    FAIL() << "expected a SceneError naming " << key;
+  } catch (const wood::SceneError& e) {
+    EXPECT_NE(std::string(e.what()).find(key), std::string::npos) << e.what();
+  }
 }
 
 /// Linear-softening law sigma(eps) of the crack band model (constitutive.hpp, item 4), with the
@@ -282,54 +296,30 @@ TEST(Damage, ConsistentTangentWithCgIsRefused) {
   s.cells = {{1, 1, 1}};
   s.consistent_tangent = true;
   s.linear.preconditioner = "gamg";
-  try {
-    OrthotropicProblem<3> problem(scene, s, MPI_COMM_WORLD);
-    problem.run();
-    FAIL() << "expected a SceneError";
-  } catch (const wood::SceneError& e) {
-    EXPECT_NE(std::string(e.what()).find("fem.tangent"), std::string::npos) << e.what();
-  }
+  expect_scene_error(
+      [&] {
+        OrthotropicProblem<3> problem(scene, s, MPI_COMM_WORLD);
+        problem.run();
+      },
+      "fem.tangent");
 }
 
 // fem.elastic_regions: a cell whose centre lies in a region never damages (the one element pulled
 // to 1.05 eps_f stays on E_R eps), and a region that holds no cell centre is refused, naming it.
 TEST(Damage, ElasticRegionKeepsItsCellsElastic) {
   const wood::Material m = wood::material_preset("sitka-spruce");
-  const double ef = 2 * m.fracture.G_f90 / (m.strength.f_t90 * 0.01);
-  wood::Scene scene = fem_test::box_scene("one-element", {0.01, 0.01, 0.01});
-  scene.material = m;
-  scene.fibers = fem_test::fibers({0, 1, 0}, {1, 0, 0});  // R = x
-  ProblemSettings s;
-  s.degree = 1;
-  s.cells = {{1, 1, 1}};
-  s.load_steps = 4;
-  s.elastic_regions = {
-      wood::Box{Eigen::Vector3d(0.004, 0.004, 0.004), Eigen::Vector3d(0.006, 0.006, 0.006)}};
-  s.record_field_statistics = true;
-  const double a = 0.01, u = 1.05 * ef * a;
-  for (const double y : {0.0, a})
-    for (const double z : {0.0, a}) {
-      s.point_constraints.push_back({{0, y, z}, 0, 0});
-      s.point_constraints.push_back({{a, y, z}, 0, u});
-    }
-  s.point_constraints.push_back({{0, 0, 0}, 1, 0});
-  s.point_constraints.push_back({{0, 0, 0}, 2, 0});
-  s.point_constraints.push_back({{a, 0, 0}, 1, 0});
-  s.point_constraints.push_back({{a, 0, 0}, 2, 0});
-  s.point_constraints.push_back({{0, a, 0}, 2, 0});
-  {
-    OrthotropicProblem<3> problem(scene, s, MPI_COMM_WORLD);
-    const RunResult r = problem.run();
-    EXPECT_EQ(r.steps.back().max_damage, 0.0);
-    EXPECT_NEAR(r.steps.back().stats.mean_stress[0][0], m.elastic.E_R * 1.05 * ef,
-                1e-8 * m.elastic.E_R * ef);
-  }
-  s.elastic_regions.push_back(wood::Box{Eigen::Vector3d(1, 1, 1), Eigen::Vector3d(2, 2, 2)});
-  try {
-    OrthotropicProblem<3> problem(scene, s, MPI_COMM_WORLD);
-    problem.run();
-    FAIL() << "expected a SceneError";
-  } catch (const wood::SceneError& e) {
-    EXPECT_NE(std::string(e.what()).find("fem.elastic_regions[1]"), std::string::npos) << e.what();
-  }
+  const double h = 0.01, ef = 2 * m.fracture.G_f90 / (m.strength.f_t90 * h);
+  const Eigen::Vector3d edges = Eigen::Vector3d::Constant(h);
+  const wood::Box around_centre{Eigen::Vector3d::Constant(0.4 * h),
+                                Eigen::Vector3d::Constant(0.6 * h)};
+  const Uniaxial r = uniaxial(false, 1.05 * ef, 4, false, edges, 0, {around_centre});
+  EXPECT_EQ(r.run.steps.back().max_damage, 0.0);
+  EXPECT_NEAR(r.run.steps.back().stats.mean_stress[0][0], m.elastic.E_R * 1.05 * ef,
+              1e-8 * m.elastic.E_R * ef);
+  const wood::Box outside{Eigen::Vector3d::Constant(1), Eigen::Vector3d::Constant(2)};
+  expect_scene_error(
+      [&] {
+        uniaxial(false, 1.05 * ef, 4, false, edges, 0, {around_centre, outside});
+      },
+      "fem.elastic_regions[1]");
 }

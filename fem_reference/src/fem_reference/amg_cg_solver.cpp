@@ -37,7 +37,10 @@ double AmgCgSolver::setup(dealii::PETScWrappers::MPI::SparseMatrix& A,
   MatSetBlockSize(mat, 3);
   PetscPopErrorHandler();
 
-  if (direct() && m_ksp != nullptr && m_factored == mat) {
+  Mat factored = nullptr;
+  if (direct() && m_ksp != nullptr)
+    check(KSPGetOperators(m_ksp, &factored, nullptr), "KSPGetOperators");
+  if (factored == mat) {
     // The same matrix object again (the next Newton iteration of the damage model): refactor the
     // new values and keep MUMPS's ordering and symbolic analysis, which PCSetUp redoes only when
     // the nonzero pattern has changed. The reuse flag is lifted for this one PCSetUp.
@@ -82,7 +85,6 @@ double AmgCgSolver::setup(dealii::PETScWrappers::MPI::SparseMatrix& A,
     check(KSPSetFromOptions(m_ksp), "KSPSetFromOptions");
     check(KSPSetUp(m_ksp), "KSPSetUp");
     check(PCSetUp(pc), "PCSetUp(lu)");
-    m_factored = mat;
     m_setup_s = timer.wall_time();
     return m_setup_s;
   }

@@ -60,6 +60,8 @@ class AmgCgSolver {
   bool is_set_up() const { return m_ksp != nullptr; }
   /// A direct (LU) solve: exact up to round-off, one "iteration".
   bool direct() const { return m_settings.preconditioner == "mumps"; }
+  /// Whether setup() uses its near-null space (GAMG only; the others ignore it).
+  bool uses_near_null_space() const { return m_settings.preconditioner == "gamg"; }
 
   /// Solves A x = b with x as initial guess, reusing the preconditioner of the last setup(); throws
   /// std::runtime_error if CG does not converge.
@@ -77,8 +79,6 @@ class AmgCgSolver {
   MPI_Comm m_comm;
   LinearSolverSettings m_settings;
   KSP m_ksp = nullptr;
-  /// The matrix the direct solver last factored (its symbolic analysis is reused for it).
-  Mat m_factored = nullptr;
   double m_setup_s = 0;
 };
 

@@ -102,11 +102,9 @@ ConstitutiveResponse secant_response(const DamageModel& model,
     const wood::FailureIndices F = wood::failure_indices(g.effective, model.strength);
     const std::array<double, 4> index{
         {F.fibre_tension, F.fibre_compression, F.matrix_tension, F.matrix_compression}};
-    if (trial.E_matrix == 0 && (index[matrix_tension] >= 1 || index[matrix_compression] >= 1)) {
-      const bool radial = std::abs(g.effective[wood::vR]) >= std::abs(g.effective[wood::vT]);
-      trial.E_matrix = radial ? model.E_R : model.E_T;
-      trial.h_matrix = radial ? committed.width[1] : committed.width[2];
-    }
+    if (trial.matrix_axis == 0 && (index[matrix_tension] >= 1 || index[matrix_compression] >= 1))
+      trial.matrix_axis =
+          std::abs(g.effective[wood::vR]) >= std::abs(g.effective[wood::vT]) ? 1 : 2;
     std::array<double, 4> d_new = committed.d;
     for (int m = 0; m < 4; ++m) {
       trial.kappa[m] = std::max(committed.kappa[m], std::sqrt(std::max(index[m], 0.0)));
@@ -116,8 +114,9 @@ ConstitutiveResponse secant_response(const DamageModel& model,
       const double f = fibre ? (compression ? model.strength.f_c0 : model.strength.f_t0)
                              : (compression ? model.strength.f_c90 : model.strength.f_t90);
       const double G = fibre ? model.energy.G_f0 : model.energy.G_f90;
-      const double E = fibre ? model.E_L : trial.E_matrix;
-      const double h = fibre ? committed.width[0] : trial.h_matrix;
+      const int axis = fibre ? 0 : trial.matrix_axis;
+      const double E = fibre ? model.E_L : (axis == 1 ? model.E_R : model.E_T);
+      const double h = committed.width[static_cast<std::size_t>(axis)];
       const double d_rate_free = damage_of_kappa(trial.kappa[m], crack_band_ratio(G, E, f, h),
                                                  model.plateau_ratio, compression);
       // 5. Duvaut-Lions (Lapczyk & Hurtado 2007, eq. 22), backward Euler over the step.

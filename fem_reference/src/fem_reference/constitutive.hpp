@@ -109,15 +109,15 @@ struct PointHistory {
   /// stress at initiation) for the matrix modes. Volume^(1/3) would be the width only for cubes:
   /// in a slice one cell thick it counts the thickness into the band.
   std::array<double, 3> width{{0, 0, 0}};
-  /// Crack band width of the matrix modes, fixed at initiation with E_matrix; 0 until then.
-  double h_matrix = 0;
+
   /// false: the point stays linear elastic whatever its stress (scene fem.elastic_regions).
   bool damageable = true;
   std::array<double, 4> kappa{{0, 0, 0, 0}};  ///< max equivalent stretch per mode [-]
   std::array<double, 4> d{{0, 0, 0, 0}};      ///< damage per mode (after viscous regularisation)
-  /// Modulus of the matrix modes, fixed at initiation from the dominant transverse stress
-  /// (E_R or E_T); 0 until then.
-  double E_matrix = 0;
+  /// Material axis of the matrix modes (1 = R, 2 = T), fixed at initiation from the dominant
+  /// transverse stress; it selects their modulus (E_R or E_T) and their crack band width (width
+  /// along R or T). 0 until then.
+  int matrix_axis = 0;
   /// Mode with the largest index >= 1 at the last evaluation, -1 = none.
   int failed_mode = -1;
   bool damaged() const { return d[0] > 0 || d[1] > 0 || d[2] > 0 || d[3] > 0; }

@@ -806,7 +806,9 @@ bool OrthotropicProblem<dim>::solve_load_step(const unsigned int step, const dou
     if (m_matrix_free) {
       if (!m_mf_solver.is_set_up()) setup_matrix_free();
     } else if (!m_solver.is_set_up() || m_any_damage) {
-      m_result.amg_setup_s += m_solver.setup(m_system_matrix, rigid_body_modes());
+      if (m_near_null_space.empty() && m_solver.uses_near_null_space())
+        m_near_null_space = rigid_body_modes();
+      m_result.amg_setup_s += m_solver.setup(m_system_matrix, m_near_null_space);
     }
     PETScWrappers::MPI::Vector du(m_locally_owned, m_comm);
     // Predictor: the first increment of a step starts CG from the previous step's increment,

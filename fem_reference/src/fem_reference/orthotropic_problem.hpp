@@ -194,6 +194,8 @@ class OrthotropicProblem {
   dealii::PETScWrappers::MPI::Vector m_ghosted;             // owned + ghosts, = m_solution
   dealii::PETScWrappers::MPI::Vector m_system_rhs;          // owned
   dealii::PETScWrappers::MPI::Vector m_previous_increment;  // solution change of the last step
+  /// Rigid-body modes for GAMG, computed at its first set-up (the mesh is fixed within a run).
+  std::vector<dealii::PETScWrappers::MPI::Vector> m_near_null_space;
   AmgCgSolver m_solver;
   /// fem.linear_solver "matrix_free": never assembles the matrix (m_system_matrix stays empty).
   bool m_matrix_free = false;
