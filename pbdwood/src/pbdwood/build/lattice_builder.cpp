@@ -66,19 +66,40 @@ void build_groups(Model& model, const Eigen::Matrix3Xi& index) {
         }
   }
 
-  // Colour groups by shared particles, then store them colour after colour.
-  const auto colours = greedy_colouring(n, n, [&](int g, std::vector<int>& out) {
-    out.insert(out.end(), member_lists[g].begin(), member_lists[g].end());
-  });
+  // Colour groups by shared particles, then store them colour after colour. Two groups share a
+  // member only if their centres are at most 2 cells apart along every axis, so the 27 classes
+  // of (i, j, k) mod 3 are conflict-free colours of the lattice; visiting the groups class by
+  // class lets the greedy colouring find them: 27 colours of equal size, where index order gave
+  // 30-36 colours with a tail of a few groups each (a barrier each, with nothing to share out
+  // between threads).
+  std::vector<int> visit(n);
+  for (int i = 0; i < n; ++i) visit[i] = i;
+  auto lattice_class = [&](int i) {
+    auto mod3 = [](int v) { return ((v % 3) + 3) % 3; };
+    return 9 * mod3(index(0, i)) + 3 * mod3(index(1, i)) + mod3(index(2, i));
+  };
+  std::stable_sort(visit.begin(), visit.end(),
+                   [&](int a, int b) { return lattice_class(a) < lattice_class(b); });
+  const auto colours = greedy_colouring(
+      n, n,
+      [&](int g, std::vector<int>& out) {
+        out.insert(out.end(), member_lists[g].begin(), member_lists[g].end());
+      },
+      visit);
   std::vector<int> order;
   colour_order(colours, order, G.colour_offsets);
-  // Within a colour the order is free (no shared particle); largest groups first, so that the
-  // batched kernel's batches of kGroupBatch consecutive groups pad few dummy members (a batch
-  // costs as much as its largest group).
+  // Within a colour the groups stay in particle index order (the lattice's major axis), so that
+  // the static schedule gives each thread the same slab of the body in every colour: a thread
+  // then mostly reads what it wrote itself. Two threads on interleaved groups spent 3 times as
+  // long per batch as one (each member's cache lines moved between the cores at every colour).
+  // Only within runs of kSortRun groups, largest groups first, so that the batched kernel's
+  // batches of consecutive groups pad few dummy members (a batch costs as much as its largest).
+  constexpr int kSortRun = 16;
   for (std::size_t c = 0; c + 1 < G.colour_offsets.size(); ++c)
-    std::stable_sort(order.begin() + G.colour_offsets[c], order.begin() + G.colour_offsets[c + 1],
-                     [&](int a, int b) { return member_lists[a].size() > member_lists[b].size(); });
-
+    for (int b = G.colour_offsets[c]; b < G.colour_offsets[c + 1]; b += kSortRun)
+      std::stable_sort(
+          order.begin() + b, order.begin() + std::min(b + kSortRun, G.colour_offsets[c + 1]),
+          [&](int u, int v) { return member_lists[u].size() > member_lists[v].size(); });
   G.offsets.assign(1, 0);
   G.members.clear();
   G.centre.clear();
