@@ -13,6 +13,7 @@
 
 #include "pbdwood/build/lattice_builder.hpp"
 #include "pbdwood/constraints/cosserat.hpp"
+#include "pbdwood/constraints/kernel_dispatch.hpp"
 #include "pbdwood/constraints/rod_direct_solver.hpp"
 #include "pbdwood/constraints/shape_matching.hpp"
 #include "pbdwood/solver/solver.hpp"
@@ -67,10 +68,16 @@ void BM_ShapeMatchingGroups(benchmark::State& state) {
       double(state.iterations()) * G.member_count(), benchmark::Counter::kIsRate);
 }
 
-/// The same sweep through the batched kernel (kGroupBatch groups per call, one per SIMD lane), as
-/// the solver runs it.
+/// The same sweep through the batched kernel, as the solver runs it with range(2) = kGroupBatch
+/// groups per call (one per SIMD lane); range(2) = 8 is the AVX-512 variant the solver does not
+/// use (shape_matching.hpp says why).
 void BM_ShapeMatchingGroupsBatched(benchmark::State& state) {
   set_threads(state);
+  const int lanes = static_cast<int>(state.range(2));
+  if (lanes == kWideGroupBatch && !wide_kernels_supported()) {
+    state.SkipWithError("this CPU has no AVX-512 (x86-64-v4): 8-lane kernel not available");
+    return;
+  }
   Numerics n;
   Model m = beam(static_cast<int>(state.range(0)), n);
   ShapeMatchingGroups& G = m.groups;
@@ -80,9 +87,9 @@ void BM_ShapeMatchingGroupsBatched(benchmark::State& state) {
     for (std::size_t c = 0; c + 1 < G.colour_offsets.size(); ++c) {
       const int first = G.colour_offsets[c], last = G.colour_offsets[c + 1];
 #pragma omp for schedule(static)
-      for (int g = first; g < last; g += kGroupBatch)
-        project_shape_matching_batch(G, g, std::min(kGroupBatch, last - g), m.particles, h,
-                                     n.rotation_iterations);
+      for (int g = first; g < last; g += lanes)
+        project_shape_matching_batch(G, g, std::min(lanes, last - g), m.particles, h,
+                                     n.rotation_iterations, false, lanes);
     }
     benchmark::ClobberMemory();
   }
@@ -92,7 +99,7 @@ void BM_ShapeMatchingGroupsBatched(benchmark::State& state) {
       double(state.iterations()) * G.member_count(), benchmark::Counter::kIsRate);
   int batches = 0;  // calls per sweep (colour tails make some batches partial)
   for (std::size_t c = 0; c + 1 < G.colour_offsets.size(); ++c)
-    batches += (G.colour_offsets[c + 1] - G.colour_offsets[c] + kGroupBatch - 1) / kGroupBatch;
+    batches += (G.colour_offsets[c + 1] - G.colour_offsets[c] + lanes - 1) / lanes;
   state.counters["groups_per_call"] = double(G.size()) / batches;
 }
 
@@ -258,6 +265,14 @@ void group_sizes(benchmark::internal::Benchmark* b) {
   b->UseRealTime()->Unit(benchmark::kMillisecond);
 }
 
+/// group_sizes with the batched kernel's two widths.
+void batched_group_sizes(benchmark::internal::Benchmark* b) {
+  for (int lanes : {4, 8})
+    for (int n : {1000, 10000})
+      for (int threads : {1, 2}) b->Args({n, threads, lanes});
+  b->UseRealTime()->Unit(benchmark::kMillisecond);
+}
+
 void substep_sizes(benchmark::internal::Benchmark* b) {
   for (int n : {1000, 10000, 100000})
     for (int threads : {1, 2}) b->Args({n, threads});
@@ -265,7 +280,7 @@ void substep_sizes(benchmark::internal::Benchmark* b) {
 }
 
 BENCHMARK(BM_ShapeMatchingGroups)->Apply(group_sizes);
-BENCHMARK(BM_ShapeMatchingGroupsBatched)->Apply(group_sizes);
+BENCHMARK(BM_ShapeMatchingGroupsBatched)->Apply(batched_group_sizes);
 BENCHMARK(BM_RodSegmentsDirect)->Apply(sizes);
 BENCHMARK(BM_RodSegmentsDirectBatched)->Apply(sizes);
 BENCHMARK(BM_RodSegmentsGaussSeidel)->Apply(sizes);

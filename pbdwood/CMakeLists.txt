@@ -8,6 +8,7 @@ target_sources(pbdwood_core PRIVATE
   src/pbdwood/model/particles.cpp
   src/pbdwood/model/rods.cpp
   src/pbdwood/constraints/shape_matching.cpp
+  src/pbdwood/constraints/shape_matching_batch.cpp
   src/pbdwood/constraints/cosserat.cpp
   src/pbdwood/constraints/rod_direct_solver.cpp
   src/pbdwood/build/colouring.cpp
@@ -23,6 +24,7 @@ target_sources(pbdwood_core PRIVATE
 # lane helpers are all inlined, so no vector crosses a call (the note is about calls only).
 set_source_files_properties(
   src/pbdwood/constraints/shape_matching.cpp
+  src/pbdwood/constraints/shape_matching_batch.cpp
   src/pbdwood/constraints/cosserat.cpp
   src/pbdwood/constraints/rod_direct_solver.cpp
   PROPERTIES COMPILE_OPTIONS "-fno-math-errno;-Wno-psabi")

@@ -9,6 +9,7 @@
 
 #include "pbdwood/build/lattice_builder.hpp"
 #include "pbdwood/constraints/cosserat.hpp"
+#include "pbdwood/constraints/kernel_dispatch.hpp"
 #include "pbdwood/constraints/rod_direct_solver.hpp"
 #include "pbdwood/constraints/shape_matching.hpp"
 #include "pbdwood/model/quaternion.hpp"
@@ -20,13 +21,13 @@ namespace {
 using Eigen::Quaterniond;
 using Eigen::Vector3d;
 
-/// A jittered 8 x 4 x 4 lattice of spruce, clamped at x <= 0.01 (two layers of kinematic
-/// particles, so groups near the clamp mix kinematic and free members), displaced by up to 10 %
-/// of the spacing and with orientations turned by up to 0.05 rad at random: every goal is
-/// violated and every group has a different rotation.
-Model deformed_lattice() {
+/// A jittered lattice of spruce (8 x 4 x 4 cells unless `size` says otherwise), clamped at
+/// x <= 0.01 (two layers of kinematic particles, so groups near the clamp mix kinematic and free
+/// members), displaced by up to 10 % of the spacing and with orientations turned by up to
+/// 0.05 rad at random: every goal is violated and every group has a different rotation.
+Model deformed_lattice(const char* size = "[0.08, 0.04, 0.04]") {
   const wood::Scene scene = test::beam_scene(
-      "[0.08, 0.04, 0.04]",
+      size,
       R"("supports": [{"name": "root", "type": "clamp", "box": [[-1, -1, -1], [0.01, 1, 1]]}],
          "end_time_s": 1)");
   Numerics n;
@@ -65,18 +66,20 @@ Eigen::Matrix3Xd quaternion_vectors(const std::vector<Quaterniond>& q) {
 
 // Two iterations (the first zeroes the multipliers, the second starts from them) of every colour,
 // scalar group by group against batches. The batches of each colour run through the counts
-// 4, 3, 2, 1 in turn, so partial batches (a colour's tail, padded with repeated lanes that write
-// nothing) are exercised whatever the colour sizes; any partition of a colour is valid since its
-// groups share no particle. Groups of a batch differ in size (boundary groups have fewer than 19
-// members), so the zero-mass dummy members are exercised too.
+// lanes, lanes - 1, ..., 1 in turn (for the 4-lane and, on CPUs with AVX-512, the 8-lane kernel),
+// so partial batches (a colour's tail, padded with repeated lanes that write nothing) are exercised
+// whatever the colour sizes; any partition of a colour is valid since its groups share no particle.
+// Groups of a batch differ in size (boundary groups have fewer than 19 members), so the zero-mass
+// dummy members are exercised too.
 //
 // Tolerance 1e-12 relative to the change: the two evaluate the same expressions with different
 // contraction into FMAs and a reciprocal in place of a division in the normalisations; each
 // differs by a few ulps, i.e. ~1e-16 of the values, and the positions carry ~1e-2 m against
 // corrections of ~1e-4 m, so the expected difference is ~1e-16 x 1e2 x (error growth over two
 // rotation-extraction sweeps and two iterations, O(10)) ~ 1e-13 of the correction.
-TEST(ShapeMatchingBatch, EqualsTheScalarKernelOnADeformedJitteredLattice) {
-  Model scalar = deformed_lattice();
+void expect_batches_equal_the_scalar_kernel(int lanes) {
+  // 16 x 6 x 6 cells: 27 colours of about 21 groups, so that batches of every count up to 8 occur.
+  Model scalar = deformed_lattice("[0.16, 0.06, 0.06]");
   Model batched = scalar;
   const Model start = scalar;
   const ShapeMatchingGroups& G = scalar.groups;
@@ -99,25 +102,25 @@ TEST(ShapeMatchingBatch, EqualsTheScalarKernelOnADeformedJitteredLattice) {
 
   const double dt = 1e-4;
   const int rotation_iterations = 2;
-  int batches_of[kGroupBatch + 1] = {};
+  int batches_of[kWideGroupBatch + 1] = {};
+  int want = lanes;  // cycles through lanes, ..., 1 across the colours
   for (int it = 0; it < 2; ++it) {
     for (std::size_t c = 0; c + 1 < G.colour_offsets.size(); ++c) {
       const int first = G.colour_offsets[c], last = G.colour_offsets[c + 1];
       for (int g = first; g < last; ++g)
         project_shape_matching_group(scalar.groups, g, scalar.particles, dt, rotation_iterations,
                                      it == 0);
-      int want = kGroupBatch;
       for (int g = first; g < last;) {
         const int count = std::min(want, last - g);
         project_shape_matching_batch(batched.groups, g, count, batched.particles, dt,
-                                     rotation_iterations, it == 0);
+                                     rotation_iterations, it == 0, lanes);
         ++batches_of[count];
         g += count;
-        want = want == 1 ? kGroupBatch : want - 1;
+        want = want == 1 ? lanes : want - 1;
       }
     }
   }
-  for (int count = 1; count <= kGroupBatch; ++count) EXPECT_GT(batches_of[count], 0) << count;
+  for (int count = 1; count <= lanes; ++count) EXPECT_GT(batches_of[count], 0) << count;
 
   const Particles &a = scalar.particles, &b = batched.particles;
   const Eigen::Matrix3Xd zero = Eigen::Matrix3Xd::Zero(3, G.member_count());
@@ -129,8 +132,9 @@ TEST(ShapeMatchingBatch, EqualsTheScalarKernelOnADeformedJitteredLattice) {
                                           quaternion_vectors(start.groups.rotation));
   const double dlx = relative_difference(scalar.groups.lambda_x, batched.groups.lambda_x, zero);
   const double dlq = relative_difference(scalar.groups.lambda_q, batched.groups.lambda_q, zero);
-  std::cout << "[ figure ] batched - scalar, relative to the change: x " << dx << ", q " << dq
-            << ", group rotations " << drot << ", lambda_x " << dlx << ", lambda_q " << dlq << "\n";
+  std::cout << "[ figure ] " << lanes << " lanes: batched - scalar, relative to the change: x "
+            << dx << ", q " << dq << ", group rotations " << drot << ", lambda_x " << dlx
+            << ", lambda_q " << dlq << "\n";
   EXPECT_LT(dx, 1e-12);
   EXPECT_LT(dq, 1e-12);
   EXPECT_LT(drot, 1e-12);
@@ -142,6 +146,15 @@ TEST(ShapeMatchingBatch, EqualsTheScalarKernelOnADeformedJitteredLattice) {
       EXPECT_EQ((b.x.col(i) - start.particles.x.col(i)).norm(), 0.0);
     }
   }
+}
+
+TEST(ShapeMatchingBatch, EqualsTheScalarKernelOnADeformedJitteredLattice) {
+  expect_batches_equal_the_scalar_kernel(kGroupBatch);
+}
+
+TEST(ShapeMatchingBatch, WideKernelEqualsTheScalarKernel) {
+  if (!wide_kernels_supported()) GTEST_SKIP() << "this CPU has no AVX-512: no 8-lane kernel";
+  expect_batches_equal_the_scalar_kernel(kWideGroupBatch);
 }
 
 // The Gauss-Seidel rod kernels: every stretch-shear colour, then every bend-twist colour, twice

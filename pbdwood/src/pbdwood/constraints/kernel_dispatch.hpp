@@ -12,3 +12,27 @@
 #else
 #define PBDWOOD_KERNEL
 #endif
+
+// Kernels with 8 lanes of doubles (one AVX-512 register) are compiled for x86-64-v4 (GCC's
+// target attribute) and called only where wide_kernels_supported() says the CPU has it; the
+// caller then uses batches of 8 constraints instead of 4.
+#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && \
+    !defined(PBDWOOD_NO_KERNEL_CLONES)
+#define PBDWOOD_WIDE_KERNEL __attribute__((target("arch=x86-64-v4")))
+#elif defined(__AVX512F__) && defined(__AVX512DQ__) && defined(__AVX512VL__)
+#define PBDWOOD_WIDE_KERNEL
+#endif
+
+namespace pbdwood {
+/// Whether this CPU runs the PBDWOOD_WIDE_KERNEL functions (x86-64-v4: AVX-512 F, BW, CD, DQ, VL).
+inline bool wide_kernels_supported() {
+#if defined(PBDWOOD_WIDE_KERNEL) && defined(__GNUC__) && !defined(__clang__) && \
+    defined(__x86_64__) && !defined(PBDWOOD_NO_KERNEL_CLONES)
+  return __builtin_cpu_supports("x86-64-v4");
+#elif defined(PBDWOOD_WIDE_KERNEL)
+  return true;  // compiled for it
+#else
+  return false;
+#endif
+}
+}  // namespace pbdwood

@@ -1,79 +1,233 @@
 #pragma once
-// Lane-parallel arithmetic for kernels that project kLanes = 4 constraints of one colour at once
-// (one constraint per lane; a colour's constraints share no degree of freedom, so a batch of them
-// is conflict-free). The lane type is a GCC vector extension of 4 doubles (GCC manual, "Using
-// Vector Instructions through Built-in Functions"): the x86-64-v3 clone of a kernel
-// (kernel_dispatch.hpp) computes on one AVX2 register per value, the baseline clone on two SSE2
-// registers. Generic vectors rather than <experimental/simd> because the latter picks its
-// register width from the compile-time target macros, which target_clones does not change: the
-// AVX2 clone would still get the SSE2 layout. Every helper is always inlined into the kernel
-// (and so into each clone); nothing here crosses a function-call boundary, which is why the
-// psABI note about passing 32-byte vectors without AVX does not apply and is silenced.
+// Lane-parallel arithmetic for kernels that project W constraints of one colour at once (one
+// constraint per lane; a colour's constraints share no degree of freedom, so a batch of them is
+// conflict-free). A lane vector is a GCC vector extension of W doubles (GCC manual, "Using Vector
+// Instructions through Built-in Functions"): W = 4 is one AVX2 register in the x86-64-v3 clone of
+// a kernel (kernel_dispatch.hpp) and two SSE2 registers in the baseline clone; W = 8 is one
+// AVX-512 register in an x86-64-v4 kernel. Generic vectors rather than <experimental/simd>
+// because the latter picks its register width from the compile-time target macros, which
+// target_clones does not change: the AVX2 clone would still get the SSE2 layout. Every helper is
+// always inlined into the kernel (and so into each clone); nothing here crosses a function-call
+// boundary, which is why the psABI note about passing 32- and 64-byte vectors without AVX does
+// not apply and is silenced.
+//
+// Everything is a template on the lane vector V (vec<4> or vec<8>); the names vd, V3, M3, Q4,
+// splat(s) and zero3() are the 4-lane ones, which the rod kernels use.
 //
 // The helpers repeat Eigen's formulas term for term (Quaternion::toRotationMatrix, the quaternion
 // product, normalize), so that a lane computes what the scalar kernel computes, up to FMA
 // contraction and rounding.
 #include <cmath>
+#include <cstring>
+#include <type_traits>
 
 #pragma GCC diagnostic push
 #pragma GCC diagnostic ignored "-Wpsabi"
 
 namespace pbdwood::lanes {
 
+template <int W>
+struct lane_vector;
+template <>
+struct lane_vector<4> {
+  typedef double type __attribute__((vector_size(4 * sizeof(double))));
+};
+template <>
+struct lane_vector<8> {
+  typedef double type __attribute__((vector_size(8 * sizeof(double))));
+};
+/// W doubles, one per lane.
+template <int W>
+using vec = typename lane_vector<W>::type;
+
+template <class V>
+concept LaneVector = std::is_same_v<V, vec<4>> || std::is_same_v<V, vec<8>>;
+/// Number of lanes of V.
+template <LaneVector V>
+inline constexpr int width = sizeof(V) / sizeof(double);
+
 inline constexpr int kLanes = 4;
-using vd = double __attribute__((vector_size(kLanes * sizeof(double))));
+using vd = vec<kLanes>;
 
 #define PBDWOOD_LANE [[gnu::always_inline]] inline
 
-PBDWOOD_LANE vd splat(double s) { return vd{s, s, s, s}; }
+template <LaneVector V>
+PBDWOOD_LANE V splat(double s) {
+  return V{} + s;
+}
+PBDWOOD_LANE vd splat(double s) { return splat<vd>(s); }
 /// Lane-wise square root (vsqrtpd; needs -fno-math-errno on the calling file to vectorise).
-PBDWOOD_LANE vd sqrt(const vd& a) {
-  vd r;
-  for (int l = 0; l < kLanes; ++l) r[l] = std::sqrt(a[l]);
+template <LaneVector V>
+PBDWOOD_LANE V sqrt(const V& a) {
+  V r;
+  for (int l = 0; l < width<V>; ++l) r[l] = std::sqrt(a[l]);
   return r;
 }
 /// Lane-wise choice: where `take_a` is non-zero (a comparison result), a, else b.
-template <class Mask>
-PBDWOOD_LANE vd select(const Mask& take_a, const vd& a, const vd& b) {
+template <class Mask, LaneVector V>
+PBDWOOD_LANE V select(const Mask& take_a, const V& a, const V& b) {
   return take_a ? a : b;
 }
-PBDWOOD_LANE vd abs(const vd& a) { return a < 0.0 ? -a : a; }
+template <LaneVector V>
+PBDWOOD_LANE V abs(const V& a) {
+  return a < 0.0 ? -a : a;
+}
+namespace detail {
+using vec2 = double __attribute__((vector_size(2 * sizeof(double))));
+using mask4 = long long __attribute__((vector_size(4 * sizeof(long long))));
+/// In-place 4x4 transpose: on entry r[l] is row l, on exit r[k][l] is the old r[l][k]
+/// (unpacklo/hi within 128-bit halves, then a swap of halves: 8 shuffles).
+PBDWOOD_LANE void transpose4(vd (&r)[4]) {
+  const vd t0 = __builtin_shuffle(r[0], r[1], mask4{0, 4, 2, 6});  // a0 b0 a2 b2
+  const vd t1 = __builtin_shuffle(r[0], r[1], mask4{1, 5, 3, 7});  // a1 b1 a3 b3
+  const vd t2 = __builtin_shuffle(r[2], r[3], mask4{0, 4, 2, 6});  // c0 d0 c2 d2
+  const vd t3 = __builtin_shuffle(r[2], r[3], mask4{1, 5, 3, 7});  // c1 d1 c3 d3
+  r[0] = __builtin_shuffle(t0, t2, mask4{0, 1, 4, 5});
+  r[1] = __builtin_shuffle(t1, t3, mask4{0, 1, 4, 5});
+  r[2] = __builtin_shuffle(t0, t2, mask4{2, 3, 6, 7});
+  r[3] = __builtin_shuffle(t1, t3, mask4{2, 3, 6, 7});
+}
+/// Row of N = 3 or 4 doubles at a as 4 doubles (the fourth a copy of the third when N = 3, so
+/// nothing past the row is read).
+template <int N>
+PBDWOOD_LANE vd load_row(const double* a) {
+  if constexpr (N == 4) {
+    vd r;
+    std::memcpy(&r, a, sizeof r);
+    return r;
+  } else {
+    vec2 lo;
+    std::memcpy(&lo, a, sizeof lo);
+    const vec2 hi = {a[2], a[2]};
+    return __builtin_shufflevector(lo, hi, 0, 1, 2, 3);
+  }
+}
+template <int N>
+PBDWOOD_LANE void store_row(const vd& r, double* a) {
+  if constexpr (N == 4) {
+    std::memcpy(a, &r, sizeof r);
+  } else {
+    const vec2 lo = __builtin_shufflevector(r, r, 0, 1);
+    std::memcpy(a, &lo, sizeof lo);
+    a[2] = r[2];
+  }
+}
+}  // namespace detail
 
-struct V3 {
-  vd x, y, z;
+namespace detail {
+/// Rows a[h .. h + 3] as the first N columns of their 4x4 transpose.
+template <int N>
+PBDWOOD_LANE void load_block(const double* const* a, vd (&col)[4]) {
+  col[0] = load_row<N>(a[0]), col[1] = load_row<N>(a[1]), col[2] = load_row<N>(a[2]);
+  col[3] = load_row<N>(a[3]);
+  transpose4(col);
+}
+/// The inverse of load_block, for the rows with store[l] only.
+template <int N>
+PBDWOOD_LANE void store_block(vd (&col)[4], double* const* a, const bool* store) {
+  transpose4(col);
+  for (int l = 0; l < 4; ++l)
+    if (store[l]) store_row<N>(col[l], a[l]);
+}
+}  // namespace detail
+
+/// Gathers rows of N = 3 or 4 doubles (a 3-vector, a quaternion's coefficients), row a[l] into
+/// lane l: col[k][l] = a[l][k]. Four row loads and a 4x4 transpose per 4 lanes, where element
+/// inserts would take 4 N loads and as many inserts.
+template <int N, LaneVector V>
+PBDWOOD_LANE void load_columns(const double* const (&a)[width<V>], V (&col)[N]) {
+  vd lo[4];
+  detail::load_block<N>(a, lo);
+  if constexpr (width<V> == 4) {
+    for (int k = 0; k < N; ++k) col[k] = lo[k];
+  } else {
+    vd hi[4];
+    detail::load_block<N>(a + 4, hi);
+    for (int k = 0; k < N; ++k)
+      col[k] = __builtin_shufflevector(lo[k], hi[k], 0, 1, 2, 3, 4, 5, 6, 7);
+  }
+}
+/// The inverse of load_columns, for the lanes l with store[l] only.
+template <int N, LaneVector V>
+PBDWOOD_LANE void store_columns(const V (&col)[N], double* const (&a)[width<V>],
+                                const bool (&store)[width<V>]) {
+  vd lo[4];
+  if constexpr (width<V> == 4) {
+    for (int k = 0; k < 4; ++k) lo[k] = col[k < N ? k : N - 1];
+  } else {
+    vd hi[4];
+    for (int k = 0; k < 4; ++k) {
+      const V& ck = col[k < N ? k : N - 1];
+      lo[k] = __builtin_shufflevector(ck, ck, 0, 1, 2, 3);
+      hi[k] = __builtin_shufflevector(ck, ck, 4, 5, 6, 7);
+    }
+    detail::store_block<N>(hi, a + 4, store + 4);
+  }
+  detail::store_block<N>(lo, a, store);
+}
+
+template <LaneVector V>
+struct V3T {
+  V x, y, z;
 };
-PBDWOOD_LANE V3 operator+(const V3& a, const V3& b) { return {a.x + b.x, a.y + b.y, a.z + b.z}; }
-PBDWOOD_LANE V3 operator-(const V3& a, const V3& b) { return {a.x - b.x, a.y - b.y, a.z - b.z}; }
-PBDWOOD_LANE V3 operator*(const vd& s, const V3& a) { return {s * a.x, s * a.y, s * a.z}; }
-PBDWOOD_LANE V3& operator+=(V3& a, const V3& b) { return a = a + b; }
-PBDWOOD_LANE vd dot(const V3& a, const V3& b) { return a.x * b.x + a.y * b.y + a.z * b.z; }
-PBDWOOD_LANE V3 cross(const V3& a, const V3& b) {
+template <LaneVector V>
+PBDWOOD_LANE V3T<V> operator+(const V3T<V>& a, const V3T<V>& b) {
+  return {a.x + b.x, a.y + b.y, a.z + b.z};
+}
+template <LaneVector V>
+PBDWOOD_LANE V3T<V> operator-(const V3T<V>& a, const V3T<V>& b) {
+  return {a.x - b.x, a.y - b.y, a.z - b.z};
+}
+template <LaneVector V>
+PBDWOOD_LANE V3T<V> operator*(const V& s, const V3T<V>& a) {
+  return {s * a.x, s * a.y, s * a.z};
+}
+template <LaneVector V>
+PBDWOOD_LANE V3T<V>& operator+=(V3T<V>& a, const V3T<V>& b) {
+  return a = a + b;
+}
+template <LaneVector V>
+PBDWOOD_LANE V dot(const V3T<V>& a, const V3T<V>& b) {
+  return a.x * b.x + a.y * b.y + a.z * b.z;
+}
+template <LaneVector V>
+PBDWOOD_LANE V3T<V> cross(const V3T<V>& a, const V3T<V>& b) {
   return {a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x};
 }
-template <class Mask>
-PBDWOOD_LANE V3 select(const Mask& take_a, const V3& a, const V3& b) {
+template <class Mask, LaneVector V>
+PBDWOOD_LANE V3T<V> select(const Mask& take_a, const V3T<V>& a, const V3T<V>& b) {
   return {select(take_a, a.x, b.x), select(take_a, a.y, b.y), select(take_a, a.z, b.z)};
 }
-PBDWOOD_LANE V3 zero3() { return {splat(0), splat(0), splat(0)}; }
+template <LaneVector V>
+PBDWOOD_LANE V3T<V> zero3() {
+  return {V{}, V{}, V{}};
+}
+using V3 = V3T<vd>;
+PBDWOOD_LANE V3 zero3() { return zero3<vd>(); }
 
 /// 3x3 matrix, element (r, c) in m[r][c].
-struct M3 {
-  vd m[3][3];
-  PBDWOOD_LANE V3 col(int c) const { return {m[0][c], m[1][c], m[2][c]}; }
+template <LaneVector V>
+struct M3T {
+  V m[3][3];
+  PBDWOOD_LANE V3T<V> col(int c) const { return {m[0][c], m[1][c], m[2][c]}; }
 };
-PBDWOOD_LANE V3 operator*(const M3& A, const V3& v) {
+using M3 = M3T<vd>;
+template <LaneVector V>
+PBDWOOD_LANE V3T<V> operator*(const M3T<V>& A, const V3T<V>& v) {
   return {A.m[0][0] * v.x + A.m[0][1] * v.y + A.m[0][2] * v.z,
           A.m[1][0] * v.x + A.m[1][1] * v.y + A.m[1][2] * v.z,
           A.m[2][0] * v.x + A.m[2][1] * v.y + A.m[2][2] * v.z};
 }
 /// A^T v.
-PBDWOOD_LANE V3 transpose_times(const M3& A, const V3& v) {
+template <LaneVector V>
+PBDWOOD_LANE V3T<V> transpose_times(const M3T<V>& A, const V3T<V>& v) {
   return {A.m[0][0] * v.x + A.m[1][0] * v.y + A.m[2][0] * v.z,
           A.m[0][1] * v.x + A.m[1][1] * v.y + A.m[2][1] * v.z,
           A.m[0][2] * v.x + A.m[1][2] * v.y + A.m[2][2] * v.z};
 }
-PBDWOOD_LANE M3 operator*(const M3& A, const M3& B) {
-  M3 C;
+template <LaneVector V>
+PBDWOOD_LANE M3T<V> operator*(const M3T<V>& A, const M3T<V>& B) {
+  M3T<V> C;
   for (int r = 0; r < 3; ++r)
     for (int c = 0; c < 3; ++c)
       C.m[r][c] = A.m[r][0] * B.m[0][c] + A.m[r][1] * B.m[1][c] + A.m[r][2] * B.m[2][c];
@@ -81,34 +235,42 @@ PBDWOOD_LANE M3 operator*(const M3& A, const M3& B) {
 }
 
 /// Quaternion (w, x, y, z) per lane.
-struct Q4 {
-  vd w, x, y, z;
-  PBDWOOD_LANE V3 vec() const { return {x, y, z}; }
+template <LaneVector V>
+struct Q4T {
+  V w, x, y, z;
+  PBDWOOD_LANE V3T<V> vec() const { return {x, y, z}; }
 };
-PBDWOOD_LANE Q4 conjugate(const Q4& q) { return {q.w, -q.x, -q.y, -q.z}; }
+using Q4 = Q4T<vd>;
+template <LaneVector V>
+PBDWOOD_LANE Q4T<V> conjugate(const Q4T<V>& q) {
+  return {q.w, -q.x, -q.y, -q.z};
+}
 /// Hamilton product a b (Eigen's quat_product).
-PBDWOOD_LANE Q4 operator*(const Q4& a, const Q4& b) {
+template <LaneVector V>
+PBDWOOD_LANE Q4T<V> operator*(const Q4T<V>& a, const Q4T<V>& b) {
   return {
       a.w * b.w - a.x * b.x - a.y * b.y - a.z * b.z, a.w * b.x + a.x * b.w + a.y * b.z - a.z * b.y,
       a.w * b.y + a.y * b.w + a.z * b.x - a.x * b.z, a.w * b.z + a.z * b.w + a.x * b.y - a.y * b.x};
 }
 /// q / |q| (Eigen's normalize; one division for the four components).
-PBDWOOD_LANE Q4 normalized(const Q4& q) {
-  const vd inv = 1.0 / sqrt(q.w * q.w + q.x * q.x + q.y * q.y + q.z * q.z);
+template <LaneVector V>
+PBDWOOD_LANE Q4T<V> normalized(const Q4T<V>& q) {
+  const V inv = 1.0 / sqrt(q.w * q.w + q.x * q.x + q.y * q.y + q.z * q.z);
   return {q.w * inv, q.x * inv, q.y * inv, q.z * inv};
 }
-template <class Mask>
-PBDWOOD_LANE Q4 select(const Mask& take_a, const Q4& a, const Q4& b) {
+template <class Mask, LaneVector V>
+PBDWOOD_LANE Q4T<V> select(const Mask& take_a, const Q4T<V>& a, const Q4T<V>& b) {
   return {select(take_a, a.w, b.w), select(take_a, a.x, b.x), select(take_a, a.y, b.y),
           select(take_a, a.z, b.z)};
 }
 /// R(q) of a unit quaternion (Eigen's Quaternion::toRotationMatrix).
-PBDWOOD_LANE M3 rotation_matrix(const Q4& q) {
-  const vd tx = 2.0 * q.x, ty = 2.0 * q.y, tz = 2.0 * q.z;
-  const vd twx = tx * q.w, twy = ty * q.w, twz = tz * q.w;
-  const vd txx = tx * q.x, txy = ty * q.x, txz = tz * q.x;
-  const vd tyy = ty * q.y, tyz = tz * q.y, tzz = tz * q.z;
-  M3 R;
+template <LaneVector V>
+PBDWOOD_LANE M3T<V> rotation_matrix(const Q4T<V>& q) {
+  const V tx = 2.0 * q.x, ty = 2.0 * q.y, tz = 2.0 * q.z;
+  const V twx = tx * q.w, twy = ty * q.w, twz = tz * q.w;
+  const V txx = tx * q.x, txy = ty * q.x, txz = tz * q.x;
+  const V tyy = ty * q.y, tyz = tz * q.y, tzz = tz * q.z;
+  M3T<V> R;
   R.m[0][0] = 1.0 - (tyy + tzz);
   R.m[0][1] = txy - twz;
   R.m[0][2] = txz + twy;
@@ -121,35 +283,38 @@ PBDWOOD_LANE M3 rotation_matrix(const Q4& q) {
   return R;
 }
 /// rotate_by (model/quaternion.hpp) lane-wise: normalize(q + 0.5 (dtheta, 0) q).
-PBDWOOD_LANE Q4 rotated_by(const Q4& q, const V3& dtheta) {
-  const V3 qv = q.vec();
-  const V3 dv = q.w * dtheta + cross(dtheta, qv);
-  const vd dw = -dot(dtheta, qv);
-  return normalized(Q4{q.w + 0.5 * dw, q.x + 0.5 * dv.x, q.y + 0.5 * dv.y, q.z + 0.5 * dv.z});
+template <LaneVector V>
+PBDWOOD_LANE Q4T<V> rotated_by(const Q4T<V>& q, const V3T<V>& dtheta) {
+  const V3T<V> qv = q.vec();
+  const V3T<V> dv = q.w * dtheta + cross(dtheta, qv);
+  const V dw = -dot(dtheta, qv);
+  return normalized(Q4T<V>{q.w + 0.5 * dw, q.x + 0.5 * dv.x, q.y + 0.5 * dv.y, q.z + 0.5 * dv.z});
 }
 /// rotation_difference(a, b) (model/quaternion.hpp) lane-wise: 2 Im(a conj(b)), shorter arc.
-PBDWOOD_LANE V3 rotation_difference(const Q4& a, const Q4& b) {
-  const Q4 d = a * conjugate(b);
-  const vd two = select(d.w < 0.0, splat(-2.0), splat(2.0));
+template <LaneVector V>
+PBDWOOD_LANE V3T<V> rotation_difference(const Q4T<V>& a, const Q4T<V>& b) {
+  const Q4T<V> d = a * conjugate(b);
+  const V two = select(d.w < 0.0, splat<V>(-2.0), splat<V>(2.0));
   return two * d.vec();
 }
 
 /// extract_rotation (rotation_extraction.hpp) lane-wise, with the same early exit per lane: a lane
 /// whose step fell below `tolerance` keeps its rotation for the remaining iterations (a mask,
 /// not a branch).
-PBDWOOD_LANE void extract_rotation(const M3& A, Q4& q, int max_iterations,
+template <LaneVector V>
+PBDWOOD_LANE void extract_rotation(const M3T<V>& A, Q4T<V>& q, int max_iterations,
                                    double tolerance = 1e-12) {
-  vd done = splat(0);
+  V done = V{};
   for (int it = 0; it < max_iterations; ++it) {
-    const M3 R = rotation_matrix(q);
-    const V3 omega_num =
+    const M3T<V> R = rotation_matrix(q);
+    const V3T<V> omega_num =
         cross(R.col(0), A.col(0)) + cross(R.col(1), A.col(1)) + cross(R.col(2), A.col(2));
-    const vd denom =
+    const V denom =
         abs(dot(R.col(0), A.col(0)) + dot(R.col(1), A.col(1)) + dot(R.col(2), A.col(2))) + 1e-300;
-    const V3 omega = {omega_num.x / denom, omega_num.y / denom, omega_num.z / denom};
-    const vd angle = sqrt(dot(omega, omega));
-    done = select(angle < tolerance, splat(1), done);
-    const Q4 dq{splat(1.0), 0.5 * omega.x, 0.5 * omega.y, 0.5 * omega.z};
+    const V3T<V> omega = {omega_num.x / denom, omega_num.y / denom, omega_num.z / denom};
+    const V angle = sqrt(dot(omega, omega));
+    done = select(angle < tolerance, splat<V>(1), done);
+    const Q4T<V> dq{splat<V>(1.0), 0.5 * omega.x, 0.5 * omega.y, 0.5 * omega.z};
     q = select(done != 0.0, q, normalized(dq * q));
   }
 }

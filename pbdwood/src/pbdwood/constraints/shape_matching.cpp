@@ -5,7 +5,6 @@
 #include <cassert>
 
 #include "pbdwood/constraints/kernel_dispatch.hpp"
-#include "pbdwood/constraints/lanes.hpp"
 #include "pbdwood/constraints/rotation_extraction.hpp"
 #include "pbdwood/model/quaternion.hpp"
 
@@ -113,8 +112,9 @@ PBDWOOD_KERNEL void project_shape_matching_group(ShapeMatchingGroups& groups, in
     const Eigen::Vector3d rel_x = s.x[j] - c;
     const Eigen::Vector3d C = Q.transpose() * (rel_x - R * s.r[j]);
     auto lambda = groups.lambda_x.col(k);
+    // -C / w = -C m (w = 1 / m for a movable particle).
     const Eigen::Vector3d dlambda =
-        (gamma * (-C.array() / w) - gamma_beta * lambda.array()).matrix();
+        (gamma * (-C.array() * p.mass[i]) - gamma_beta * lambda.array()).matrix();
     lambda += dlambda;
     dx[j] = w * (Q * dlambda);
 
@@ -151,209 +151,6 @@ PBDWOOD_KERNEL void project_shape_matching_group(ShapeMatchingGroups& groups, in
     if (p.inv_mass[i] == 0.0) continue;
     p.x.col(i) += dx[j] - domega.cross(s.x[j] - c);
     if (p.inv_inertia[i] > 0.0) rotate_by(p.q[i], dtheta[j] - domega);
-  }
-}
-
-namespace {
-
-/// What the batched kernel keeps of member slot j of the kLanes groups (lane l: member j of
-/// group g0 + l), lane-interleaved. Lanes past a group's member count hold a dummy member:
-/// zero mass, inverse mass and inverse inertia, at the origin, identity orientation.
-struct MemberSlot {
-  lanes::V3 x;  ///< current position
-  lanes::V3 r;  ///< rest offset X_i - c0
-  lanes::Q4 q;  ///< current orientation
-  lanes::Q4 p;  ///< q_i conj(q0_i)
-  lanes::vd m, w, wq, radius;
-  lanes::V3 lx, lq;  ///< multipliers (zero in the first iteration)
-  lanes::V3 dx, dtheta;
-};
-
-}  // namespace
-
-PBDWOOD_KERNEL void project_shape_matching_batch(ShapeMatchingGroups& groups, int g0, int count,
-                                                 Particles& p, double dt, int rotation_iterations,
-                                                 bool first_iteration) {
-  using namespace lanes;
-  assert(count >= 1 && count <= kLanes);
-  // Lanes past `count` repeat the last group (finite data, nothing written back).
-  int group[kLanes], begin[kLanes], size[kLanes];
-  int slots = 0;
-  for (int l = 0; l < kLanes; ++l) {
-    group[l] = g0 + std::min(l, count - 1);
-    begin[l] = groups.offsets[group[l]];
-    size[l] = groups.offsets[group[l] + 1] - begin[l];
-    slots = std::max(slots, size[l]);
-  }
-  assert(slots <= kMaxGroupMembers);
-
-  // Gather: scalar loads into the lane-interleaved slots (the per-lane arithmetic follows in
-  // separate loops, so that it reads the slots as whole registers).
-  MemberSlot s[kMaxGroupMembers];
-  vd kinematic = splat(0);  // 1 in the lanes whose group has a kinematic member
-  Q4 rotation;
-  M3 Q0;
-  V3 kappa, c0;
-  for (int l = 0; l < kLanes; ++l) {
-    const int g = group[l];
-    const Eigen::Quaterniond& qg = groups.rotation[g];
-    rotation.w[l] = qg.w(), rotation.x[l] = qg.x(), rotation.y[l] = qg.y(), rotation.z[l] = qg.z();
-    for (int a = 0; a < 3; ++a)
-      for (int b = 0; b < 3; ++b) Q0.m[a][b][l] = groups.rest_frame[g](a, b);
-    kappa.x[l] = groups.kappa(0, g), kappa.y[l] = groups.kappa(1, g),
-    kappa.z[l] = groups.kappa(2, g);
-    c0.x[l] = groups.rest_centroid(0, g), c0.y[l] = groups.rest_centroid(1, g),
-    c0.z[l] = groups.rest_centroid(2, g);
-    // Real members (the multipliers start at zero in the substep's first iteration), then the
-    // dummies up to the batch's largest group.
-    for (int j = 0; j < size[l]; ++j) {
-      MemberSlot& sj = s[j];
-      const int k = begin[l] + j, i = groups.members[k];
-      sj.x.x[l] = p.x(0, i), sj.x.y[l] = p.x(1, i), sj.x.z[l] = p.x(2, i);
-      sj.r.x[l] = p.rest_x(0, i), sj.r.y[l] = p.rest_x(1, i), sj.r.z[l] = p.rest_x(2, i);
-      const Eigen::Quaterniond &qi = p.q[i], &q0i = p.rest_q[i];
-      sj.q.w[l] = qi.w(), sj.q.x[l] = qi.x(), sj.q.y[l] = qi.y(), sj.q.z[l] = qi.z();
-      sj.p.w[l] = q0i.w(), sj.p.x[l] = q0i.x(), sj.p.y[l] = q0i.y(), sj.p.z[l] = q0i.z();
-      sj.m[l] = p.mass[i], sj.w[l] = p.inv_mass[i], sj.wq[l] = p.inv_inertia[i];
-      sj.radius[l] = p.radius[i];
-      if (p.inv_mass[i] == 0.0) kinematic[l] = 1;
-    }
-    if (first_iteration) {
-      for (int j = 0; j < size[l]; ++j) {
-        MemberSlot& sj = s[j];
-        sj.lx.x[l] = sj.lx.y[l] = sj.lx.z[l] = 0;
-        sj.lq.x[l] = sj.lq.y[l] = sj.lq.z[l] = 0;
-      }
-    } else {
-      for (int j = 0; j < size[l]; ++j) {
-        MemberSlot& sj = s[j];
-        const int k = begin[l] + j;
-        sj.lx.x[l] = groups.lambda_x(0, k), sj.lx.y[l] = groups.lambda_x(1, k),
-        sj.lx.z[l] = groups.lambda_x(2, k);
-        sj.lq.x[l] = groups.lambda_q(0, k), sj.lq.y[l] = groups.lambda_q(1, k),
-        sj.lq.z[l] = groups.lambda_q(2, k);
-      }
-    }
-    for (int j = size[l]; j < slots; ++j) {  // dummy member: exact zeros in every sum below
-      MemberSlot& sj = s[j];
-      sj.x.x[l] = sj.x.y[l] = sj.x.z[l] = 0;
-      sj.r.x[l] = c0.x[l], sj.r.y[l] = c0.y[l], sj.r.z[l] = c0.z[l];
-      sj.q.w[l] = sj.p.w[l] = 1;
-      sj.q.x[l] = sj.q.y[l] = sj.q.z[l] = sj.p.x[l] = sj.p.y[l] = sj.p.z[l] = 0;
-      sj.m[l] = sj.w[l] = sj.wq[l] = sj.radius[l] = 0;
-      sj.lx.x[l] = sj.lx.y[l] = sj.lx.z[l] = 0;
-      sj.lq.x[l] = sj.lq.y[l] = sj.lq.z[l] = 0;
-    }
-  }
-
-  // Centre and moment matrix, as gather_group: c = sum m x / sum m,
-  // A = sum m x r^T + sum (m a^2 / 5) R(q_i conj(q0_i)).
-  vd total_mass = splat(0);
-  V3 c = zero3();
-  M3 A;
-  for (int a = 0; a < 3; ++a)
-    for (int b = 0; b < 3; ++b) A.m[a][b] = splat(0);
-  for (int j = 0; j < slots; ++j) {
-    MemberSlot& sj = s[j];
-    sj.r = sj.r - c0;
-    const V3 mx = sj.m * sj.x;
-    c += mx;
-    total_mass += sj.m;
-    sj.p = sj.q * conjugate(sj.p);
-    const M3 Rp = rotation_matrix(sj.p);
-    const vd orient = 0.2 * sj.m * sj.radius * sj.radius;
-    const vd mxv[3] = {mx.x, mx.y, mx.z}, rv[3] = {sj.r.x, sj.r.y, sj.r.z};
-    for (int a = 0; a < 3; ++a)
-      for (int b = 0; b < 3; ++b) A.m[a][b] += mxv[a] * rv[b];
-    for (int a = 0; a < 3; ++a)
-      for (int b = 0; b < 3; ++b) A.m[a][b] += orient * Rp.m[a][b];
-  }
-  c = V3{c.x / total_mass, c.y / total_mass, c.z / total_mass};
-
-  extract_rotation(A, rotation, rotation_iterations);
-  const M3 R = rotation_matrix(rotation);
-  const M3 Q = R * Q0;
-  const vd inv_dt2 = splat(1.0 / (dt * dt));
-  const vd kappa_q = (kappa.x + kappa.y + kappa.z) / 3.0;
-  // The scalar kernel's XPBD coefficients (see project_shape_matching_group).
-  const V3 gamma = {kappa.x / (kappa.x + inv_dt2), kappa.y / (kappa.y + inv_dt2),
-                    kappa.z / (kappa.z + inv_dt2)};
-  const V3 gamma_beta = {inv_dt2 / (kappa.x + inv_dt2), inv_dt2 / (kappa.y + inv_dt2),
-                         inv_dt2 / (kappa.z + inv_dt2)};
-  const vd gamma_q = kappa_q / (kappa_q + inv_dt2);
-  const vd gamma_beta_q = inv_dt2 / (kappa_q + inv_dt2);
-
-  // Pass 1 (Jacobi within each group), with the torque and inertia sums for pass 2. Kinematic and
-  // dummy members get exact-zero corrections and add exact zeros to the sums, as the scalar
-  // kernel's `continue`s do.
-  V3 torque = zero3();
-  vd j_iso = splat(0);
-  vd j_rr[6] = {splat(0), splat(0), splat(0), splat(0), splat(0), splat(0)};  // xx xy xz yy yz zz
-  for (int j = 0; j < slots; ++j) {
-    MemberSlot& sj = s[j];
-    const auto movable = sj.w > 0.0;
-    const vd m = select(movable, sj.m, splat(0));
-    const V3 rel_x = sj.x - c;
-    const V3 C = transpose_times(Q, rel_x - R * sj.r);
-    const vd w_safe = select(movable, sj.w, splat(1));
-    const V3 dl = select(movable,
-                         V3{gamma.x * (-C.x / w_safe) - gamma_beta.x * sj.lx.x,
-                            gamma.y * (-C.y / w_safe) - gamma_beta.y * sj.lx.y,
-                            gamma.z * (-C.z / w_safe) - gamma_beta.z * sj.lx.z},
-                         zero3());
-    sj.lx += dl;
-    sj.dx = sj.w * (Q * dl);
-    torque += m * cross(rel_x, sj.dx);
-    const V3 mr = m * rel_x;
-    j_rr[0] += mr.x * rel_x.x, j_rr[1] += mr.x * rel_x.y, j_rr[2] += mr.x * rel_x.z;
-    j_rr[3] += mr.y * rel_x.y, j_rr[4] += mr.y * rel_x.z, j_rr[5] += mr.z * rel_x.z;
-    j_iso += m * dot(rel_x, rel_x);
-    // Goal orientation R q0_i: theta = 2 Im(R conj(p_i)).
-    const auto oriented = movable & (sj.wq > 0.0);
-    const V3 theta = rotation_difference(rotation, sj.p);
-    const vd spin = select(oriented, 1.0 / select(oriented, sj.wq, splat(1)), splat(0));
-    const V3 dlq = select(oriented, (gamma_q * spin) * theta - gamma_beta_q * sj.lq, zero3());
-    sj.lq += dlq;
-    sj.dtheta = sj.wq * dlq;
-    torque += spin * sj.dtheta;
-    j_iso += spin;
-  }
-
-  // Pass 2: J domega = torque, J = j_iso 1 - sum m r r^T (symmetric), by its adjugate.
-  const vd a = j_iso - j_rr[0], b = -j_rr[1], cc = -j_rr[2], d = j_iso - j_rr[3], e = -j_rr[4],
-           f = j_iso - j_rr[5];
-  const vd adj00 = d * f - e * e, adj01 = cc * e - b * f, adj02 = b * e - cc * d;
-  const vd adj11 = a * f - cc * cc, adj12 = b * cc - a * e, adj22 = a * d - b * b;
-  const vd inv_det = 1.0 / (a * adj00 + b * adj01 + cc * adj02);
-  const V3 domega = select(kinematic == 0.0,
-                           V3{inv_det * (adj00 * torque.x + adj01 * torque.y + adj02 * torque.z),
-                              inv_det * (adj01 * torque.x + adj11 * torque.y + adj12 * torque.z),
-                              inv_det * (adj02 * torque.x + adj12 * torque.y + adj22 * torque.z)},
-                           zero3());
-
-  // New positions and orientations lane-wise, then the scatter of the real lanes and members.
-  // Kinematic members get back exactly what they had (dx = 0 and, in their group, domega = 0;
-  // their orientation is selected), so every real member is written without a test.
-  for (int j = 0; j < slots; ++j) {
-    MemberSlot& sj = s[j];
-    sj.x = sj.x + (sj.dx - cross(domega, sj.x - c));
-    sj.q = select((sj.w > 0.0) & (sj.wq > 0.0), rotated_by(sj.q, sj.dtheta - domega), sj.q);
-  }
-  for (int l = 0; l < count; ++l) {
-    Eigen::Quaterniond& qg = groups.rotation[group[l]];
-    qg.w() = rotation.w[l], qg.x() = rotation.x[l], qg.y() = rotation.y[l], qg.z() = rotation.z[l];
-    for (int j = 0; j < size[l]; ++j) {
-      const MemberSlot& sj = s[j];
-      const int k = begin[l] + j, i = groups.members[k];
-      double* lx = &groups.lambda_x(0, k);
-      double* lq = &groups.lambda_q(0, k);
-      lx[0] = sj.lx.x[l], lx[1] = sj.lx.y[l], lx[2] = sj.lx.z[l];
-      lq[0] = sj.lq.x[l], lq[1] = sj.lq.y[l], lq[2] = sj.lq.z[l];
-      double* x = &p.x(0, i);
-      x[0] = sj.x.x[l], x[1] = sj.x.y[l], x[2] = sj.x.z[l];
-      Eigen::Quaterniond& qi = p.q[i];
-      qi.w() = sj.q.w[l], qi.x() = sj.q.x[l], qi.y() = sj.q.y[l], qi.z() = sj.q.z[l];
-    }
   }
 }
 

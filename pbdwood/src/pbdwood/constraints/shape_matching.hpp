@@ -24,17 +24,27 @@ Eigen::Matrix3d group_moment_matrix(const ShapeMatchingGroups& groups, int g, co
 void project_shape_matching_group(ShapeMatchingGroups& groups, int g, Particles& p, double dt,
                                   int rotation_iterations, bool first_iteration = false);
 
-/// Number of groups project_shape_matching_batch projects at once (one per SIMD lane).
+/// Groups project_shape_matching_batch projects at once (one per SIMD lane), as the solver runs
+/// it: 4 doubles fill an AVX2 register.
 inline constexpr int kGroupBatch = 4;
+/// The kernel also exists with 8 lanes (one AVX-512 register), for CPUs with x86-64-v4
+/// (wide_kernels_supported(), kernel_dispatch.hpp). It is not the solver's: on the machine of
+/// the README's figures (AMD EPYC, Zen 5) it is 28 % slower than 4 lanes on one thread. Its
+/// gather and scatter are per lane and do not shrink, batches of 8 pad more dummy members, and
+/// its scratch is twice as large (28 KB of a 48 KB L1). The benchmark reports both.
+inline constexpr int kWideGroupBatch = 8;
 
-/// Projects groups g0 .. g0 + count - 1 (1 <= count <= kGroupBatch) once, each exactly as
+/// Projects groups g0 .. g0 + count - 1 (1 <= count <= lanes) once, each exactly as
 /// project_shape_matching_group does (same formulas, same order of terms per group; results
-/// differ from it by FMA contraction and rounding only), one group per SIMD lane. The groups must
-/// share no particle (one colour). Members are gathered into lane-interleaved scratch; groups with
-/// fewer members than the largest of the batch are padded with zero-mass dummy members, and the
-/// rotation extraction runs `rotation_iterations` masked sweeps, so the arithmetic is branch-free.
+/// differ from it by FMA contraction and rounding only), one group per SIMD lane, with the
+/// `lanes`-wide kernel: kGroupBatch, or kWideGroupBatch where wide_kernels_supported().
+/// The groups must share no particle (one colour). Members are gathered into lane-interleaved
+/// scratch; groups with fewer members than the largest of the batch are padded with zero-mass
+/// dummy members, and the rotation extraction runs `rotation_iterations` masked sweeps, so the
+/// arithmetic is branch-free.
 void project_shape_matching_batch(ShapeMatchingGroups& groups, int g0, int count, Particles& p,
-                                  double dt, int rotation_iterations, bool first_iteration = false);
+                                  double dt, int rotation_iterations, bool first_iteration = false,
+                                  int lanes = kGroupBatch);
 
 /// Deformation gradient of group g by least squares, F = (sum m (x - c) r^T)(sum m r r^T)^-1.
 Eigen::Matrix3d group_deformation_gradient(const ShapeMatchingGroups& groups, int g,

@@ -1,0 +1,274 @@
+// The batched shape-matching kernel: W groups of one colour per call, one per SIMD lane (the
+// scalar reference kernel and the formulas are in shape_matching.cpp / .hpp). W = 4, the
+// solver's, is compiled as x86-64-v3 (AVX2) and baseline clones; W = 8 for x86-64-v4 (AVX-512),
+// callable where the CPU has it (kernel_dispatch.hpp).
+#include <algorithm>
+#include <cassert>
+
+#include "pbdwood/constraints/kernel_dispatch.hpp"
+#include "pbdwood/constraints/lanes.hpp"
+#include "pbdwood/constraints/shape_matching.hpp"
+
+namespace pbdwood {
+
+namespace {
+
+using namespace lanes;
+
+/// What the kernel keeps of member slot j of its W groups (lane l: member j of group l) between
+/// its passes, lane-interleaved. Lanes past a group's member count hold a dummy member: the
+/// group's first member with zero mass, inverse mass and inverse inertia, so that it adds exact
+/// zeros to every sum and gets an exact-zero correction (and it is not written back).
+template <class V>
+struct MemberSlot {
+  V3T<V> x;  ///< current position
+  V3T<V> r;  ///< rest offset X_i - c0
+  Q4T<V> q;  ///< current orientation
+  Q4T<V> p;  ///< q_i conj(q0_i), the member's rotation from rest
+  V m, w, wq;
+  V3T<V> dx, dtheta;
+};
+
+/// Quaternion lanes from Eigen's coefficient order (x, y, z, w).
+template <class V>
+PBDWOOD_LANE Q4T<V> q4(const V (&c)[4]) {
+  return {c[3], c[0], c[1], c[2]};
+}
+
+template <int W>
+PBDWOOD_LANE void shape_matching_batch(ShapeMatchingGroups& groups, int g0, int count, Particles& p,
+                                       double dt, int rotation_iterations, bool first_iteration) {
+  using V = vec<W>;
+  assert(count >= 1 && count <= W);
+  // Lanes past `count` repeat the last group (finite data, nothing written back).
+  int group[W], begin[W], size[W];
+  int slots = 0;
+  V size_v;
+  bool real_group[W];
+  for (int l = 0; l < W; ++l) {
+    group[l] = g0 + std::min(l, count - 1);
+    begin[l] = groups.offsets[group[l]];
+    size[l] = groups.offsets[group[l] + 1] - begin[l];
+    size_v[l] = size[l];
+    real_group[l] = l < count;
+    slots = std::max(slots, size[l]);
+  }
+  assert(slots <= kMaxGroupMembers);
+
+  Q4T<V> rotation;
+  {
+    const double* rows[W];
+    for (int l = 0; l < W; ++l) rows[l] = groups.rotation[group[l]].coeffs().data();
+    V c[4];
+    load_columns<4>(rows, c);
+    rotation = q4(c);
+  }
+  M3T<V> Q0;
+  V3T<V> kappa, c0;
+  for (int l = 0; l < W; ++l) {
+    const int g = group[l];
+    for (int a = 0; a < 3; ++a)
+      for (int b = 0; b < 3; ++b) Q0.m[a][b][l] = groups.rest_frame[g](a, b);
+    kappa.x[l] = groups.kappa(0, g), kappa.y[l] = groups.kappa(1, g),
+    kappa.z[l] = groups.kappa(2, g);
+    c0.x[l] = groups.rest_centroid(0, g), c0.y[l] = groups.rest_centroid(1, g),
+    c0.z[l] = groups.rest_centroid(2, g);
+  }
+
+  // Pass 0: gather each member slot, and the centre and moment matrix as gather_group does:
+  // c = sum m x / sum m,  A = sum m x r^T + sum (m a^2 / 5) R(q_i conj(q0_i)).
+  // k[j][l]: the member (an index into members and the multipliers) in slot j of lane l; a slot
+  // past the group's size holds its first member as the dummy. stored[l]: slots written back.
+  int k[kMaxGroupMembers][W], stored[W];
+  for (int l = 0; l < W; ++l) {
+    for (int j = 0; j < size[l]; ++j) k[j][l] = begin[l] + j;
+    for (int j = size[l]; j < slots; ++j) k[j][l] = begin[l];
+    stored[l] = real_group[l] ? size[l] : 0;
+  }
+  MemberSlot<V> s[kMaxGroupMembers];
+  V kinematic{};  // 1 in the lanes whose group has a kinematic member
+  V total_mass{};
+  V3T<V> c = zero3<V>();
+  M3T<V> A;
+  for (int a = 0; a < 3; ++a)
+    for (int b = 0; b < 3; ++b) A.m[a][b] = V{};
+  for (int j = 0; j < slots; ++j) {
+    MemberSlot<V>& sj = s[j];
+    int i[W];
+    for (int l = 0; l < W; ++l) i[l] = groups.members[k[j][l]];
+    const auto real = splat<V>(j) < size_v;
+    {
+      const double *x[W], *X[W], *q[W], *q0[W];
+      for (int l = 0; l < W; ++l) {
+        x[l] = &p.x(0, i[l]), X[l] = &p.rest_x(0, i[l]);
+        q[l] = p.q[i[l]].coeffs().data(), q0[l] = p.rest_q[i[l]].coeffs().data();
+      }
+      V cx[3], cX[3], cq[4], cq0[4];
+      load_columns<3>(x, cx);
+      load_columns<3>(X, cX);
+      load_columns<4>(q, cq);
+      load_columns<4>(q0, cq0);
+      sj.x = {cx[0], cx[1], cx[2]};
+      sj.r = V3T<V>{cX[0], cX[1], cX[2]} - c0;
+      sj.q = q4(cq);
+      sj.p = sj.q * conjugate(q4(cq0));
+    }
+    V m, w, wq, radius;
+    for (int l = 0; l < W; ++l) {
+      m[l] = p.mass[i[l]], w[l] = p.inv_mass[i[l]], wq[l] = p.inv_inertia[i[l]];
+      radius[l] = p.radius[i[l]];
+    }
+    sj.m = m = select(real, m, V{});
+    sj.w = w = select(real, w, V{});
+    sj.wq = select(real, wq, V{});
+    kinematic = select(real & (w == 0.0), splat<V>(1), kinematic);
+
+    const V3T<V> mx = m * sj.x;
+    c += mx;
+    total_mass += m;
+    const M3T<V> Rp = rotation_matrix(sj.p);
+    // Oriented-particle term: a sphere of radius a has  integral x x^T dm = (m a^2 / 5) I.
+    const V orient = 0.2 * m * radius * radius;
+    const V mxv[3] = {mx.x, mx.y, mx.z}, rv[3] = {sj.r.x, sj.r.y, sj.r.z};
+    for (int a = 0; a < 3; ++a)
+      for (int b = 0; b < 3; ++b) A.m[a][b] += mxv[a] * rv[b];
+    for (int a = 0; a < 3; ++a)
+      for (int b = 0; b < 3; ++b) A.m[a][b] += orient * Rp.m[a][b];
+  }
+  c = V3T<V>{c.x / total_mass, c.y / total_mass, c.z / total_mass};
+
+  extract_rotation(A, rotation, rotation_iterations);
+  const M3T<V> R = rotation_matrix(rotation);
+  const M3T<V> Q = R * Q0;
+  const V inv_dt2 = splat<V>(1.0 / (dt * dt));
+  const V kappa_q = (kappa.x + kappa.y + kappa.z) / 3.0;
+  // The scalar kernel's XPBD coefficients (see project_shape_matching_group).
+  const V3T<V> gamma = {kappa.x / (kappa.x + inv_dt2), kappa.y / (kappa.y + inv_dt2),
+                        kappa.z / (kappa.z + inv_dt2)};
+  const V3T<V> gamma_beta = {inv_dt2 / (kappa.x + inv_dt2), inv_dt2 / (kappa.y + inv_dt2),
+                             inv_dt2 / (kappa.z + inv_dt2)};
+  const V gamma_q = kappa_q / (kappa_q + inv_dt2);
+  const V gamma_beta_q = inv_dt2 / (kappa_q + inv_dt2);
+
+  // Pass 1 (Jacobi within each group), with the torque and inertia sums for pass 2. Kinematic and
+  // dummy members get exact-zero corrections and add exact zeros to the sums, as the scalar
+  // kernel's `continue`s do. The multipliers are read (from the second iteration on) and written
+  // here directly: nothing else of the kernel needs them.
+  V3T<V> torque = zero3<V>();
+  V j_iso{};
+  V j_rr[6] = {};  // xx xy xz yy yz zz
+  for (int j = 0; j < slots; ++j) {
+    MemberSlot<V>& sj = s[j];
+    double *lx_at[W], *lq_at[W];
+    bool store[W];
+    for (int l = 0; l < W; ++l) {
+      lx_at[l] = &groups.lambda_x(0, k[j][l]), lq_at[l] = &groups.lambda_q(0, k[j][l]);
+      store[l] = j < stored[l];
+    }
+    V3T<V> lx = zero3<V>(), lq = zero3<V>();
+    if (!first_iteration) {
+      V cx[3], cq[3];
+      load_columns<3>(lx_at, cx);
+      load_columns<3>(lq_at, cq);
+      lx = {cx[0], cx[1], cx[2]}, lq = {cq[0], cq[1], cq[2]};
+    }
+    const auto movable = sj.w > 0.0;
+    const V3T<V> rel_x = sj.x - c;
+    const V3T<V> C = transpose_times(Q, rel_x - R * sj.r);
+    // -C / w = -C m for a movable member (w = 1 / m); the mask keeps the rest at zero.
+    const V3T<V> dl = select(movable,
+                             V3T<V>{gamma.x * (-C.x * sj.m) - gamma_beta.x * lx.x,
+                                    gamma.y * (-C.y * sj.m) - gamma_beta.y * lx.y,
+                                    gamma.z * (-C.z * sj.m) - gamma_beta.z * lx.z},
+                             zero3<V>());
+    lx += dl;
+    sj.dx = sj.w * (Q * dl);
+    torque += sj.m * cross(rel_x, sj.dx);
+    const V3T<V> mr = sj.m * rel_x;
+    j_rr[0] += mr.x * rel_x.x, j_rr[1] += mr.x * rel_x.y, j_rr[2] += mr.x * rel_x.z;
+    j_rr[3] += mr.y * rel_x.y, j_rr[4] += mr.y * rel_x.z, j_rr[5] += mr.z * rel_x.z;
+    j_iso += sj.m * dot(rel_x, rel_x);
+    // Goal orientation R q0_i: theta = 2 Im(R conj(p_i)).
+    const auto oriented = movable & (sj.wq > 0.0);
+    const V3T<V> theta = rotation_difference(rotation, sj.p);
+    const V spin = select(oriented, 1.0 / select(oriented, sj.wq, splat<V>(1)), V{});
+    const V3T<V> dlq = select(oriented, (gamma_q * spin) * theta - gamma_beta_q * lq, zero3<V>());
+    lq += dlq;
+    sj.dtheta = sj.wq * dlq;
+    torque += spin * sj.dtheta;
+    j_iso += spin;
+    const V lx_c[3] = {lx.x, lx.y, lx.z}, lq_c[3] = {lq.x, lq.y, lq.z};
+    store_columns<3>(lx_c, lx_at, store);
+    store_columns<3>(lq_c, lq_at, store);
+  }
+
+  // Pass 2: J domega = torque, J = j_iso 1 - sum m r r^T (symmetric), by its adjugate.
+  const V a = j_iso - j_rr[0], b = -j_rr[1], cc = -j_rr[2], d = j_iso - j_rr[3], e = -j_rr[4],
+          f = j_iso - j_rr[5];
+  const V adj00 = d * f - e * e, adj01 = cc * e - b * f, adj02 = b * e - cc * d;
+  const V adj11 = a * f - cc * cc, adj12 = b * cc - a * e, adj22 = a * d - b * b;
+  const V inv_det = 1.0 / (a * adj00 + b * adj01 + cc * adj02);
+  const V3T<V> domega =
+      select(kinematic == 0.0,
+             V3T<V>{inv_det * (adj00 * torque.x + adj01 * torque.y + adj02 * torque.z),
+                    inv_det * (adj01 * torque.x + adj11 * torque.y + adj12 * torque.z),
+                    inv_det * (adj02 * torque.x + adj12 * torque.y + adj22 * torque.z)},
+             zero3<V>());
+
+  // Pass 3: new positions and orientations, written back for the real lanes and members.
+  // Kinematic members get back exactly what they had (dx = 0 and, in their group, domega = 0;
+  // their orientation is selected), so every real member is written without a test.
+  for (int j = 0; j < slots; ++j) {
+    MemberSlot<V>& sj = s[j];
+    const V3T<V> x = sj.x + (sj.dx - cross(domega, sj.x - c));
+    const Q4T<V> q =
+        select((sj.w > 0.0) & (sj.wq > 0.0), rotated_by(sj.q, sj.dtheta - domega), sj.q);
+    double *x_at[W], *q_at[W];
+    bool store[W];
+    for (int l = 0; l < W; ++l) {
+      const int i = groups.members[k[j][l]];
+      x_at[l] = &p.x(0, i), q_at[l] = p.q[i].coeffs().data();
+      store[l] = j < stored[l];
+    }
+    const V x_c[3] = {x.x, x.y, x.z}, q_c[4] = {q.x, q.y, q.z, q.w};
+    store_columns<3>(x_c, x_at, store);
+    store_columns<4>(q_c, q_at, store);
+  }
+  {
+    const V q_c[4] = {rotation.x, rotation.y, rotation.z, rotation.w};
+    double* rows[W];
+    for (int l = 0; l < W; ++l) rows[l] = groups.rotation[group[l]].coeffs().data();
+    store_columns<4>(q_c, rows, real_group);
+  }
+}
+
+PBDWOOD_KERNEL void project_batch_4(ShapeMatchingGroups& groups, int g0, int count, Particles& p,
+                                    double dt, int rotation_iterations, bool first_iteration) {
+  shape_matching_batch<4>(groups, g0, count, p, dt, rotation_iterations, first_iteration);
+}
+
+#ifdef PBDWOOD_WIDE_KERNEL
+PBDWOOD_WIDE_KERNEL void project_batch_8(ShapeMatchingGroups& groups, int g0, int count,
+                                         Particles& p, double dt, int rotation_iterations,
+                                         bool first_iteration) {
+  shape_matching_batch<8>(groups, g0, count, p, dt, rotation_iterations, first_iteration);
+}
+#endif
+
+}  // namespace
+
+void project_shape_matching_batch(ShapeMatchingGroups& groups, int g0, int count, Particles& p,
+                                  double dt, int rotation_iterations, bool first_iteration,
+                                  int lanes) {
+  assert(lanes == kGroupBatch || (lanes == kWideGroupBatch && wide_kernels_supported()));
+  assert(count >= 1 && count <= lanes);
+#ifdef PBDWOOD_WIDE_KERNEL
+  if (lanes == 8) {
+    project_batch_8(groups, g0, count, p, dt, rotation_iterations, first_iteration);
+    return;
+  }
+#endif
+  project_batch_4(groups, g0, count, p, dt, rotation_iterations, first_iteration);
+}
+
+}  // namespace pbdwood
