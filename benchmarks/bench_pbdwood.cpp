@@ -129,7 +129,7 @@ void BM_RodSegmentsDirectBatched(benchmark::State& state) {
   const int batches = static_cast<int>(plan.batches.size());
   const double h = n.substep_s();
   for (auto _ : state) {
-#pragma omp parallel for schedule(dynamic, 1)
+#pragma omp parallel for schedule(static)
     for (int t = 0; t < plan.tasks(); ++t) {
       if (t < batches)
         solve_rods_direct_batch(rods, plan.batches[t], m.particles, h);

@@ -152,9 +152,13 @@ void Solver::project(double h) {
     if (direct_rods) {
       // Batches of kRodDirectBatch rods (one per SIMD lane), then any rod that does not fit the
       // batched layout; rods share no degree of freedom, so the order and schedule do not
-      // change the result.
+      // change the result. Static, in contiguous halves: neighbouring batches are neighbouring
+      // rods whose particles share cache lines, and handing them out in turn (dynamic, 1) made
+      // the two threads write the same lines all along the rods (the 10 k beam's batched solve
+      // took 0.67 ms on 2 threads with dynamic scheduling, 0.50 ms with static). A plan with
+      // rods of very unequal length will want its batches balanced by cost here.
       const int batches = static_cast<int>(m_rod_batches.batches.size());
-#pragma omp for schedule(dynamic, 1)
+#pragma omp for schedule(static)
       for (int t = 0; t < m_rod_batches.tasks(); ++t) {
         if (t < batches)
           solve_rods_direct_batch(rods, m_rod_batches.batches[t], p, h, it == 0);
