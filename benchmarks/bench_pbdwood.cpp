@@ -16,6 +16,7 @@
 #include "pbdwood/constraints/kernel_dispatch.hpp"
 #include "pbdwood/constraints/rod_direct_solver.hpp"
 #include "pbdwood/constraints/shape_matching.hpp"
+#include "pbdwood/solver/colour_sweep.hpp"
 #include "pbdwood/solver/solver.hpp"
 
 namespace {
@@ -55,11 +56,9 @@ void BM_ShapeMatchingGroups(benchmark::State& state) {
   const double h = n.substep_s();
   for (auto _ : state) {
 #pragma omp parallel
-    for (std::size_t c = 0; c + 1 < G.colour_offsets.size(); ++c) {
-#pragma omp for schedule(static)
-      for (int g = G.colour_offsets[c]; g < G.colour_offsets[c + 1]; ++g)
-        project_shape_matching_group(G, g, m.particles, h, n.rotation_iterations);
-    }
+    sweep_colours(G.colour_offsets, 1, [&](int g, int) {
+      project_shape_matching_group(G, g, m.particles, h, n.rotation_iterations);
+    });
     benchmark::ClobberMemory();
   }
   state.SetItemsProcessed(state.iterations() * G.size());
@@ -84,13 +83,10 @@ void BM_ShapeMatchingGroupsBatched(benchmark::State& state) {
   const double h = n.substep_s();
   for (auto _ : state) {
 #pragma omp parallel
-    for (std::size_t c = 0; c + 1 < G.colour_offsets.size(); ++c) {
-      const int first = G.colour_offsets[c], last = G.colour_offsets[c + 1];
-#pragma omp for schedule(static)
-      for (int g = first; g < last; g += lanes)
-        project_shape_matching_batch(G, g, std::min(lanes, last - g), m.particles, h,
-                                     n.rotation_iterations, false, lanes);
-    }
+    sweep_colours(G.colour_offsets, lanes, [&](int first, int last) {
+      project_shape_matching_batch(G, first, last - first, m.particles, h, n.rotation_iterations,
+                                   false, lanes);
+    });
     benchmark::ClobberMemory();
   }
   state.SetItemsProcessed(state.iterations() * G.size());
@@ -153,23 +149,17 @@ void BM_RodSegmentsGaussSeidel(benchmark::State& state) {
   for (auto _ : state) {
 #pragma omp parallel
     {
-      for (std::size_t c = 0; c + 1 < rods.ss_colours.size(); ++c) {
-#pragma omp for schedule(static)
-        for (int k = rods.ss_colours[c]; k < rods.ss_colours[c + 1]; ++k) {
-          const StretchShearConstraint& s = rods.stretch_shear[k];
-          project_stretch_shear(p.x.col(s.p0), p.x.col(s.p1), p.inv_mass[s.p0], p.inv_mass[s.p1],
-                                e.q[s.edge], e.inv_inertia[s.edge], s.rest_length, s.compliance, h,
-                                rods.lambda_ss.col(k));
-        }
-      }
-      for (std::size_t c = 0; c + 1 < rods.bt_colours.size(); ++c) {
-#pragma omp for schedule(static)
-        for (int k = rods.bt_colours[c]; k < rods.bt_colours[c + 1]; ++k) {
-          const BendTwistConstraint& b = rods.bend_twist[k];
-          project_bend_twist(e.q[b.e0], e.inv_inertia[b.e0], e.q[b.e1], e.inv_inertia[b.e1],
-                             b.rest_darboux, b.compliance, h, rods.lambda_bt.col(k));
-        }
-      }
+      sweep_colours(rods.ss_colours, 1, [&](int k, int) {
+        const StretchShearConstraint& s = rods.stretch_shear[k];
+        project_stretch_shear(p.x.col(s.p0), p.x.col(s.p1), p.inv_mass[s.p0], p.inv_mass[s.p1],
+                              e.q[s.edge], e.inv_inertia[s.edge], s.rest_length, s.compliance, h,
+                              rods.lambda_ss.col(k));
+      });
+      sweep_colours(rods.bt_colours, 1, [&](int k, int) {
+        const BendTwistConstraint& b = rods.bend_twist[k];
+        project_bend_twist(e.q[b.e0], e.inv_inertia[b.e0], e.q[b.e1], e.inv_inertia[b.e1],
+                           b.rest_darboux, b.compliance, h, rods.lambda_bt.col(k));
+      });
     }
     benchmark::ClobberMemory();
   }
@@ -188,18 +178,11 @@ void BM_RodSegmentsGaussSeidelBatched(benchmark::State& state) {
   for (auto _ : state) {
 #pragma omp parallel
     {
-      for (std::size_t c = 0; c + 1 < rods.ss_colours.size(); ++c) {
-        const int first = rods.ss_colours[c], last = rods.ss_colours[c + 1];
-#pragma omp for schedule(static)
-        for (int k = first; k < last; k += kChunk)
-          project_stretch_shear_range(rods, m.particles, k, std::min(last, k + kChunk), h);
-      }
-      for (std::size_t c = 0; c + 1 < rods.bt_colours.size(); ++c) {
-        const int first = rods.bt_colours[c], last = rods.bt_colours[c + 1];
-#pragma omp for schedule(static)
-        for (int k = first; k < last; k += kChunk)
-          project_bend_twist_range(rods, k, std::min(last, k + kChunk), h);
-      }
+      sweep_colours(rods.ss_colours, kChunk, [&](int first, int last) {
+        project_stretch_shear_range(rods, m.particles, first, last, h);
+      });
+      sweep_colours(rods.bt_colours, kChunk,
+                    [&](int first, int last) { project_bend_twist_range(rods, first, last, h); });
     }
     benchmark::ClobberMemory();
   }

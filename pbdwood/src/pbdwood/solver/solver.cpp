@@ -9,6 +9,7 @@
 #include "pbdwood/constraints/rod_direct_solver.hpp"
 #include "pbdwood/constraints/shape_matching.hpp"
 #include "pbdwood/model/quaternion.hpp"
+#include "pbdwood/solver/colour_sweep.hpp"
 
 namespace pbdwood {
 
@@ -166,37 +167,22 @@ void Solver::project(double h) {
           solve_rod_direct(rods, m_rod_batches.scalar_rods[t - batches], p, h, it == 0);
       }
     } else {
-      // Constraints of one colour in batches of kRodBatch, one per SIMD lane, fixed by the
-      // colour's start (the same on any thread count), kRodChunk constraints per call.
-      for (std::size_t c = 0; c + 1 < rods.ss_colours.size(); ++c) {
-        const int first = rods.ss_colours[c], last = rods.ss_colours[c + 1];
-#pragma omp for schedule(static)
-        for (int k = first; k < last; k += kRodChunk)
-          project_stretch_shear_range(rods, p, k, std::min(last, k + kRodChunk), h, it == 0);
-      }
-      for (std::size_t c = 0; c + 1 < rods.bt_colours.size(); ++c) {
-        const int first = rods.bt_colours[c], last = rods.bt_colours[c + 1];
-#pragma omp for schedule(static)
-        for (int k = first; k < last; k += kRodChunk)
-          project_bend_twist_range(rods, k, std::min(last, k + kRodChunk), h, it == 0);
-      }
+      // Constraints of one colour in batches of kRodBatch, one per SIMD lane, kRodChunk
+      // constraints per call.
+      sweep_colours(rods.ss_colours, kRodChunk, [&](int first, int last) {
+        project_stretch_shear_range(rods, p, first, last, h, it == 0);
+      });
+      sweep_colours(rods.bt_colours, kRodChunk, [&](int first, int last) {
+        project_bend_twist_range(rods, first, last, h, it == 0);
+      });
     }  // Gauss-Seidel rods
-    for (std::size_t c = 0; c + 1 < rods.c_colours.size(); ++c) {
-      const int first = rods.c_colours[c], last = rods.c_colours[c + 1];
-#pragma omp for schedule(static)
-      for (int k = first; k < last; k += kRodChunk)
-        project_orientation_coupling_range(rods, p, k, std::min(last, k + kRodChunk), h, it == 0);
-    }
-    // Groups of one colour in batches of kGroupBatch, one per SIMD lane; the batches start at the
-    // colour's first group whatever the thread count, so every group is computed alike on 1 or
-    // 2 threads.
-    for (std::size_t c = 0; c + 1 < groups.colour_offsets.size(); ++c) {
-      const int first = groups.colour_offsets[c], last = groups.colour_offsets[c + 1];
-#pragma omp for schedule(static)
-      for (int g = first; g < last; g += kGroupBatch)
-        project_shape_matching_batch(groups, g, std::min(kGroupBatch, last - g), p, h, rot_it,
-                                     it == 0);
-    }
+    sweep_colours(rods.c_colours, kRodChunk, [&](int first, int last) {
+      project_orientation_coupling_range(rods, p, first, last, h, it == 0);
+    });
+    // Groups of one colour in batches of kGroupBatch, one per SIMD lane.
+    sweep_colours(groups.colour_offsets, kGroupBatch, [&](int first, int last) {
+      project_shape_matching_batch(groups, first, last - first, p, h, rot_it, it == 0);
+    });
     if (ground.enabled) {
 #pragma omp for schedule(static)
       for (int i = 0; i < p.size(); ++i)
