@@ -78,7 +78,8 @@ Eigen::Matrix3Xd quaternion_vectors(const std::vector<Quaterniond>& q) {
 // corrections of ~1e-4 m, so the expected difference is ~1e-16 x 1e2 x (error growth over two
 // rotation-extraction sweeps and two iterations, O(10)) ~ 1e-13 of the correction.
 void expect_batches_equal_the_scalar_kernel(int lanes) {
-  // 16 x 6 x 6 cells: 27 colours of about 21 groups, so that batches of every count up to 8 occur.
+  // 16 x 6 x 6 cells: 32 colours of 2 to 34 groups, so that batches of every count up to 8
+  // occur.
   Model scalar = deformed_lattice("[0.16, 0.06, 0.06]");
   Model batched = scalar;
   const Model start = scalar;

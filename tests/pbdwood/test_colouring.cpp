@@ -1,7 +1,6 @@
 // The colourings the parallel sweeps rely on (build/colouring.hpp, solver/colour_sweep.hpp): the
 // constraints of one colour touch disjoint degrees of freedom, which is what makes a colour's
-// projections order-free and the 1-vs-2-thread results bit-identical; and the lattice's groups
-// take the 27 lattice-class colours, whose equal sizes the 2-thread speed depends on.
+// projections order-free and the 1-vs-2-thread results bit-identical.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -76,35 +75,22 @@ TEST(Colouring, EveryColourOfEveryConstraintArrayIsConflictFree) {
   for (int g = 0; g < G.size(); ++g) EXPECT_EQ(centres[g], g);
 }
 
-// The lattice's groups are visited class by class, (i, j, k) mod 3, and each class is
-// conflict-free (two groups share a member only if their centres are at most 2 cells apart along
-// every axis). By induction the groups of the c-th class then get a colour <= c, so there are at
-// most 27 colours whatever the lattice; with at least 3 cells along each axis every class occurs
-// and, here, all 27 are used. (At the boundary a group can take an earlier class's colour, so a
-// colour is not exactly a class.)
-TEST(Colouring, LatticeGroupsTakeAtMostTheTwentySevenLatticeClasses) {
-  for (const char* size : {"[0.12, 0.05, 0.04]", "[0.05, 0.02, 0.02]", "[0.2, 0.01, 0.03]"}) {
-    const Model m = lattice(size, 0.0);
-    EXPECT_LE(static_cast<int>(m.groups.colour_offsets.size()) - 1, 27) << size;
-  }
-  const Model m = lattice("[0.12, 0.05, 0.04]", 0.0);
-  ASSERT_EQ(m.groups.size(), 12 * 5 * 4);
-  EXPECT_EQ(static_cast<int>(m.groups.colour_offsets.size()) - 1, 27);
-}
-
-// The greedy colouring visits in the order it is given: on a path 0-1-2-3 (constraint k touches
-// dofs k and k + 1), index order alternates two colours, and the order {0, 2, 1} on three
-// constraints puts 0 and 2 first, together.
-TEST(Colouring, GreedyColouringFollowsTheVisitOrder) {
+// The greedy colouring gives each constraint, in index order, the lowest colour free at its
+// dofs: on a path (constraint k touches dofs k and k + 1) it alternates two colours, and a
+// constraint touching the dofs of both earlier colours opens a third.
+TEST(Colouring, GreedyColouringTakesTheLowestFreeColourInIndexOrder) {
   auto path = [](int k, std::vector<int>& out) { out.insert(out.end(), {k, k + 1}); };
-  const auto in_order = greedy_colouring(4, 5, path);
-  ASSERT_EQ(in_order.size(), 2u);
-  EXPECT_EQ(in_order[0], (std::vector<int>{0, 2}));
-  EXPECT_EQ(in_order[1], (std::vector<int>{1, 3}));
-  const auto visited = greedy_colouring(3, 4, path, {0, 2, 1});
-  ASSERT_EQ(visited.size(), 2u);
-  EXPECT_EQ(visited[0], (std::vector<int>{0, 2}));
-  EXPECT_EQ(visited[1], (std::vector<int>{1}));
+  const auto alternating = greedy_colouring(4, 5, path);
+  ASSERT_EQ(alternating.size(), 2u);
+  EXPECT_EQ(alternating[0], (std::vector<int>{0, 2}));
+  EXPECT_EQ(alternating[1], (std::vector<int>{1, 3}));
+  auto triangle = [](int k, std::vector<int>& out) {
+    const int edges[3][2] = {{0, 1}, {1, 2}, {0, 2}};
+    out.insert(out.end(), {edges[k][0], edges[k][1]});
+  };
+  const auto three = greedy_colouring(3, 3, triangle);
+  ASSERT_EQ(three.size(), 3u);
+  EXPECT_EQ(three[2], (std::vector<int>{2}));
 }
 
 }  // namespace

@@ -5,14 +5,12 @@
 namespace pbdwood {
 
 std::vector<std::vector<int>> greedy_colouring(
-    int count, int dof_count, const std::function<void(int, std::vector<int>&)>& touched,
-    const std::vector<int>& visit_order) {
+    int count, int dof_count, const std::function<void(int, std::vector<int>&)>& touched) {
   // used[d] holds the colours already present at dof d, as a growing bitset of 64-bit words.
   std::vector<std::vector<std::uint64_t>> used(dof_count);
   std::vector<std::vector<int>> colours;
   std::vector<int> dofs;
-  for (int v = 0; v < count; ++v) {
-    const int k = visit_order.empty() ? v : visit_order[v];
+  for (int k = 0; k < count; ++k) {
     dofs.clear();
     touched(k, dofs);
     int colour = 0;

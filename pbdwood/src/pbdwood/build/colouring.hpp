@@ -9,11 +9,10 @@ namespace pbdwood {
 
 /// colours[c] = the constraint indices (0..count-1) of colour c. `touched(k, out)` appends the
 /// degree-of-freedom ids of constraint k to out; ids lie in [0, dof_count). Constraints are
-/// visited in `visit_order` (a permutation of 0..count-1; empty: index order), each given the
-/// lowest colour free at all its dofs, and listed within a colour in visiting order.
+/// visited in index order, each given the lowest colour free at all its dofs, and listed within
+/// a colour in index order.
 std::vector<std::vector<int>> greedy_colouring(
-    int count, int dof_count, const std::function<void(int, std::vector<int>&)>& touched,
-    const std::vector<int>& visit_order = {});
+    int count, int dof_count, const std::function<void(int, std::vector<int>&)>& touched);
 
 /// Flattens a colouring into a permutation (constraint order, colour after colour) and the
 /// colour offsets (size colours + 1).

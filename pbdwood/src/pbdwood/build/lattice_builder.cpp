@@ -66,26 +66,15 @@ void build_groups(Model& model, const Eigen::Matrix3Xi& index) {
         }
   }
 
-  // Colour groups by shared particles, then store them colour after colour. Two groups share a
-  // member only if their centres are at most 2 cells apart along every axis, so the 27 classes
-  // of (i, j, k) mod 3 are conflict-free colours of the lattice; visiting the groups class by
-  // class lets the greedy colouring find them: 27 colours of equal size, where index order gave
-  // 30-36 colours with a tail of a few groups each (a barrier each, with nothing to share out
-  // between threads).
-  std::vector<int> visit(n);
-  for (int i = 0; i < n; ++i) visit[i] = i;
-  auto lattice_class = [&](int i) {
-    auto mod3 = [](int v) { return ((v % 3) + 3) % 3; };
-    return 9 * mod3(index(0, i)) + 3 * mod3(index(1, i)) + mod3(index(2, i));
-  };
-  std::stable_sort(visit.begin(), visit.end(),
-                   [&](int a, int b) { return lattice_class(a) < lattice_class(b); });
-  const auto colours = greedy_colouring(
-      n, n,
-      [&](int g, std::vector<int>& out) {
-        out.insert(out.end(), member_lists[g].begin(), member_lists[g].end());
-      },
-      visit);
+  // Colour groups by shared particles (greedy, in index order), then store them colour after
+  // colour. The 27 classes of (i, j, k) mod 3 would also be conflict-free colours, all of one
+  // size, where this gives 30-36 with a tail of small ones; they were tried and dropped: with them
+  // the Gauss-Seidel sweep converges more slowly (interactive preset 15.8 instead of 14.3 times
+  // the Timoshenko deflection; reference preset 0.28 % instead of 0.10 % from its doubled-
+  // iterations value), for a speed-up within the noise (7 barriers of 2 us per sweep).
+  const auto colours = greedy_colouring(n, n, [&](int g, std::vector<int>& out) {
+    out.insert(out.end(), member_lists[g].begin(), member_lists[g].end());
+  });
   std::vector<int> order;
   colour_order(colours, order, G.colour_offsets);
   // Within a colour the groups stay in particle index order (the lattice's major axis), so that
