@@ -29,7 +29,7 @@ void project_shape_matching_group(ShapeMatchingGroups& groups, int g, Particles&
 inline constexpr int kGroupBatch = 4;
 /// The kernel also exists with 8 lanes (one AVX-512 register), for CPUs with x86-64-v4
 /// (wide_kernels_supported(), kernel_dispatch.hpp). It is not the solver's: on the machine of
-/// the README's figures (AMD EPYC, Zen 5) it is 28 % slower than 4 lanes on one thread. Its
+/// the README's figures (AMD EPYC, Zen 5) it is 26-39 % slower than 4 lanes on one thread. Its
 /// gather and scatter are per lane and do not shrink, batches of 8 pad more dummy members, and
 /// its scratch is twice as large (28 KB of a 48 KB L1). The benchmark reports both.
 inline constexpr int kWideGroupBatch = 8;
