@@ -64,6 +64,36 @@ Eigen::Matrix3Xd quaternion_vectors(const std::vector<Quaterniond>& q) {
   return v;
 }
 
+/// Calls project(k, count) on batches of each colour [colours[c], colours[c + 1]) in order, with
+/// counts that cycle through lanes, lanes - 1, ..., 1, carried on across colours and calls in
+/// `want`, so that partial batches of every count occur whatever the colour sizes (any partition
+/// of a colour is valid: its constraints share nothing); counts them in batches_of[count].
+template <class Project>
+void cycling_batches(const std::vector<int>& colours, int lanes, int& want, int* batches_of,
+                     Project&& project) {
+  for (std::size_t c = 0; c + 1 < colours.size(); ++c)
+    for (int k = colours[c]; k < colours[c + 1];) {
+      const int count = std::min(want, colours[c + 1] - k);
+      project(k, count);
+      ++batches_of[count];
+      k += count;
+      want = want == 1 ? lanes : want - 1;
+    }
+}
+
+/// Edge frames of `m` turned by up to 0.05 rad at random (fixed edges stay), and every edge's
+/// inverse inertia set from its inertia (0 for fixed edges), as the solver's stabilise_edges
+/// leaves them without geometric stiffness.
+void turn_rod_frames(Model& m, unsigned seed) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> u(-1, 1);
+  RodEdges& edges = m.rods.edges;
+  for (int e = 0; e < edges.size(); ++e) {
+    edges.inv_inertia[e] = edges.fixed[e] ? 0.0 : 1.0 / edges.inertia[e];
+    if (!edges.fixed[e]) rotate_by(edges.q[e], 0.05 * Vector3d(u(rng), u(rng), u(rng)));
+  }
+}
+
 // Two iterations (the first zeroes the multipliers, the second starts from them) of every colour,
 // scalar group by group against batches. The batches of each colour run through the counts
 // lanes, lanes - 1, ..., 1 in turn (for the 4-lane and, on CPUs with AVX-512, the 8-lane kernel),
@@ -104,22 +134,15 @@ void expect_batches_equal_the_scalar_kernel(int lanes) {
   const double dt = 1e-4;
   const int rotation_iterations = 2;
   int batches_of[kWideGroupBatch + 1] = {};
-  int want = lanes;  // cycles through lanes, ..., 1 across the colours
+  int want = lanes;
   for (int it = 0; it < 2; ++it) {
-    for (std::size_t c = 0; c + 1 < G.colour_offsets.size(); ++c) {
-      const int first = G.colour_offsets[c], last = G.colour_offsets[c + 1];
-      for (int g = first; g < last; ++g)
-        project_shape_matching_group(scalar.groups, g, scalar.particles, dt, rotation_iterations,
-                                     it == 0);
-      for (int g = first; g < last;) {
-        const int count = std::min(want, last - g);
-        project_shape_matching_batch(batched.groups, g, count, batched.particles, dt,
-                                     rotation_iterations, it == 0, lanes);
-        ++batches_of[count];
-        g += count;
-        want = want == 1 ? lanes : want - 1;
-      }
-    }
+    for (int g = 0; g < G.size(); ++g)  // colour after colour
+      project_shape_matching_group(scalar.groups, g, scalar.particles, dt, rotation_iterations,
+                                   it == 0);
+    cycling_batches(G.colour_offsets, lanes, want, batches_of, [&](int g, int count) {
+      project_shape_matching_batch(batched.groups, g, count, batched.particles, dt,
+                                   rotation_iterations, it == 0, lanes);
+    });
   }
   for (int count = 1; count <= lanes; ++count) EXPECT_GT(batches_of[count], 0) << count;
 
@@ -166,13 +189,8 @@ TEST(ShapeMatchingBatch, WideKernelEqualsTheScalarKernel) {
 // FMA contraction and rounding apart, relative to the change the sweeps made.
 TEST(RodBatch, EqualsTheScalarGaussSeidelKernels) {
   Model scalar = deformed_lattice();
-  std::mt19937 rng(11);
-  std::uniform_real_distribution<double> u(-1, 1);
-  RodEdges& edges = scalar.rods.edges;
-  for (int e = 0; e < edges.size(); ++e) {
-    edges.inv_inertia[e] = edges.fixed[e] ? 0.0 : 1.0 / edges.inertia[e];
-    if (!edges.fixed[e]) rotate_by(edges.q[e], 0.05 * Vector3d(u(rng), u(rng), u(rng)));
-  }
+  turn_rod_frames(scalar, 11);
+  const RodEdges& edges = scalar.rods.edges;
   int fixed = 0;
   for (int e = 0; e < edges.size(); ++e) fixed += edges.fixed[e];
   EXPECT_GT(fixed, 0);
@@ -188,18 +206,7 @@ TEST(RodBatch, EqualsTheScalarGaussSeidelKernels) {
 
   const double dt = 1e-4;
   int batches_of[kRodBatch + 1] = {};
-  auto batched_sweep = [&](const std::vector<int>& colours, auto&& project) {
-    for (std::size_t c = 0; c + 1 < colours.size(); ++c) {
-      int want = kRodBatch;
-      for (int k = colours[c]; k < colours[c + 1];) {
-        const int count = std::min(want, colours[c + 1] - k);
-        project(k, count);
-        ++batches_of[count];
-        k += count;
-        want = want == 1 ? kRodBatch : want - 1;
-      }
-    }
-  };
+  int want = kRodBatch;
   for (int it = 0; it < 2; ++it) {
     RodSet& r = scalar.rods;
     Particles& p = scalar.particles;
@@ -216,11 +223,12 @@ TEST(RodBatch, EqualsTheScalarGaussSeidelKernels) {
                          r.lambda_bt.col(static_cast<Eigen::Index>(k)));
     }
     RodSet& rb = batched.rods;
-    batched_sweep(rb.ss_colours, [&](int k, int count) {
-      project_stretch_shear_batch(rb, batched.particles, k, count, dt, it == 0);
+    cycling_batches(rb.ss_colours, kRodBatch, want, batches_of, [&](int k, int count) {
+      project_stretch_shear_range(rb, batched.particles, k, k + count, dt, it == 0);
     });
-    batched_sweep(rb.bt_colours,
-                  [&](int k, int count) { project_bend_twist_batch(rb, k, count, dt, it == 0); });
+    cycling_batches(rb.bt_colours, kRodBatch, want, batches_of, [&](int k, int count) {
+      project_bend_twist_range(rb, k, k + count, dt, it == 0);
+    });
     RodSet& rr = ranged.rods;
     for (std::size_t c = 0; c + 1 < rr.ss_colours.size(); ++c)
       project_stretch_shear_range(rr, ranged.particles, rr.ss_colours[c], rr.ss_colours[c + 1], dt,
@@ -259,19 +267,14 @@ TEST(RodBatch, EqualsTheScalarGaussSeidelKernels) {
 // cycling counts; clamped particles and fixed edges (inverse inertia 0) are among them.
 TEST(CouplingBatch, EqualsTheScalarKernel) {
   Model scalar = deformed_lattice();
-  std::mt19937 rng(13);
-  std::uniform_real_distribution<double> u(-1, 1);
-  RodEdges& edges = scalar.rods.edges;
-  for (int e = 0; e < edges.size(); ++e) {
-    edges.inv_inertia[e] = edges.fixed[e] ? 0.0 : 1.0 / edges.inertia[e];
-    if (!edges.fixed[e]) rotate_by(edges.q[e], 0.05 * Vector3d(u(rng), u(rng), u(rng)));
-  }
+  turn_rod_frames(scalar, 13);
   Model batched = scalar;
   const Model start = scalar;
   batched.rods.lambda_c.setConstant(0.5);  // stale; the first sweep takes them as zero
   Model ranged = batched;  // the range kernel over whole colours, as for the rod kernels
   const double dt = 1e-4;
   int batches_of[kRodBatch + 1] = {};
+  int want = kRodBatch;
   for (int it = 0; it < 2; ++it) {
     RodSet& r = scalar.rods;
     Particles& p = scalar.particles;
@@ -282,16 +285,9 @@ TEST(CouplingBatch, EqualsTheScalarKernel) {
                                    r.lambda_c.col(static_cast<Eigen::Index>(k)));
     }
     RodSet& rb = batched.rods;
-    for (std::size_t c = 0; c + 1 < rb.c_colours.size(); ++c) {
-      int want = kRodBatch;
-      for (int k = rb.c_colours[c]; k < rb.c_colours[c + 1];) {
-        const int count = std::min(want, rb.c_colours[c + 1] - k);
-        project_orientation_coupling_batch(rb, batched.particles, k, count, dt, it == 0);
-        ++batches_of[count];
-        k += count;
-        want = want == 1 ? kRodBatch : want - 1;
-      }
-    }
+    cycling_batches(rb.c_colours, kRodBatch, want, batches_of, [&](int k, int count) {
+      project_orientation_coupling_range(rb, batched.particles, k, k + count, dt, it == 0);
+    });
     RodSet& rr = ranged.rods;
     for (std::size_t c = 0; c + 1 < rr.c_colours.size(); ++c)
       project_orientation_coupling_range(rr, ranged.particles, rr.c_colours[c], rr.c_colours[c + 1],

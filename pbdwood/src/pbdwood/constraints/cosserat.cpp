@@ -306,27 +306,15 @@ PBDWOOD_LANE void coupling_lanes(RodSet& rods, Particles& p, int k0, int count, 
 
 }  // namespace
 
-PBDWOOD_KERNEL void project_stretch_shear_batch(RodSet& rods, Particles& p, int k0, int count,
-                                                double dt, bool first_iteration) {
-  stretch_shear_lanes(rods, p, k0, count, dt, first_iteration);
-}
 PBDWOOD_KERNEL void project_stretch_shear_range(RodSet& rods, Particles& p, int first, int last,
                                                 double dt, bool first_iteration) {
   for (int k = first; k < last; k += kRodBatch)
     stretch_shear_lanes(rods, p, k, std::min(kRodBatch, last - k), dt, first_iteration);
 }
-PBDWOOD_KERNEL void project_bend_twist_batch(RodSet& rods, int k0, int count, double dt,
-                                             bool first_iteration) {
-  bend_twist_lanes(rods, k0, count, dt, first_iteration);
-}
 PBDWOOD_KERNEL void project_bend_twist_range(RodSet& rods, int first, int last, double dt,
                                              bool first_iteration) {
   for (int k = first; k < last; k += kRodBatch)
     bend_twist_lanes(rods, k, std::min(kRodBatch, last - k), dt, first_iteration);
-}
-PBDWOOD_KERNEL void project_orientation_coupling_batch(RodSet& rods, Particles& p, int k0,
-                                                       int count, double dt, bool first_iteration) {
-  coupling_lanes(rods, p, k0, count, dt, first_iteration);
 }
 PBDWOOD_KERNEL void project_orientation_coupling_range(RodSet& rods, Particles& p, int first,
                                                        int last, double dt, bool first_iteration) {

@@ -32,29 +32,20 @@ void project_bend_twist(Eigen::Quaterniond& q0, double wq0, Eigen::Quaterniond& 
 /// Number of constraints the batched rod kernels below project at once (one per SIMD lane).
 inline constexpr int kRodBatch = 4;
 
-/// Projects rods.stretch_shear[k0 .. k0 + count) (1 <= count <= kRodBatch, one colour: no shared
-/// particle or edge) once, each exactly as project_stretch_shear does (same formulas and order;
-/// FMA contraction and rounding aside), one constraint per SIMD lane, multipliers in
-/// rods.lambda_ss, edge inverse inertias from rods.edges.inv_inertia. With first_iteration the
-/// stored multipliers are taken as zero (the substep's start) and overwritten, so that the
+/// Projects rods.stretch_shear[first .. last) of one colour (no shared particle or edge) once,
+/// in batches of kRodBatch from `first`, one constraint per SIMD lane: each exactly as
+/// project_stretch_shear does (same formulas and order; FMA contraction and rounding aside),
+/// multipliers in rods.lambda_ss, edge inverse inertias from rods.edges.inv_inertia. Lanes do not
+/// interact, so how a colour is cut into calls does not change any result. With first_iteration
+/// the stored multipliers are taken as zero (the substep's start) and overwritten, so that the
 /// solver needs no zeroing pass over them.
-void project_stretch_shear_batch(RodSet& rods, Particles& p, int k0, int count, double dt,
-                                 bool first_iteration = false);
-/// The same for rods.bend_twist[k0 .. k0 + count) and project_bend_twist.
-void project_bend_twist_batch(RodSet& rods, int k0, int count, double dt,
-                              bool first_iteration = false);
-/// The same for rods.coupling[k0 .. k0 + count) and project_orientation_coupling (particle
-/// inverse inertias from p.inv_inertia, multipliers in rods.lambda_c).
-void project_orientation_coupling_batch(RodSet& rods, Particles& p, int k0, int count, double dt,
-                                        bool first_iteration = false);
-/// The batched kernels over rods.stretch_shear[first .. last) (likewise bend_twist, coupling) of
-/// one colour, in batches of kRodBatch from `first`, in one call: the same per-constraint
-/// arithmetic (bit for bit: lanes do not interact, so the partition into batches does not change
-/// any result), without a call and its set-up per batch.
 void project_stretch_shear_range(RodSet& rods, Particles& p, int first, int last, double dt,
                                  bool first_iteration = false);
+/// The same for rods.bend_twist[first .. last) and project_bend_twist.
 void project_bend_twist_range(RodSet& rods, int first, int last, double dt,
                               bool first_iteration = false);
+/// The same for rods.coupling[first .. last) and project_orientation_coupling (particle inverse
+/// inertias from p.inv_inertia, multipliers in rods.lambda_c).
 void project_orientation_coupling_range(RodSet& rods, Particles& p, int first, int last, double dt,
                                         bool first_iteration = false);
 
