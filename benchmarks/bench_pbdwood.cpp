@@ -7,6 +7,7 @@
 #include <omp.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <sstream>
 #include <string>
@@ -85,7 +86,7 @@ void BM_ShapeMatchingGroupsBatched(benchmark::State& state) {
 #pragma omp parallel
     sweep_colours(G.colour_offsets, lanes, [&](int first, int last) {
       project_shape_matching_batch(G, first, last - first, m.particles, h, n.rotation_iterations,
-                                   false, lanes);
+                                   {}, lanes);
     });
     benchmark::ClobberMemory();
   }
@@ -212,12 +213,22 @@ double model_bytes(const Model& m) {
   return b;
 }
 
+/// Time per substep inside a step (manual time: a step of 10 substeps, then the blow-up guard,
+/// divided by 10), as a run spends it: within a step the last iteration leaves the group
+/// multipliers that nothing reads unwritten (Solver::project), which the public substep() does
+/// not (it writes every multiplier, as a step's last substep does).
 void BM_Substep(benchmark::State& state) {
   set_threads(state);
   Numerics n;
   Model m = beam(static_cast<int>(state.range(0)), n);
+  n.substeps = 10;
   Solver solver(m, n);
-  for (auto _ : state) solver.substep(n.substep_s());
+  for (auto _ : state) {
+    const auto start = std::chrono::steady_clock::now();
+    solver.step();
+    const std::chrono::duration<double> elapsed = std::chrono::steady_clock::now() - start;
+    state.SetIterationTime(elapsed.count() / n.substeps);
+  }
   state.counters["particles"] = m.particles.size();
   // The model's arrays plus the solver's rod batch plan (its per-thread scratch, sized by the
   // longest rod, is not per particle and not counted).
@@ -259,7 +270,7 @@ void batched_group_sizes(benchmark::internal::Benchmark* b) {
 void substep_sizes(benchmark::internal::Benchmark* b) {
   for (int n : {1000, 10000, 100000})
     for (int threads : {1, 2}) b->Args({n, threads});
-  b->UseRealTime()->Unit(benchmark::kMillisecond);
+  b->UseManualTime()->Unit(benchmark::kMillisecond);
 }
 
 BENCHMARK(BM_ShapeMatchingGroups)->Apply(group_sizes);

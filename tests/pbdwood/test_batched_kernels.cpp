@@ -138,10 +138,10 @@ void expect_batches_equal_the_scalar_kernel(int lanes) {
   for (int it = 0; it < 2; ++it) {
     for (int g = 0; g < G.size(); ++g)  // colour after colour
       project_shape_matching_group(scalar.groups, g, scalar.particles, dt, rotation_iterations,
-                                   it == 0);
+                                   {it == 0});
     cycling_batches(G.colour_offsets, lanes, want, batches_of, [&](int g, int count) {
       project_shape_matching_batch(batched.groups, g, count, batched.particles, dt,
-                                   rotation_iterations, it == 0, lanes);
+                                   rotation_iterations, {it == 0}, lanes);
     });
   }
   for (int count = 1; count <= lanes; ++count) EXPECT_GT(batches_of[count], 0) << count;
@@ -179,6 +179,59 @@ TEST(ShapeMatchingBatch, EqualsTheScalarKernelOnADeformedJitteredLattice) {
 TEST(ShapeMatchingBatch, WideKernelEqualsTheScalarKernel) {
   if (!wide_kernels_supported()) GTEST_SKIP() << "this CPU has no AVX-512: no 8-lane kernel";
   expect_batches_equal_the_scalar_kernel(kWideGroupBatch);
+}
+
+// Multipliers left unwritten (MultiplierUse::keep) change nothing but themselves: two iterations
+// over every colour from stale multipliers, the second writing back only every third group's,
+// give the same positions, orientations and rotations to the bit as writing back all (the
+// written values are never read within an iteration), the kept groups' multipliers to the bit,
+// and leave the others as the first iteration wrote them. Both kernels; the batches cycle through
+// every count, so kept and unkept groups share batches.
+template <class Project>
+void expect_unkept_multipliers_change_nothing_else(Project&& project) {
+  Model all = deformed_lattice("[0.16, 0.06, 0.06]");
+  all.groups.lambda_x.setConstant(0.3);  // a previous substep's
+  all.groups.lambda_q.setConstant(-0.2);
+  Model some = all;
+  const ShapeMatchingGroups& G = all.groups;
+  std::vector<unsigned char> keep(G.size(), 0);
+  for (int g = 0; g < G.size(); g += 3) keep[g] = 1;
+  project(all, MultiplierUse{true});
+  project(some, MultiplierUse{true});
+  const Model after_first = some;
+  project(all, MultiplierUse{false});
+  project(some, MultiplierUse{false, keep.data()});
+
+  EXPECT_EQ((all.particles.x - some.particles.x).cwiseAbs().maxCoeff(), 0.0);
+  EXPECT_GT((all.particles.x - after_first.particles.x).cwiseAbs().maxCoeff(), 0.0);
+  for (int i = 0; i < all.particles.size(); ++i)
+    ASSERT_EQ(all.particles.q[i].coeffs(), some.particles.q[i].coeffs()) << i;
+  for (int g = 0; g < G.size(); ++g) {
+    ASSERT_EQ(all.groups.rotation[g].coeffs(), some.groups.rotation[g].coeffs()) << g;
+    const Model& expected = keep[g] ? all : after_first;
+    for (int k = G.offsets[g]; k < G.offsets[g + 1]; ++k) {
+      ASSERT_EQ(expected.groups.lambda_x.col(k), some.groups.lambda_x.col(k)) << g;
+      ASSERT_EQ(expected.groups.lambda_q.col(k), some.groups.lambda_q.col(k)) << g;
+    }
+  }
+  // The second iteration did change the kept multipliers, so the comparison is not vacuous.
+  EXPECT_GT((all.groups.lambda_x - after_first.groups.lambda_x).cwiseAbs().maxCoeff(), 0.0);
+}
+
+TEST(ShapeMatchingMultipliers, UnkeptOnesChangeNothingElseInTheScalarKernel) {
+  expect_unkept_multipliers_change_nothing_else([](Model& m, MultiplierUse use) {
+    for (int g = 0; g < m.groups.size(); ++g)
+      project_shape_matching_group(m.groups, g, m.particles, 1e-4, 2, use);
+  });
+}
+
+TEST(ShapeMatchingMultipliers, UnkeptOnesChangeNothingElseInTheBatchedKernel) {
+  expect_unkept_multipliers_change_nothing_else([](Model& m, MultiplierUse use) {
+    int want = kGroupBatch, batches_of[kWideGroupBatch + 1] = {};
+    cycling_batches(m.groups.colour_offsets, kGroupBatch, want, batches_of, [&](int g, int count) {
+      project_shape_matching_batch(m.groups, g, count, m.particles, 1e-4, 2, use);
+    });
+  });
 }
 
 // The Gauss-Seidel rod kernels: every stretch-shear colour, then every bend-twist colour, twice

@@ -65,7 +65,7 @@ Eigen::Matrix3d group_moment_matrix(const ShapeMatchingGroups& groups, int g, co
 
 PBDWOOD_KERNEL void project_shape_matching_group(ShapeMatchingGroups& groups, int g, Particles& p,
                                                  double dt, int rotation_iterations,
-                                                 bool first_iteration) {
+                                                 MultiplierUse multipliers) {
   const int begin = groups.offsets[g], end = groups.offsets[g + 1];
   assert(end - begin <= kMaxGroupMembers);
   MemberScratch s;
@@ -96,22 +96,26 @@ PBDWOOD_KERNEL void project_shape_matching_group(ShapeMatchingGroups& groups, in
   Eigen::Vector3d torque = Eigen::Vector3d::Zero();
   double j_iso = 0;                                // sum m |r|^2 + I
   Eigen::Matrix3d j_rr = Eigen::Matrix3d::Zero();  // sum m r r^T
+  const bool write = multipliers.writes(g);
   for (int k = begin; k < end; ++k) {
     const int i = groups.members[k], j = k - begin;
     const double w = p.inv_mass[i];
     dx[j].setZero();
     dtheta[j].setZero();
-    if (first_iteration) {
-      groups.lambda_x.col(k).setZero();
-      groups.lambda_q.col(k).setZero();
+    Eigen::Vector3d lambda = Eigen::Vector3d::Zero(), lq = Eigen::Vector3d::Zero();
+    if (!multipliers.first_iteration) {
+      lambda = groups.lambda_x.col(k);
+      lq = groups.lambda_q.col(k);
     }
+    // A kinematic member's multipliers stay as read (zero from the first iteration on), as
+    // do an unoriented member's lambda_q, exactly as the batched kernel's masks leave them.
     if (w == 0.0) {  // kinematic particle: its goal pulls nothing, and it can take any torque
       kinematic = true;
+      if (write) groups.lambda_x.col(k) = lambda, groups.lambda_q.col(k) = lq;
       continue;
     }
     const Eigen::Vector3d rel_x = s.x[j] - c;
     const Eigen::Vector3d C = Q.transpose() * (rel_x - R * s.r[j]);
-    auto lambda = groups.lambda_x.col(k);
     // -C / w = -C m (w = 1 / m for a movable particle).
     const Eigen::Vector3d dlambda =
         (gamma * (-C.array() * p.mass[i]) - gamma_beta * lambda.array()).matrix();
@@ -123,16 +127,17 @@ PBDWOOD_KERNEL void project_shape_matching_group(ShapeMatchingGroups& groups, in
     torque += m * rel_x.cross(dx[j]);
     j_rr.noalias() += (m * rel_x) * rel_x.transpose();
     j_iso += m * rel_x.squaredNorm();
-    if (wq == 0.0) continue;
-    // Goal orientation R q0_i; theta = 2 Im(R q0_i conj(q_i)) = 2 Im(R conj(p_i)), C = -theta.
-    const Eigen::Vector3d theta = rotation_difference(rotation, s.p[j]);
-    const double spin = 1.0 / wq;
-    auto lq = groups.lambda_q.col(k);
-    const Eigen::Vector3d dlq = gamma_q * spin * theta - gamma_beta_q * lq;
-    lq += dlq;
-    dtheta[j] = wq * dlq;
-    torque += spin * dtheta[j];
-    j_iso += spin;
+    if (wq > 0.0) {
+      // Goal orientation R q0_i; theta = 2 Im(R q0_i conj(q_i)) = 2 Im(R conj(p_i)), C = -theta.
+      const Eigen::Vector3d theta = rotation_difference(rotation, s.p[j]);
+      const double spin = 1.0 / wq;
+      const Eigen::Vector3d dlq = gamma_q * spin * theta - gamma_beta_q * lq;
+      lq += dlq;
+      dtheta[j] = wq * dlq;
+      torque += spin * dtheta[j];
+      j_iso += spin;
+    }
+    if (write) groups.lambda_x.col(k) = lambda, groups.lambda_q.col(k) = lq;
   }
 
   // Pass 2: internal forces of a free group must exert no net torque. With anisotropic kappa, and

@@ -11,6 +11,20 @@ namespace pbdwood {
 Eigen::Matrix3d group_moment_matrix(const ShapeMatchingGroups& groups, int g, const Particles& p,
                                     Eigen::Vector3d& centre);
 
+/// What a projection does with the groups' XPBD multipliers, which start each substep at zero.
+struct MultiplierUse {
+  /// The substep's first iteration: the stored multipliers are stale and are taken as zero (the
+  /// solver then needs no zeroing pass over the 6 doubles per member).
+  bool first_iteration = false;
+  /// Whose multipliers are written back: every group's (nullptr), or group g's where keep[g] != 0.
+  /// The rest keep their stale values. In a substep's last iteration only the multipliers that
+  /// something reads before the next substep need writing (Solver::project says which): at
+  /// 100 k particles the others are 87 MB of stores per iteration.
+  const unsigned char* keep = nullptr;
+
+  bool writes(int g) const { return keep == nullptr || keep[g] != 0; }
+};
+
 /// Projects group g once. Goal positions g_i = c + R r_i and goal orientations R q0_i, with R the
 /// rotation of A (warm-started in groups.rotation[g]). The error e_i = x_i - g_i is resolved in
 /// the rotated fibre frame Q = R Q0, one XPBD constraint per axis a with compliance
@@ -18,11 +32,8 @@ Eigen::Matrix3d group_moment_matrix(const ShapeMatchingGroups& groups, int g, co
 ///   dlambda = (-C - alpha~ lambda) / (w_i + alpha~),  alpha~ = alpha / dt^2,  dx_i = w_i Q
 ///   dlambda.
 /// The orientation goal uses kappa_q = mean(kappa) and the particle inertia in the same way.
-/// Multipliers start each substep at zero: pass first_iteration = true in the substep's first
-/// iteration and the kernel takes them as zero (the solver then needs no zeroing pass over the
-/// 6 doubles per member), or zero them beforehand.
 void project_shape_matching_group(ShapeMatchingGroups& groups, int g, Particles& p, double dt,
-                                  int rotation_iterations, bool first_iteration = false);
+                                  int rotation_iterations, MultiplierUse multipliers = {});
 
 /// Groups project_shape_matching_batch projects at once (one per SIMD lane), as the solver runs
 /// it: 4 doubles fill an AVX2 register.
@@ -43,8 +54,8 @@ inline constexpr int kWideGroupBatch = 8;
 /// dummy members, and the rotation extraction runs `rotation_iterations` masked sweeps, so the
 /// arithmetic is branch-free.
 void project_shape_matching_batch(ShapeMatchingGroups& groups, int g0, int count, Particles& p,
-                                  double dt, int rotation_iterations, bool first_iteration = false,
-                                  int lanes = kGroupBatch);
+                                  double dt, int rotation_iterations,
+                                  MultiplierUse multipliers = {}, int lanes = kGroupBatch);
 
 /// Deformation gradient of group g by least squares, F = (sum m (x - c) r^T)(sum m r r^T)^-1.
 Eigen::Matrix3d group_deformation_gradient(const ShapeMatchingGroups& groups, int g,

@@ -37,23 +37,39 @@ PBDWOOD_LANE Q4T<V> q4(const V (&c)[4]) {
 
 template <int W>
 PBDWOOD_LANE void shape_matching_batch(ShapeMatchingGroups& groups, int g0, int count, Particles& p,
-                                       double dt, int rotation_iterations, bool first_iteration) {
+                                       double dt, int rotation_iterations,
+                                       MultiplierUse multipliers) {
   using V = vec<W>;
+  const bool first_iteration = multipliers.first_iteration;
   assert(count >= 1 && count <= W);
   // Lanes past `count` repeat the last group (finite data, nothing written back).
   int group[W], begin[W], size[W];
   int slots = 0;
   V size_v;
-  bool real_group[W];
+  bool real_group[W], keep[W], any_kept = false;
   for (int l = 0; l < W; ++l) {
     group[l] = g0 + std::min(l, count - 1);
     begin[l] = groups.offsets[group[l]];
     size[l] = groups.offsets[group[l] + 1] - begin[l];
     size_v[l] = size[l];
     real_group[l] = l < count;
+    keep[l] = real_group[l] && multipliers.writes(group[l]);
+    any_kept = any_kept || keep[l];
     slots = std::max(slots, size[l]);
   }
   assert(slots <= kMaxGroupMembers);
+  if (!first_iteration || any_kept) {
+    // The batch's multipliers are contiguous (its groups are consecutive in the CSR arrays) and
+    // first touched in pass 1: fetch their lines now, for writing, behind pass 0 and the rotation
+    // extraction (10 k beam, one thread: -13 % time per sweep).
+    const int first = begin[0], bytes = 3 * sizeof(double) * (groups.offsets[g0 + count] - first);
+    const char* lx = reinterpret_cast<const char*>(&groups.lambda_x(0, first));
+    const char* lq = reinterpret_cast<const char*>(&groups.lambda_q(0, first));
+    for (int b = 0; b < bytes + 64; b += 64) {
+      __builtin_prefetch(lx + std::min(b, bytes - 1), 1);
+      __builtin_prefetch(lq + std::min(b, bytes - 1), 1);
+    }
+  }
 
   Q4T<V> rotation;
   {
@@ -78,12 +94,14 @@ PBDWOOD_LANE void shape_matching_batch(ShapeMatchingGroups& groups, int g0, int 
   // Pass 0: gather each member slot, and the centre and moment matrix as gather_group does:
   // c = sum m x / sum m,  A = sum m x r^T + sum (m a^2 / 5) R(q_i conj(q0_i)).
   // k[j][l]: the member (an index into members and the multipliers) in slot j of lane l; a slot
-  // past the group's size holds its first member as the dummy. stored[l]: slots written back.
-  int k[kMaxGroupMembers][W], stored[W];
+  // past the group's size holds its first member as the dummy. stored[l], kept[l]: slots whose
+  // state, and whose multipliers, are written back.
+  int k[kMaxGroupMembers][W], stored[W], kept[W];
   for (int l = 0; l < W; ++l) {
     for (int j = 0; j < size[l]; ++j) k[j][l] = begin[l] + j;
     for (int j = size[l]; j < slots; ++j) k[j][l] = begin[l];
     stored[l] = real_group[l] ? size[l] : 0;
+    kept[l] = keep[l] ? size[l] : 0;
   }
   MemberSlot<V> s[kMaxGroupMembers];
   V kinematic{};  // 1 in the lanes whose group has a kinematic member
@@ -163,7 +181,7 @@ PBDWOOD_LANE void shape_matching_batch(ShapeMatchingGroups& groups, int g0, int 
     bool store[W];
     for (int l = 0; l < W; ++l) {
       lx_at[l] = &groups.lambda_x(0, k[j][l]), lq_at[l] = &groups.lambda_q(0, k[j][l]);
-      store[l] = j < stored[l];
+      store[l] = j < kept[l];
     }
     V3T<V> lx = zero3<V>(), lq = zero3<V>();
     if (!first_iteration) {
@@ -198,8 +216,10 @@ PBDWOOD_LANE void shape_matching_batch(ShapeMatchingGroups& groups, int g0, int 
     torque += spin * sj.dtheta;
     j_iso += spin;
     const V lx_c[3] = {lx.x, lx.y, lx.z}, lq_c[3] = {lq.x, lq.y, lq.z};
-    store_columns<3>(lx_c, lx_at, store);
-    store_columns<3>(lq_c, lq_at, store);
+    if (any_kept) {
+      store_columns<3>(lx_c, lx_at, store);
+      store_columns<3>(lq_c, lq_at, store);
+    }
   }
 
   // Pass 2: J domega = torque, J = j_iso 1 - sum m r r^T (symmetric), by its adjugate.
@@ -243,32 +263,32 @@ PBDWOOD_LANE void shape_matching_batch(ShapeMatchingGroups& groups, int g0, int 
 }
 
 PBDWOOD_KERNEL void project_batch_4(ShapeMatchingGroups& groups, int g0, int count, Particles& p,
-                                    double dt, int rotation_iterations, bool first_iteration) {
-  shape_matching_batch<4>(groups, g0, count, p, dt, rotation_iterations, first_iteration);
+                                    double dt, int rotation_iterations, MultiplierUse multipliers) {
+  shape_matching_batch<4>(groups, g0, count, p, dt, rotation_iterations, multipliers);
 }
 
 #ifdef PBDWOOD_WIDE_KERNEL
 PBDWOOD_WIDE_KERNEL void project_batch_8(ShapeMatchingGroups& groups, int g0, int count,
                                          Particles& p, double dt, int rotation_iterations,
-                                         bool first_iteration) {
-  shape_matching_batch<8>(groups, g0, count, p, dt, rotation_iterations, first_iteration);
+                                         MultiplierUse multipliers) {
+  shape_matching_batch<8>(groups, g0, count, p, dt, rotation_iterations, multipliers);
 }
 #endif
 
 }  // namespace
 
 void project_shape_matching_batch(ShapeMatchingGroups& groups, int g0, int count, Particles& p,
-                                  double dt, int rotation_iterations, bool first_iteration,
+                                  double dt, int rotation_iterations, MultiplierUse multipliers,
                                   int lanes) {
   assert(lanes == kGroupBatch || (lanes == kWideGroupBatch && wide_kernels_supported()));
   assert(count >= 1 && count <= lanes);
 #ifdef PBDWOOD_WIDE_KERNEL
   if (lanes == 8) {
-    project_batch_8(groups, g0, count, p, dt, rotation_iterations, first_iteration);
+    project_batch_8(groups, g0, count, p, dt, rotation_iterations, multipliers);
     return;
   }
 #endif
-  project_batch_4(groups, g0, count, p, dt, rotation_iterations, first_iteration);
+  project_batch_4(groups, g0, count, p, dt, rotation_iterations, multipliers);
 }
 
 }  // namespace pbdwood

@@ -22,22 +22,29 @@ Solver::Solver(Model& model, Numerics numerics)
   for (const Handle& hd : m_model.handles)
     m_handle_constraints.push_back(hd.kinematic() ? handle_constraints(m_model, hd)
                                                   : HandleConstraints{});
+  // update_velocities() reads the reactions of the displacement handles every substep.
+  m_read_every_substep.assign(m_model.groups.size(), 0);
+  for (std::size_t k = 0; k < m_model.handles.size(); ++k)
+    if (m_model.handles[k].kind == Handle::Kind::displacement)
+      for (int g : m_handle_constraints[k].groups) m_read_every_substep[g] = 1;
   const Energies e = energies();
   m_energy_bound = e.kinetic + e.elastic;
 }
 
 void Solver::step() {
   const double h = m_numerics.substep_s();
-  for (int s = 0; s < m_numerics.substeps; ++s) substep(h);
+  for (int s = 0; s < m_numerics.substeps; ++s) advance(h, s + 1 == m_numerics.substeps);
   ++m_frame;
   check_state();
 }
 
-void Solver::substep(double h) {
+void Solver::substep(double h) { advance(h, true); }
+
+void Solver::advance(double h, bool keep_multipliers) {
   const double t_end = m_time + h;
   apply_handles(t_end);
   predict(h);
-  project(h);
+  project(h, keep_multipliers);
   update_velocities(h);
   m_time = t_end;
   ++m_substep;
@@ -127,7 +134,7 @@ namespace {
 constexpr int kRodChunk = 16 * kRodBatch;
 }  // namespace
 
-void Solver::project(double h) {
+void Solver::project(double h, bool keep_multipliers) {
   Particles& p = m_model.particles;
   RodSet& rods = m_model.rods;
   ShapeMatchingGroups& groups = m_model.groups;
@@ -135,6 +142,10 @@ void Solver::project(double h) {
   // Every multiplier starts the substep at zero: the kernels take them as zero in the first
   // iteration and overwrite them (stabilise_edges above has read the previous substep's), so no
   // zeroing pass runs over them (10 MB of rod and 87 MB of group multipliers at 100 k particles).
+  // The group multipliers of the last iteration are read only by the reactions and forces:
+  // those of the displacement handles' groups every substep (update_velocities), all of them
+  // after a step (handle_state, constraint_forces); a substep inside a step writes only the
+  // former. The rods' are all read by the next substep's stabilise_edges.
   const int rot_it = m_numerics.rotation_iterations;
   const bool direct_rods = m_numerics.rod_solver == Numerics::RodSolver::direct;
   const GroundPlane ground = m_model.ground;
@@ -180,8 +191,11 @@ void Solver::project(double h) {
       project_orientation_coupling_range(rods, p, first, last, h, it == 0);
     });
     // Groups of one colour in batches of kGroupBatch, one per SIMD lane.
+    const bool last_iteration = it + 1 == m_numerics.iterations;
+    const MultiplierUse use{
+        it == 0, last_iteration && !keep_multipliers ? m_read_every_substep.data() : nullptr};
     sweep_colours(groups.colour_offsets, kGroupBatch, [&](int first, int last) {
-      project_shape_matching_batch(groups, first, last - first, p, h, rot_it, it == 0);
+      project_shape_matching_batch(groups, first, last - first, p, h, rot_it, use);
     });
     if (ground.enabled) {
 #pragma omp for schedule(static)

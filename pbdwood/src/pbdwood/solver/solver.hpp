@@ -53,7 +53,8 @@ class Solver {
 
   /// Advances one frame (numerics.dt_s = substeps substeps). Throws BlowUpError.
   void step();
-  /// One substep of length h.
+  /// One substep of length h. Its results are step()'s to the last bit; what step() saves is
+  /// writing, inside a step, the group multipliers that nothing reads (project()).
   void substep(double h);
 
   double time() const { return m_time; }
@@ -73,7 +74,10 @@ class Solver {
  private:
   void apply_handles(double t_end);
   void predict(double h);
-  void project(double h);
+  /// One substep of length h; keep_multipliers: every group multiplier is written (else only
+  /// those that update_velocities reads; the others are stale until the next such substep).
+  void advance(double h, bool keep_multipliers);
+  void project(double h, bool keep_multipliers);
   void update_velocities(double h);
   void check_state() const;
   double kinetic_energy() const;
@@ -88,8 +92,10 @@ class Solver {
   double m_energy_bound = 0;
   bool m_parallel = false;
   std::vector<HandleConstraints> m_handle_constraints;  ///< per handle, for its reaction
-  RodDirectBatches m_rod_batches;                       ///< rods, 4 per batched direct solve
-  Eigen::VectorXd m_edge_boost;  ///< stabilise_edges() scratch, one per rod edge (no allocation)
+  /// Per group: 1 if its multipliers are read every substep (displacement handles' reactions).
+  std::vector<unsigned char> m_read_every_substep;
+  RodDirectBatches m_rod_batches;  ///< rods, 4 per batched direct solve
+  Eigen::VectorXd m_edge_boost;    ///< stabilise_edges() scratch, one per rod edge (no allocation)
 };
 
 /// Per-particle constraint forces (3xN) implied by the last substep's multipliers,
