@@ -317,7 +317,7 @@ using namespace lanes;
 using vm = decltype(splat(0) > splat(0));  // lane mask of a comparison
 
 /// One position of the batched solve, kLanes constraints (one per rod). alignas: the baseline
-/// target gives a 32-byte vector type 16-byte alignment while the x86-64-v3 clone assumes 32 for
+/// target gives a 32-byte vector type 16-byte alignment while the x86-64-v3/v4 clones assume 32 for
 /// the same type (aligned AVX moves), so heap storage of lanes must ask for 32 explicitly.
 struct alignas(32) Position {
   M3 J;         ///< SS: R^T / l (dC/dx1; dC/dx0 = -J); BT: sign R(q0)^T / 2 (dC/dtheta1; -J for 0)
