@@ -11,6 +11,7 @@
 #include <cmath>
 #include <sstream>
 #include <string>
+#include <vector>
 
 #include "pbdwood/build/lattice_builder.hpp"
 #include "pbdwood/constraints/cosserat.hpp"
@@ -70,8 +71,8 @@ void BM_ShapeMatchingGroups(benchmark::State& state) {
 
 /// The same sweep through the batched kernel, as the solver runs it with range(2) = kGroupBatch
 /// groups per call (one per SIMD lane); range(2) = 8 is the AVX-512 variant the solver does not
-/// use (shape_matching.hpp says why).
-void BM_ShapeMatchingGroupsBatched(benchmark::State& state) {
+/// use (shape_matching.hpp says why). `use`: what the sweep does with the multipliers.
+void shape_matching_batched_sweep(benchmark::State& state, MultiplierUse use) {
   set_threads(state);
   const int lanes = static_cast<int>(state.range(2));
   if (lanes == kWideGroupBatch && !wide_kernels_supported()) {
@@ -86,7 +87,7 @@ void BM_ShapeMatchingGroupsBatched(benchmark::State& state) {
 #pragma omp parallel
     sweep_colours(G.colour_offsets, lanes, [&](int first, int last) {
       project_shape_matching_batch(G, first, last - first, m.particles, h, n.rotation_iterations,
-                                   {}, lanes);
+                                   use, lanes);
     });
     benchmark::ClobberMemory();
   }
@@ -98,6 +99,21 @@ void BM_ShapeMatchingGroupsBatched(benchmark::State& state) {
   for (std::size_t c = 0; c + 1 < G.colour_offsets.size(); ++c)
     batches += (G.colour_offsets[c + 1] - G.colour_offsets[c] + lanes - 1) / lanes;
   state.counters["groups_per_call"] = double(G.size()) / batches;
+}
+
+/// An iteration that reads and writes every multiplier: a substep's second or later iteration
+/// (the reference preset's second), the general case and the one the README's target is
+/// measured on.
+void BM_ShapeMatchingGroupsBatched(benchmark::State& state) {
+  shape_matching_batched_sweep(state, MultiplierUse{});
+}
+
+/// A substep's only iteration inside a step: no multiplier is read (they start at zero) and none
+/// is written (nothing reads them; this beam has no displacement handle). 59 of the interactive
+/// preset's 60 substeps per frame run this.
+void BM_ShapeMatchingGroupsBatchedOnlyIteration(benchmark::State& state) {
+  const std::vector<unsigned char> none(1 << 20, 0);  // keep nothing; more than any beam here
+  shape_matching_batched_sweep(state, MultiplierUse{true, none.data()});
 }
 
 void BM_RodSegmentsDirect(benchmark::State& state) {
@@ -275,6 +291,7 @@ void substep_sizes(benchmark::internal::Benchmark* b) {
 
 BENCHMARK(BM_ShapeMatchingGroups)->Apply(group_sizes);
 BENCHMARK(BM_ShapeMatchingGroupsBatched)->Apply(batched_group_sizes);
+BENCHMARK(BM_ShapeMatchingGroupsBatchedOnlyIteration)->Apply(batched_group_sizes);
 BENCHMARK(BM_RodSegmentsDirect)->Apply(sizes);
 BENCHMARK(BM_RodSegmentsDirectBatched)->Apply(sizes);
 BENCHMARK(BM_RodSegmentsGaussSeidel)->Apply(sizes);
