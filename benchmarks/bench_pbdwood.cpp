@@ -217,9 +217,9 @@ double model_bytes(const Model& m) {
              mat(p.mass) + mat(p.inv_mass) + mat(p.radius) + mat(p.inv_inertia) + vec(p.rest_q) +
              vec(p.q) + vec(p.q_prev);
   const ShapeMatchingGroups& G = m.groups;
-  b += vec(G.offsets) + vec(G.members) + vec(G.centre) + mat(G.rest_centroid) + mat(G.lambda_x) +
-       mat(G.lambda_q) + mat(G.kappa) + vec(G.rest_frame) + vec(G.rest_moment_inv) +
-       vec(G.rotation) + vec(G.colour_offsets);
+  b += vec(G.offsets) + vec(G.members) + vec(G.centre) + mat(G.rest_centroid) + vec(G.lambda) +
+       vec(G.lambda_block) + vec(G.lambda_lane) + mat(G.kappa) + vec(G.rest_frame) +
+       vec(G.rest_moment_inv) + vec(G.rotation) + vec(G.colour_offsets);
   const RodSet& r = m.rods;
   b += vec(r.edges.rest_q) + vec(r.edges.q) + vec(r.edges.q_prev) + mat(r.edges.omega) +
        mat(r.edges.inertia) + mat(r.edges.inv_inertia) + mat(r.edges.torque) +

@@ -7,6 +7,7 @@ set_target_properties(pbdwood_core PROPERTIES EXPORT_NAME core POSITION_INDEPEND
 target_sources(pbdwood_core PRIVATE
   src/pbdwood/model/particles.cpp
   src/pbdwood/model/rods.cpp
+  src/pbdwood/model/shape_matching_groups.cpp
   src/pbdwood/constraints/shape_matching.cpp
   src/pbdwood/constraints/shape_matching_batch.cpp
   src/pbdwood/constraints/cosserat.cpp

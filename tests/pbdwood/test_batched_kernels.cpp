@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <iostream>
 #include <random>
+#include <set>
 
 #include "pbdwood/build/lattice_builder.hpp"
 #include "pbdwood/constraints/cosserat.hpp"
@@ -13,6 +14,7 @@
 #include "pbdwood/constraints/rod_direct_solver.hpp"
 #include "pbdwood/constraints/shape_matching.hpp"
 #include "pbdwood/model/quaternion.hpp"
+#include "pbdwood/solver/colour_sweep.hpp"
 #include "scene_fixtures.hpp"
 
 namespace pbdwood {
@@ -53,6 +55,23 @@ double relative_difference(const Eigen::Matrix3Xd& a, const Eigen::Matrix3Xd& b,
   const double change = (a - ref).cwiseAbs().maxCoeff();
   EXPECT_GT(change, 0.0);
   return (a - b).cwiseAbs().maxCoeff() / change;
+}
+
+/// The position (q = false) or orientation (q = true) multipliers of every member, 3xM in member
+/// order.
+Eigen::Matrix3Xd multipliers(const ShapeMatchingGroups& G, bool q) {
+  Eigen::Matrix3Xd m(3, G.member_count());
+  for (int g = 0; g < G.size(); ++g)
+    for (int k = G.offsets[g]; k < G.offsets[g + 1]; ++k)
+      m.col(k) = q ? G.lambda_q(g, k - G.offsets[g]) : G.lambda_x(g, k - G.offsets[g]);
+  return m;
+}
+
+/// Every member's multipliers set to x (position goals) and q (orientation goals).
+void set_multipliers(ShapeMatchingGroups& G, double x, double q) {
+  for (int g = 0; g < G.size(); ++g)
+    for (int j = 0; j < G.offsets[g + 1] - G.offsets[g]; ++j)
+      G.lambda_x(g, j).setConstant(x), G.lambda_q(g, j).setConstant(q);
 }
 
 Eigen::Matrix3Xd quaternion_vectors(const std::vector<Quaterniond>& q) {
@@ -107,7 +126,11 @@ void turn_rod_frames(Model& m, unsigned seed) {
 // differs by a few ulps, i.e. ~1e-16 of the values, and the positions carry ~1e-2 m against
 // corrections of ~1e-4 m, so the expected difference is ~1e-16 x 1e2 x (error growth over two
 // rotation-extraction sweeps and two iterations, O(10)) ~ 1e-13 of the correction.
-void expect_batches_equal_the_scalar_kernel(int lanes) {
+//
+// solver_batches: the batches the solver runs instead (sweep_colours: kGroupBatch groups from
+// each colour's first), whose multipliers the kernel reads and writes as whole blocks; the
+// cycling batches straddle the blocks and take the kernel's lane-by-lane path.
+void expect_batches_equal_the_scalar_kernel(int lanes, bool solver_batches = false) {
   // 16 x 6 x 6 cells: 32 colours of 2 to 34 groups, so that batches of every count up to 8
   // occur.
   Model scalar = deformed_lattice("[0.16, 0.06, 0.06]");
@@ -139,12 +162,18 @@ void expect_batches_equal_the_scalar_kernel(int lanes) {
     for (int g = 0; g < G.size(); ++g)  // colour after colour
       project_shape_matching_group(scalar.groups, g, scalar.particles, dt, rotation_iterations,
                                    {it == 0});
-    cycling_batches(G.colour_offsets, lanes, want, batches_of, [&](int g, int count) {
+    auto project = [&](int g, int count) {
       project_shape_matching_batch(batched.groups, g, count, batched.particles, dt,
                                    rotation_iterations, {it == 0}, lanes);
-    });
+    };
+    if (solver_batches)
+      sweep_colours(G.colour_offsets, lanes, [&](int g, int end) { project(g, end - g); });
+    else
+      cycling_batches(G.colour_offsets, lanes, want, batches_of, project);
   }
-  for (int count = 1; count <= lanes; ++count) EXPECT_GT(batches_of[count], 0) << count;
+  if (!solver_batches) {
+    for (int count = 1; count <= lanes; ++count) EXPECT_GT(batches_of[count], 0) << count;
+  }
 
   const Particles &a = scalar.particles, &b = batched.particles;
   const Eigen::Matrix3Xd zero = Eigen::Matrix3Xd::Zero(3, G.member_count());
@@ -154,8 +183,10 @@ void expect_batches_equal_the_scalar_kernel(int lanes) {
   const double drot = relative_difference(quaternion_vectors(scalar.groups.rotation),
                                           quaternion_vectors(batched.groups.rotation),
                                           quaternion_vectors(start.groups.rotation));
-  const double dlx = relative_difference(scalar.groups.lambda_x, batched.groups.lambda_x, zero);
-  const double dlq = relative_difference(scalar.groups.lambda_q, batched.groups.lambda_q, zero);
+  const double dlx = relative_difference(multipliers(scalar.groups, false),
+                                         multipliers(batched.groups, false), zero);
+  const double dlq = relative_difference(multipliers(scalar.groups, true),
+                                         multipliers(batched.groups, true), zero);
   std::cout << "[ figure ] " << lanes << " lanes: batched - scalar, relative to the change: x "
             << dx << ", q " << dq << ", group rotations " << drot << ", lambda_x " << dlx
             << ", lambda_q " << dlq << "\n";
@@ -176,6 +207,10 @@ TEST(ShapeMatchingBatch, EqualsTheScalarKernelOnADeformedJitteredLattice) {
   expect_batches_equal_the_scalar_kernel(kGroupBatch);
 }
 
+TEST(ShapeMatchingBatch, EqualsTheScalarKernelInTheSolversBatches) {
+  expect_batches_equal_the_scalar_kernel(kGroupBatch, true);
+}
+
 TEST(ShapeMatchingBatch, WideKernelEqualsTheScalarKernel) {
   if (!wide_kernels_supported()) GTEST_SKIP() << "this CPU has no AVX-512: no 8-lane kernel";
   expect_batches_equal_the_scalar_kernel(kWideGroupBatch);
@@ -190,8 +225,7 @@ TEST(ShapeMatchingBatch, WideKernelEqualsTheScalarKernel) {
 template <class Project>
 void expect_unkept_multipliers_change_nothing_else(Project&& project) {
   Model all = deformed_lattice("[0.16, 0.06, 0.06]");
-  all.groups.lambda_x.setConstant(0.3);  // a previous substep's
-  all.groups.lambda_q.setConstant(-0.2);
+  set_multipliers(all.groups, 0.3, -0.2);  // a previous substep's
   Model some = all;
   const ShapeMatchingGroups& G = all.groups;
   std::vector<unsigned char> keep(G.size(), 0);
@@ -210,18 +244,57 @@ void expect_unkept_multipliers_change_nothing_else(Project&& project) {
     ASSERT_EQ(all.groups.rotation[g].coeffs(), some.groups.rotation[g].coeffs()) << g;
     const Model& expected = keep[g] ? all : after_first;
     for (int k = G.offsets[g]; k < G.offsets[g + 1]; ++k) {
-      ASSERT_EQ(expected.groups.lambda_x.col(k), some.groups.lambda_x.col(k)) << g;
-      ASSERT_EQ(expected.groups.lambda_q.col(k), some.groups.lambda_q.col(k)) << g;
+      const int j = k - G.offsets[g];
+      ASSERT_EQ(expected.groups.lambda_x(g, j), some.groups.lambda_x(g, j)) << g;
+      ASSERT_EQ(expected.groups.lambda_q(g, j), some.groups.lambda_q(g, j)) << g;
     }
   }
   // The second iteration did change the kept multipliers, so the comparison is not vacuous.
-  EXPECT_GT((all.groups.lambda_x - after_first.groups.lambda_x).cwiseAbs().maxCoeff(), 0.0);
+  EXPECT_GT((multipliers(all.groups, false) - multipliers(after_first.groups, false))
+                .cwiseAbs()
+                .maxCoeff(),
+            0.0);
 }
 
 TEST(ShapeMatchingMultipliers, UnkeptOnesChangeNothingElseInTheScalarKernel) {
   expect_unkept_multipliers_change_nothing_else([](Model& m, MultiplierUse use) {
     for (int g = 0; g < m.groups.size(); ++g)
       project_shape_matching_group(m.groups, g, m.particles, 1e-4, 2, use);
+  });
+}
+
+// The multipliers are laid out for the solver's batches: kGroupBatch groups from each colour's
+// first share blocks, one lane each, and a batch has one block per member of its largest group.
+TEST(ShapeMatchingMultipliers, AreLaidOutForTheSolversBatches) {
+  const Model m = deformed_lattice("[0.16, 0.06, 0.06]");
+  const ShapeMatchingGroups& G = m.groups;
+  int next_block = 0, partial = 0;
+  for (std::size_t c = 0; c + 1 < G.colour_offsets.size(); ++c)
+    for (int g0 = G.colour_offsets[c]; g0 < G.colour_offsets[c + 1]; g0 += kGroupBatch) {
+      const int g1 = std::min(g0 + kGroupBatch, G.colour_offsets[c + 1]);
+      partial += g1 - g0 < kGroupBatch;
+      int largest = 0;
+      for (int g = g0; g < g1; ++g) {
+        EXPECT_EQ(G.lambda_block[g], next_block) << g;
+        EXPECT_EQ(G.lambda_lane[g], g - g0) << g;
+        largest = std::max(largest, G.offsets[g + 1] - G.offsets[g]);
+      }
+      next_block += largest;
+    }
+  EXPECT_EQ(next_block, static_cast<int>(G.lambda.size()));
+  EXPECT_GT(partial, 0);  // colour tails occur
+  // No two members share a multiplier.
+  std::set<const double*> seen;
+  for (int g = 0; g < G.size(); ++g)
+    for (int j = 0; j < G.offsets[g + 1] - G.offsets[g]; ++j)
+      for (int a = 0; a < 6; ++a) EXPECT_TRUE(seen.insert(G.lambda_at(g, j, a)).second);
+}
+
+TEST(ShapeMatchingMultipliers, UnkeptOnesChangeNothingElseInTheSolversBatches) {
+  expect_unkept_multipliers_change_nothing_else([](Model& m, MultiplierUse use) {
+    sweep_colours(m.groups.colour_offsets, kGroupBatch, [&](int g, int end) {
+      project_shape_matching_batch(m.groups, g, end - g, m.particles, 1e-4, 2, use);
+    });
   });
 }
 

@@ -97,10 +97,9 @@ void build_groups(Model& model, const Eigen::Matrix3Xi& index) {
     G.offsets.push_back(static_cast<int>(G.members.size()));
     G.centre.push_back(g);
   }
-  const int m = G.member_count(), ng = G.size();
+  const int ng = G.size();
   G.rest_centroid.setZero(3, ng);
-  G.lambda_x.setZero(3, m);
-  G.lambda_q.setZero(3, m);
+  layout_multipliers(G);
   G.kappa.setZero(3, ng);
   G.rest_frame.assign(ng, Eigen::Matrix3d::Identity());
   G.rest_moment_inv.assign(ng, Eigen::Matrix3d::Identity());

@@ -104,14 +104,14 @@ PBDWOOD_KERNEL void project_shape_matching_group(ShapeMatchingGroups& groups, in
     dtheta[j].setZero();
     Eigen::Vector3d lambda = Eigen::Vector3d::Zero(), lq = Eigen::Vector3d::Zero();
     if (!multipliers.first_iteration) {
-      lambda = groups.lambda_x.col(k);
-      lq = groups.lambda_q.col(k);
+      lambda = groups.lambda_x(g, j);
+      lq = groups.lambda_q(g, j);
     }
     // A kinematic member's multipliers stay as read (zero from the first iteration on), as
     // do an unoriented member's lambda_q, exactly as the batched kernel's masks leave them.
     if (w == 0.0) {  // kinematic particle: its goal pulls nothing, and it can take any torque
       kinematic = true;
-      if (write) groups.lambda_x.col(k) = lambda, groups.lambda_q.col(k) = lq;
+      if (write) groups.lambda_x(g, j) = lambda, groups.lambda_q(g, j) = lq;
       continue;
     }
     const Eigen::Vector3d rel_x = s.x[j] - c;
@@ -137,7 +137,7 @@ PBDWOOD_KERNEL void project_shape_matching_group(ShapeMatchingGroups& groups, in
       torque += spin * dtheta[j];
       j_iso += spin;
     }
-    if (write) groups.lambda_x.col(k) = lambda, groups.lambda_q.col(k) = lq;
+    if (write) groups.lambda_x(g, j) = lambda, groups.lambda_q(g, j) = lq;
   }
 
   // Pass 2: internal forces of a free group must exert no net torque. With anisotropic kappa, and

@@ -35,9 +35,8 @@ struct MultiplierUse {
 void project_shape_matching_group(ShapeMatchingGroups& groups, int g, Particles& p, double dt,
                                   int rotation_iterations, MultiplierUse multipliers = {});
 
-/// Groups project_shape_matching_batch projects at once (one per SIMD lane), as the solver runs
-/// it: 4 doubles fill an AVX2 register.
-inline constexpr int kGroupBatch = 4;
+// kGroupBatch (model/shape_matching_groups.hpp): groups project_shape_matching_batch projects at
+// once (one per SIMD lane), as the solver runs it.
 /// The kernel also exists with 8 lanes (one AVX-512 register), for CPUs with x86-64-v4
 /// (wide_kernels_supported(), kernel_dispatch.hpp). It is not the solver's: on the machine of
 /// the README's figures (AMD EPYC, Zen 5) it is 26-39 % slower than 4 lanes on one thread. Its

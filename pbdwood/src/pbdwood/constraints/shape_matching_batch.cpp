@@ -4,6 +4,7 @@
 // (AVX-512), callable where the CPU has it (kernel_dispatch.hpp).
 #include <algorithm>
 #include <cassert>
+#include <cstring>
 
 #include "pbdwood/constraints/kernel_dispatch.hpp"
 #include "pbdwood/constraints/lanes.hpp"
@@ -35,6 +36,30 @@ PBDWOOD_LANE Q4T<V> q4(const V (&c)[4]) {
   return {c[3], c[0], c[1], c[2]};
 }
 
+/// The multipliers of one member slot: at[l] points at lane l's column (component a at
+/// at[l][a * kGroupBatch]); with `block`, the columns are those of one block, at[l] = at[0] + l,
+/// read as six vectors.
+template <class V>
+PBDWOOD_LANE void load_multipliers(double* const* at, bool block, V3T<V>& lx, V3T<V>& lq) {
+  V* const c[6] = {&lx.x, &lx.y, &lx.z, &lq.x, &lq.y, &lq.z};
+  if constexpr (width<V> == kGroupBatch) {
+    if (block) {
+      for (int a = 0; a < 6; ++a) std::memcpy(c[a], at[0] + a * kGroupBatch, sizeof(V));
+      return;
+    }
+  }
+  for (int a = 0; a < 6; ++a)
+    for (int l = 0; l < width<V>; ++l) (*c[a])[l] = at[l][a * kGroupBatch];
+}
+/// Writes every lane of one block (at[l] = at[0] + l).
+template <class V>
+PBDWOOD_LANE void store_multipliers(double* const* at, const V3T<V>& lx, const V3T<V>& lq) {
+  if constexpr (width<V> == kGroupBatch) {
+    const V* const c[6] = {&lx.x, &lx.y, &lx.z, &lq.x, &lq.y, &lq.z};
+    for (int a = 0; a < 6; ++a) std::memcpy(at[0] + a * kGroupBatch, c[a], sizeof(V));
+  }
+}
+
 template <int W>
 PBDWOOD_LANE void shape_matching_batch(ShapeMatchingGroups& groups, int g0, int count, Particles& p,
                                        double dt, int rotation_iterations,
@@ -58,19 +83,24 @@ PBDWOOD_LANE void shape_matching_batch(ShapeMatchingGroups& groups, int g0, int 
     slots = std::max(slots, size[l]);
   }
   assert(slots <= kMaxGroupMembers);
-  if (!first_iteration || any_kept) {
-    // The batch's multipliers are contiguous (its groups are consecutive in the CSR arrays) and
-    // first touched in pass 1: fetch their lines now, for writing, behind pass 0 and the rotation
-    // extraction (10 k beam, one thread: -13 % time per sweep).
-    const int first = begin[0], bytes = 3 * sizeof(double) * (groups.offsets[g0 + count] - first);
-    const char* lx = reinterpret_cast<const char*>(&groups.lambda_x(0, first));
-    const char* lq = reinterpret_cast<const char*>(&groups.lambda_q(0, first));
-    for (int b = 0; b < bytes + 64; b += 64) {
-      __builtin_prefetch(lx + std::min(b, bytes - 1), 1);
-      __builtin_prefetch(lq + std::min(b, bytes - 1), 1);
-    }
+  // The solver's batches (W = kGroupBatch groups from a colour's first, sweep_colours) are the
+  // batches the multipliers are laid out for (layout_multipliers): their blocks are read and
+  // written as whole vectors. Any other partition of a colour (the tests', the 8-lane kernel's)
+  // goes lane by lane through the same storage.
+  const int block0 = groups.lambda_block[g0];
+  const bool own_blocks =
+      W == kGroupBatch && groups.lambda_lane[g0] == 0 &&
+      groups.lambda_block[g0 + count - 1] == block0 &&
+      (g0 + count == groups.size() || groups.lambda_block[g0 + count] != block0);
+  bool all_kept = true;
+  for (int l = 0; l < count; ++l) all_kept = all_kept && keep[l];
+  if (own_blocks && (!first_iteration || any_kept)) {
+    // First touched in pass 1: fetch the lines now, for writing, behind pass 0 and the rotation
+    // extraction (10 k beam, one thread: -13 % time per sweep with the earlier row layout).
+    const char* at = reinterpret_cast<const char*>(&groups.lambda[block0]);
+    for (std::size_t b = 0; b < slots * sizeof(MultiplierBlock); b += 64)
+      __builtin_prefetch(at + b, 1);
   }
-
   Q4T<V> rotation;
   {
     const double* rows[W];
@@ -177,19 +207,13 @@ PBDWOOD_LANE void shape_matching_batch(ShapeMatchingGroups& groups, int g0, int 
   V j_rr[6] = {};  // xx xy xz yy yz zz
   for (int j = 0; j < slots; ++j) {
     MemberSlot<V>& sj = s[j];
-    double *lx_at[W], *lq_at[W];
-    bool store[W];
-    for (int l = 0; l < W; ++l) {
-      lx_at[l] = &groups.lambda_x(0, k[j][l]), lq_at[l] = &groups.lambda_q(0, k[j][l]);
-      store[l] = j < kept[l];
-    }
+    // Component a of lane l's multipliers at at[l][a * kGroupBatch] (column l of one block).
+    double* at[W];
+    for (int l = 0; l < W; ++l)
+      at[l] = own_blocks ? groups.lambda[block0 + j].c[0] + l
+                         : groups.lambda_at(group[l], std::min(j, size[l] - 1), 0);
     V3T<V> lx = zero3<V>(), lq = zero3<V>();
-    if (!first_iteration) {
-      V cx[3], cq[3];
-      load_columns<3>(lx_at, cx);
-      load_columns<3>(lq_at, cq);
-      lx = {cx[0], cx[1], cx[2]}, lq = {cq[0], cq[1], cq[2]};
-    }
+    if (!first_iteration) load_multipliers(at, own_blocks, lx, lq);
     const auto movable = sj.w > 0.0;
     const V3T<V> rel_x = sj.x - c;
     const V3T<V> C = transpose_times(Q, rel_x - R * sj.r);
@@ -215,10 +239,15 @@ PBDWOOD_LANE void shape_matching_batch(ShapeMatchingGroups& groups, int g0, int 
     sj.dtheta = sj.wq * dlq;
     torque += spin * sj.dtheta;
     j_iso += spin;
-    const V lx_c[3] = {lx.x, lx.y, lx.z}, lq_c[3] = {lq.x, lq.y, lq.z};
-    if (any_kept) {
-      store_columns<3>(lx_c, lx_at, store);
-      store_columns<3>(lq_c, lq_at, store);
+    if (own_blocks && all_kept) {
+      // Every lane, padding included: the block's columns past `count` and its slots past a
+      // group's size belong to no member, and nothing reads them.
+      store_multipliers(at, lx, lq);
+    } else if (any_kept) {
+      const V* const comp[6] = {&lx.x, &lx.y, &lx.z, &lq.x, &lq.y, &lq.z};
+      for (int l = 0; l < W; ++l)
+        if (j < kept[l])
+          for (int a = 0; a < 6; ++a) at[l][a * kGroupBatch] = (*comp[a])[l];
     }
   }
 

@@ -11,6 +11,18 @@ namespace pbdwood {
 /// Largest group the kernels accept: the centre and its 18 face and edge neighbours (+ slack).
 inline constexpr int kMaxGroupMembers = 32;
 
+/// Groups the solver projects at once, one per SIMD lane (project_shape_matching_batch): 4
+/// doubles fill an AVX2 register. The multipliers are laid out for batches of this many.
+inline constexpr int kGroupBatch = 4;
+
+/// The multipliers of one member slot of one batch: component a of the member in lane l at
+/// c[a][l]; a = 0, 1, 2 the position goal's fibre-frame components [kg m], 3, 4, 5 the
+/// orientation goal's [kg m^2]. 192 bytes, three cache lines, read and written by the batched
+/// kernel as six aligned vectors.
+struct alignas(64) MultiplierBlock {
+  double c[6][kGroupBatch];
+};
+
 struct ShapeMatchingGroups {
   std::vector<int> offsets;  ///< G+1: members of group g are members[offsets[g] .. offsets[g+1])
   std::vector<int> members;  ///< M particle indices
@@ -19,9 +31,14 @@ struct ShapeMatchingGroups {
   /// recomputed from the particle's rest position (rest_offset()) instead of being stored per
   /// member: 24 B per member, 19 members per particle, is most of the model's memory otherwise.
   Eigen::Matrix3Xd rest_centroid;
-  Eigen::Matrix3Xd
-      lambda_x;  ///< 3xM XPBD multipliers of the position goals, fibre-frame components [kg m]
-  Eigen::Matrix3Xd lambda_q;  ///< 3xM XPBD multipliers of the orientation goals [kg m^2]
+  /// The XPBD multipliers, laid out for the batched sweep (layout_multipliers()): the groups of
+  /// each colour form batches of kGroupBatch consecutive groups from the colour's first (as
+  /// sweep_colours hands them out); a batch owns one block per member of its largest group, and
+  /// member j of the group in lane l keeps its multipliers in column l of block
+  /// lambda_block[g] + j. Read them through lambda_x() and lambda_q().
+  std::vector<MultiplierBlock> lambda;
+  std::vector<int> lambda_block;           ///< G: the first block of the group's batch
+  std::vector<unsigned char> lambda_lane;  ///< G: the group's lane in its batch
   Eigen::Matrix3Xd
       kappa;  ///< 3xG stiffness per unit mass along the rest fibre axes L, R, T [1/s^2]
   std::vector<Eigen::Matrix3d> rest_frame;  ///< G: fibre frame at rest, columns L, R, T (world)
@@ -37,8 +54,28 @@ struct ShapeMatchingGroups {
     return rest_x.col(members[k]) - rest_centroid.col(g);
   }
 
+  using LaneVector3 = Eigen::Map<Eigen::Vector3d, 0, Eigen::InnerStride<kGroupBatch>>;
+  using ConstLaneVector3 = Eigen::Map<const Eigen::Vector3d, 0, Eigen::InnerStride<kGroupBatch>>;
+  /// Multipliers of the position goal of member j (0 <= j < group size) of group g [kg m].
+  LaneVector3 lambda_x(int g, int j) { return LaneVector3(lambda_at(g, j, 0)); }
+  ConstLaneVector3 lambda_x(int g, int j) const { return ConstLaneVector3(lambda_at(g, j, 0)); }
+  /// Multipliers of the orientation goal of member j of group g [kg m^2].
+  LaneVector3 lambda_q(int g, int j) { return LaneVector3(lambda_at(g, j, 3)); }
+  ConstLaneVector3 lambda_q(int g, int j) const { return ConstLaneVector3(lambda_at(g, j, 3)); }
+  double* lambda_at(int g, int j, int a) {
+    return &lambda[lambda_block[g] + j].c[a][lambda_lane[g]];
+  }
+  const double* lambda_at(int g, int j, int a) const {
+    return &lambda[lambda_block[g] + j].c[a][lambda_lane[g]];
+  }
+
   int size() const { return static_cast<int>(centre.size()); }
   int member_count() const { return static_cast<int>(members.size()); }
 };
+
+/// Lays out (and zeroes) the multipliers of `groups` for its offsets and colour_offsets: batches
+/// of kGroupBatch from the first group of each colour, each as many blocks as its largest group
+/// has members.
+void layout_multipliers(ShapeMatchingGroups& groups);
 
 }  // namespace pbdwood

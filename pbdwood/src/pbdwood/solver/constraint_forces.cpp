@@ -30,7 +30,7 @@ Eigen::Matrix3Xd constraint_forces(const Model& model, double h) {
     double kinematic_mass = 0, mass = 0;
     for (int k = b; k < e; ++k) {
       const int i = G.members[k];
-      const Eigen::Vector3d fk = Q * G.lambda_x.col(k) * inv_h2;
+      const Eigen::Vector3d fk = Q * G.lambda_x(g, k - b) * inv_h2;
       f.col(i) += fk;
       sum += fk;
       mass += p.mass[i];
@@ -89,7 +89,7 @@ Eigen::Vector3d constraint_force_sum(const Model& model, double h, const HandleC
     double kinematic_mass = 0, mass = 0, share = 0;
     for (int k = b; k < e; ++k) {
       const int i = G.members[k];
-      const Eigen::Vector3d fk = Q * G.lambda_x.col(k) * inv_h2;
+      const Eigen::Vector3d fk = Q * G.lambda_x(g, k - b) * inv_h2;
       sum += fk;
       mass += p.mass[i];
       if (p.inv_mass[i] == 0) kinematic_mass += p.mass[i];
