@@ -36,28 +36,44 @@ PBDWOOD_LANE Q4T<V> q4(const V (&c)[4]) {
   return {c[3], c[0], c[1], c[2]};
 }
 
-/// The multipliers of one member slot: at[l] points at lane l's column (component a at
-/// at[l][a * kGroupBatch]); with `block`, the columns are those of one block, at[l] = at[0] + l,
-/// read as six vectors.
+/// Component a (0, 1, 2 position goal, 3, 4, 5 orientation goal) of the multipliers in one
+/// member slot of the kernel's lanes, and back: `at` is either one block (the batch's own, all
+/// lanes: at_lane == nullptr, six vector moves) or, per lane l, at_lane[l] pointing at the lane's
+/// column (component a at at_lane[l][a * kGroupBatch]).
 template <class V>
-PBDWOOD_LANE void load_multipliers(double* const* at, bool block, V3T<V>& lx, V3T<V>& lq) {
-  V* const c[6] = {&lx.x, &lx.y, &lx.z, &lq.x, &lq.y, &lq.z};
+PBDWOOD_LANE V load_component(const double* block, double* const* at_lane, int a) {
+  V v;
   if constexpr (width<V> == kGroupBatch) {
-    if (block) {
-      for (int a = 0; a < 6; ++a) std::memcpy(c[a], at[0] + a * kGroupBatch, sizeof(V));
+    if (!at_lane) {
+      std::memcpy(&v, block + a * kGroupBatch, sizeof v);
+      return v;
+    }
+  }
+  for (int l = 0; l < width<V>; ++l) v[l] = at_lane[l][a * kGroupBatch];
+  return v;
+}
+template <class V>
+PBDWOOD_LANE void load_multipliers(const double* block, double* const* at_lane, V3T<V>& lx,
+                                   V3T<V>& lq) {
+  lx = {load_component<V>(block, at_lane, 0), load_component<V>(block, at_lane, 1),
+        load_component<V>(block, at_lane, 2)};
+  lq = {load_component<V>(block, at_lane, 3), load_component<V>(block, at_lane, 4),
+        load_component<V>(block, at_lane, 5)};
+}
+/// Writes all lanes of a block (width<V> == kGroupBatch), or the lanes l with j < kept[l].
+template <class V>
+PBDWOOD_LANE void store_multipliers(double* block, double* const* at_lane, const int* kept, int j,
+                                    const V3T<V>& lx, const V3T<V>& lq) {
+  const V c[6] = {lx.x, lx.y, lx.z, lq.x, lq.y, lq.z};
+  if constexpr (width<V> == kGroupBatch) {
+    if (!at_lane) {
+      for (int a = 0; a < 6; ++a) std::memcpy(block + a * kGroupBatch, &c[a], sizeof(V));
       return;
     }
   }
-  for (int a = 0; a < 6; ++a)
-    for (int l = 0; l < width<V>; ++l) (*c[a])[l] = at[l][a * kGroupBatch];
-}
-/// Writes every lane of one block (at[l] = at[0] + l).
-template <class V>
-PBDWOOD_LANE void store_multipliers(double* const* at, const V3T<V>& lx, const V3T<V>& lq) {
-  if constexpr (width<V> == kGroupBatch) {
-    const V* const c[6] = {&lx.x, &lx.y, &lx.z, &lq.x, &lq.y, &lq.z};
-    for (int a = 0; a < 6; ++a) std::memcpy(at[0] + a * kGroupBatch, c[a], sizeof(V));
-  }
+  for (int l = 0; l < width<V>; ++l)
+    if (j < kept[l])
+      for (int a = 0; a < 6; ++a) at_lane[l][a * kGroupBatch] = c[a][l];
 }
 
 template <int W>
@@ -207,13 +223,15 @@ PBDWOOD_LANE void shape_matching_batch(ShapeMatchingGroups& groups, int g0, int 
   V j_rr[6] = {};  // xx xy xz yy yz zz
   for (int j = 0; j < slots; ++j) {
     MemberSlot<V>& sj = s[j];
-    // Component a of lane l's multipliers at at[l][a * kGroupBatch] (column l of one block).
+    // The slot's multipliers: the batch's own block, or lane by lane (dummy slots read the
+    // group's last member's and write nothing).
+    double* const block = own_blocks ? groups.lambda[block0 + j].c[0] : nullptr;
     double* at[W];
-    for (int l = 0; l < W; ++l)
-      at[l] = own_blocks ? groups.lambda[block0 + j].c[0] + l
-                         : groups.lambda_at(group[l], std::min(j, size[l] - 1), 0);
+    if (!own_blocks)
+      for (int l = 0; l < W; ++l) at[l] = groups.lambda_at(group[l], std::min(j, size[l] - 1), 0);
+    double* const* const at_lane = own_blocks ? nullptr : at;
     V3T<V> lx = zero3<V>(), lq = zero3<V>();
-    if (!first_iteration) load_multipliers(at, own_blocks, lx, lq);
+    if (!first_iteration) load_multipliers(block, at_lane, lx, lq);
     const auto movable = sj.w > 0.0;
     const V3T<V> rel_x = sj.x - c;
     const V3T<V> C = transpose_times(Q, rel_x - R * sj.r);
@@ -239,15 +257,14 @@ PBDWOOD_LANE void shape_matching_batch(ShapeMatchingGroups& groups, int g0, int 
     sj.dtheta = sj.wq * dlq;
     torque += spin * sj.dtheta;
     j_iso += spin;
+    // With every lane kept, the whole block is written, padding included: its columns past
+    // `count` and its slots past a group's size belong to no member, and nothing reads them.
     if (own_blocks && all_kept) {
-      // Every lane, padding included: the block's columns past `count` and its slots past a
-      // group's size belong to no member, and nothing reads them.
-      store_multipliers(at, lx, lq);
+      store_multipliers(block, nullptr, kept, j, lx, lq);
     } else if (any_kept) {
-      const V* const comp[6] = {&lx.x, &lx.y, &lx.z, &lq.x, &lq.y, &lq.z};
-      for (int l = 0; l < W; ++l)
-        if (j < kept[l])
-          for (int a = 0; a < 6; ++a) at[l][a * kGroupBatch] = (*comp[a])[l];
+      if (own_blocks)
+        for (int l = 0; l < W; ++l) at[l] = block + l;
+      store_multipliers(block, at, kept, j, lx, lq);
     }
   }
 
