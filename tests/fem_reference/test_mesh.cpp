@@ -17,6 +17,7 @@
 
 #include "fem_reference/orthotropic_problem.hpp"
 #include "fem_test_scenes.hpp"
+#include "fem_test_solve.hpp"
 
 using namespace fem_reference;
 using fem_test::box;
@@ -56,19 +57,10 @@ nlohmann::json uniform_fibers(const Eigen::Vector3d& L, const Eigen::Vector3d& R
   return {{"type", "uniform"}, {"L", {L[0], L[1], L[2]}}, {"R", {R[0], R[1], R[2]}}};
 }
 
-struct Response {
-  RunResult run;
-  FieldStatistics stats;
-};
+using fem_test::Response;
 
 Response solve(const wood::Scene& scene, ProblemSettings s) {
-  s.damage = false;  // elastic verification; the preset's strengths would switch damage on
-  s.linear.relative_tolerance = 1e-12;
-  OrthotropicProblem<3> problem(scene, s, MPI_COMM_WORLD);
-  Response r;
-  r.run = problem.run();
-  r.stats = problem.field_statistics();
-  return r;
+  return fem_test::elastic_response(scene, s);
 }
 
 Eigen::Matrix3d to_matrix(const dealii::SymmetricTensor<2, 3>& t) {

@@ -15,6 +15,7 @@
 
 #include "fem_reference/orthotropic_problem.hpp"
 #include "fem_test_scenes.hpp"
+#include "fem_test_solve.hpp"
 
 using namespace fem_reference;
 using fem_test::box;
@@ -54,22 +55,14 @@ wood::Scene rotated(const wood::Scene& s, const Eigen::Matrix3d& P) {
   return r;
 }
 
-struct Response {
-  RunResult run;
-  FieldStatistics stats;
-};
+using fem_test::Response;
 
 Response solve(const wood::Scene& scene, std::array<unsigned int, 3> cells) {
   ProblemSettings s;
   s.degree = 2;
   s.cells = cells;
   s.load_steps = 1;
-  s.linear.relative_tolerance = 1e-12;
-  OrthotropicProblem<3> problem(scene, s, MPI_COMM_WORLD);
-  Response r;
-  r.run = problem.run();
-  r.stats = problem.field_statistics();
-  return r;
+  return fem_test::elastic_response(scene, s);
 }
 
 }  // namespace

@@ -23,6 +23,7 @@ Solver::Solver(Model& model, Numerics numerics)
     m_handle_constraints.push_back(hd.kinematic() ? handle_constraints(m_model, hd)
                                                   : HandleConstraints{});
   // update_velocities() reads the reactions of the displacement handles every substep.
+  m_edge_boost.resize(m_model.rods.edges.size());
   m_read_every_substep.assign(m_model.groups.size(), 0);
   for (std::size_t k = 0; k < m_model.handles.size(); ++k)
     if (m_model.handles[k].kind == Handle::Kind::displacement)
@@ -102,6 +103,12 @@ void Solver::predict(double h) {
   }
 }
 
+namespace {
+/// Rod and coupling constraints per call of the range kernels: 16 batches, small enough to split
+/// a colour evenly over the threads, large enough to amortise a call.
+constexpr int kRodChunk = 16 * kRodBatch;
+}  // namespace
+
 void Solver::stabilise_edges() {
   // Geometric stiffness (Andrews, Teichmann and Kry 2017, "Geometric stiffness for real-time
   // constrained multibody dynamics", diagonal form): a constraint carrying the multiplier lambda
@@ -113,38 +120,42 @@ void Solver::stabilise_edges() {
   // (C ~ dtheta / 2), from the current multipliers: the previous substep's in the first
   // iteration, this substep's from the second on (project()). It scales as h^2 and vanishes as
   // h -> 0.
+  //
+  // Called inside the projection's parallel region: every edge appears at most once in a colour
+  // of either array, so each colour's sums are conflict-free, and colour after colour they are
+  // taken in the array order, as one thread would take them.
   RodSet& rods = m_model.rods;
   RodEdges& edges = rods.edges;
-  Eigen::VectorXd& boost = m_edge_boost;  // called every iteration: reuse the storage
-  boost.setZero(edges.size());
-  for (std::size_t k = 0; k < rods.stretch_shear.size(); ++k)
-    boost[rods.stretch_shear[k].edge] += rods.lambda_ss.col(k).norm();
-  for (std::size_t k = 0; k < rods.bend_twist.size(); ++k) {
-    const double b = 0.25 * rods.lambda_bt.col(k).norm();
-    boost[rods.bend_twist[k].e0] += b;
-    boost[rods.bend_twist[k].e1] += b;
-  }
-  for (int e = 0; e < edges.size(); ++e)
+  Eigen::VectorXd& boost = m_edge_boost;  // sized by the constructor
+  const int ne = edges.size();
+#pragma omp for schedule(static)
+  for (int e = 0; e < ne; ++e) boost[e] = 0.0;
+  sweep_colours(rods.ss_colours, kRodChunk, [&](int first, int last) {
+    for (int k = first; k < last; ++k)
+      boost[rods.stretch_shear[k].edge] += rods.lambda_ss.col(k).norm();
+  });
+  sweep_colours(rods.bt_colours, kRodChunk, [&](int first, int last) {
+    for (int k = first; k < last; ++k) {
+      const double b = 0.25 * rods.lambda_bt.col(k).norm();
+      boost[rods.bend_twist[k].e0] += b;
+      boost[rods.bend_twist[k].e1] += b;
+    }
+  });
+#pragma omp for schedule(static)
+  for (int e = 0; e < ne; ++e)
     edges.inv_inertia[e] = edges.fixed[e] ? 0.0 : 1.0 / (edges.inertia[e] + boost[e]);
 }
-
-namespace {
-/// Rod and coupling constraints per call of the range kernels: 16 batches, small enough to split
-/// a colour evenly over the threads, large enough to amortise a call.
-constexpr int kRodChunk = 16 * kRodBatch;
-}  // namespace
 
 void Solver::project(double h, bool keep_multipliers) {
   Particles& p = m_model.particles;
   RodSet& rods = m_model.rods;
   ShapeMatchingGroups& groups = m_model.groups;
-  stabilise_edges();
   // Every multiplier starts the substep at zero: the kernels take them as zero in the first
-  // iteration and overwrite them (stabilise_edges above has read the previous substep's), so no
-  // zeroing pass runs over them (10 MB of rod and 87 MB of group multipliers at 100 k particles).
-  // The group multipliers of the last iteration are read only by the reactions and forces:
-  // those of the displacement handles' groups every substep (update_velocities), all of them
-  // after a step (handle_state, constraint_forces); a substep inside a step writes only the
+  // iteration and overwrite them (stabilise_edges at the start of the first has read the previous
+  // substep's), so no zeroing pass runs over them (10 MB of rod and 87 MB of group multipliers at
+  // 100 k particles). The group multipliers of the last iteration are read only by the reactions
+  // and forces: those of the displacement handles' groups every substep (update_velocities), all of
+  // them after a step (handle_state, constraint_forces); a substep inside a step writes only the
   // former. The rods' are all read by the next substep's stabilise_edges.
   const int rot_it = m_numerics.rotation_iterations;
   const bool direct_rods = m_numerics.rod_solver == Numerics::RodSolver::direct;
@@ -156,10 +167,7 @@ void Solver::project(double h, bool keep_multipliers) {
     // multipliers: under a sudden load the previous substep's are far too small (zero in the
     // first substep), and 2-4 iterations at 0.5 ms substeps then blew up in the first frame of the
     // example beam (README, "Stability").
-    if (it > 0) {
-#pragma omp single
-      stabilise_edges();
-    }
+    stabilise_edges();
     // Rods first: they carry the stiffest (longitudinal) part.
     if (direct_rods) {
       // Batches of kRodDirectBatch rods (one per SIMD lane), then any rod that does not fit the
