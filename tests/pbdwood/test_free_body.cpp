@@ -197,9 +197,8 @@ TEST(Ground, ADroppedBlockComesToRestOnTheGround) {
   EXPECT_LT(model.particles.v.cwiseAbs().maxCoeff(), 1e-3);
 }
 
-// Cutouts remove the lattice sites inside them (a notch: 2 x 2 x 1 of the 10 x 2 x 2 sites), and
-// rollers, which pbdwood cannot impose yet, are refused by name.
-TEST(LatticeBuilder, CutoutsRemoveTheirSitesAndRollersAreRefused) {
+// Cutouts remove the lattice sites inside them (a notch: 2 x 2 x 1 of the 10 x 2 x 2 sites).
+TEST(LatticeBuilder, CutoutsRemoveTheirSites) {
   const std::string head =
       R"({"name": "notched", "geometry": {"type": "box", "size": [0.1, 0.02, 0.02])";
   const std::string rest = R"(, "fibers": {"type": "uniform", "L": [1, 0, 0], "R": [0, 1, 0]},
@@ -215,16 +214,47 @@ TEST(LatticeBuilder, CutoutsRemoveTheirSitesAndRollersAreRefused) {
   EXPECT_EQ(notched.particles.size(), 36);
   for (int i = 0; i < notched.particles.size(); ++i)
     EXPECT_FALSE(notch.contains(notched.particles.rest_x.col(i)));
-  try {
-    build_lattice_model(wood::parse_scene(head + "}" + rest + R"(, "supports": [{"name": "r",
-        "type": "roller", "box": [[0, 0, 0], [0.01, 1, 1]], "normal": [0, 0, 1]}]})",
-                                          "c.json"),
-                        n);
-    ADD_FAILURE() << "roller accepted";
-  } catch (const wood::SceneError& e) {
-    EXPECT_NE(std::string(e.what()).find("c.json: supports[0].type: pbdwood has no roller"),
-              std::string::npos)
-        << e.what();
+}
+
+// Roller supports: a beam on two rollers under a load at midspan, a few frames of a sudden load.
+// The rollers' particles keep their mass and move, but never along the normal (the projection
+// comes last in every iteration, so n . (x - X) is zero to round-off of the positions, ~1e-17 m);
+// a roller with a tilted normal holds too; and the rollers push on the beam along their normal,
+// upward here, against the load.
+TEST(Roller, HoldsItsParticlesOnItsPlaneAndLetsThemSlide) {
+  const wood::Scene scene = test::beam_scene(
+      "[0.2, 0.03, 0.03]",
+      R"("supports": [{"name": "left", "type": "roller", "box": [[-1, -1, -1], [0.01, 1, 0.01]],
+                       "normal": [0, 0, 1]},
+                      {"name": "right", "type": "roller", "box": [[0.19, -1, -1], [1, 1, 0.01]],
+                       "normal": [0, 0.6, 0.8]}],
+         "loads": [{"name": "mid", "type": "force", "box": [[0.09, -1, 0.02], [0.11, 1, 1]],
+                    "value": [0, 0, -200]}],
+         "end_time_s": 1)");
+  Numerics n;
+  n.spacing_m = 0.01;
+  n.substeps = 20;
+  n.iterations = 2;
+  Model model = build_lattice_model(scene, n);
+  ASSERT_EQ(model.handles[0].kind, Handle::Kind::roller);
+  ASSERT_EQ(model.handles[0].particles.size(), 3u);
+  Solver solver(model, n);
+  for (int f = 0; f < 5; ++f) solver.step();
+  const Particles& p = model.particles;
+  for (int k = 0; k < 2; ++k) {
+    const Handle& roller = model.handles[k];
+    double slide = 0;
+    for (int i : roller.particles) {
+      EXPECT_GT(p.inv_mass[i], 0.0);
+      const Eigen::Vector3d u = p.x.col(i) - p.rest_x.col(i);
+      EXPECT_LT(std::abs(roller.normal.dot(u)), 1e-15) << roller.name;
+      slide = std::max(slide, u.norm());
+    }
+    // The beam bends, so the supported ends slide and turn: far more than round-off.
+    EXPECT_GT(slide, 1e-7) << roller.name;
+    const Eigen::Vector3d r = solver.handle_state(k).reaction;
+    EXPECT_GT(r.z(), 1.0) << roller.name;
+    EXPECT_LT((r - r.dot(roller.normal) * roller.normal).norm(), 1e-12 * r.norm()) << roller.name;
   }
 }
 

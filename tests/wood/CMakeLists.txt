@@ -1,5 +1,5 @@
 # Unit tests of the shared scene/material component.
-add_executable(test_wood test_material.cpp test_scene.cpp test_failure_criterion.cpp
+add_executable(test_wood test_material.cpp test_scene.cpp test_failure_criterion.cpp test_beam_theory.cpp
   test_staged_directory.cpp)
 target_link_libraries(test_wood PRIVATE pbdwood::wood GTest::gtest_main pbdwood_warnings
   nlohmann_json::nlohmann_json)  # json only to build test scenes

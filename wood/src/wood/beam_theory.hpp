@@ -45,4 +45,19 @@ inline double timoshenko_distributed_load_deflection(double F, double c, double 
          F * (m - l / 6) / (kappa * G * s.area());
 }
 
+/// Deflection of a simply supported beam of span L (supports at 0 and L) under a total force F
+/// spread uniformly over [L/2 - l/2, L/2 + l/2], as the mean over the loaded length (the
+/// work-conjugate measure, as above). With the simply supported beam's Green's function, for
+/// x <= s (Timoshenko and Gere 1972, sec. 9.4, and the shear term of sec. 10.8),
+///   G(x, s) = x (L - s) (L^2 - x^2 - (L - s)^2) / (6 E I L) + x (L - s) / (kappa G A L),
+/// integrated exactly over the loaded square:
+///   W = F (L^3 / 48 - L l^2 / 48 + l^3 / 120) / (E I) + F (L / 4 - l / 6) / (kappa G A).
+/// For l -> 0 this is the three-point bending formula F L^3 / (48 E I) + F L / (4 kappa G A).
+inline double timoshenko_three_point_deflection(double F, double L, double l, double E, double G,
+                                                const RectangularSection& s,
+                                                double kappa = kRectangleShearFactor) {
+  return F * (L * L * L / 48 - L * l * l / 48 + l * l * l / 120) / (E * s.second_moment()) +
+         F * (L / 4 - l / 6) / (kappa * G * s.area());
+}
+
 }  // namespace wood

@@ -397,14 +397,13 @@ Model build_lattice_model(const wood::Scene& scene, const Numerics& numerics) {
     return sel;
   };
   for (std::size_t s = 0; s < scene.supports.size(); ++s) {
-    if (scene.supports[s].type != wood::Support::Type::clamp)
-      throw wood::SceneError(file + ": supports[" + std::to_string(s) +
-                             "].type: pbdwood has no roller support yet (its supported particles "
-                             "are kinematic in all components); use a clamp");
+    const wood::Support& support = scene.supports[s];
     Handle hd;
-    hd.name = scene.supports[s].name;
-    hd.kind = Handle::Kind::clamp;
-    hd.particles = select(scene.supports[s].box, region_key("supports", s));
+    hd.name = support.name;
+    hd.kind =
+        support.type == wood::Support::Type::roller ? Handle::Kind::roller : Handle::Kind::clamp;
+    hd.normal = support.normal;  // unit, checked by the scene reader
+    hd.particles = select(support.box, region_key("supports", s));
     model.handles.push_back(hd);
   }
   for (std::size_t l = 0; l < scene.loads.size(); ++l) {

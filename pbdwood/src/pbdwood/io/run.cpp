@@ -93,7 +93,7 @@ int run_scene(const RunOptions& options) {
     nlohmann::json loads = nlohmann::json::array(), supports = nlohmann::json::array();
     for (std::size_t k = 0; k < model.handles.size(); ++k) {
       const Handle& hd = model.handles[k];
-      (hd.kind == Handle::Kind::clamp ? supports : loads)
+      (hd.support() ? supports : loads)
           .push_back(handle_json(hd, solver.handle_state(static_cast<int>(k)), peak[k]));
     }
     const double wall = std::chrono::duration<double>(Clock::now() - wall_start).count();

@@ -14,15 +14,23 @@
 namespace pbdwood {
 
 /// A support or load acting on a set of particles (a region of the scene).
+///  - clamp: the particles are kinematic (inverse mass and inertia 0) and stay at rest;
+///  - roller: the particles keep their mass; only n . (x - X) = 0 is imposed, a hard constraint
+///    projected after every sweep (Solver::project), so they slide freely normal to n and turn;
+///  - force: a total force spread evenly over the particles;
+///  - displacement: the particles are kinematic and follow the prescribed displacement.
 struct Handle {
-  enum class Kind { clamp, force, displacement };
+  enum class Kind { clamp, roller, force, displacement };
   std::string name;
   Kind kind = Kind::clamp;
   std::vector<int> particles;
-  Eigen::Vector3d value = Eigen::Vector3d::Zero();  ///< total force [N] or displacement [m]
+  Eigen::Vector3d value = Eigen::Vector3d::Zero();   ///< total force [N] or displacement [m]
+  Eigen::Vector3d normal = Eigen::Vector3d::Zero();  ///< roller: the fixed direction (unit)
   double ramp_s = 0;
   double ramp_factor(double t) const { return ramp_s > 0 ? std::min(t / ramp_s, 1.0) : 1.0; }
-  bool kinematic() const { return kind != Kind::force; }
+  /// Whether the particles are kinematic (inverse mass 0), their motion prescribed.
+  bool kinematic() const { return kind == Kind::clamp || kind == Kind::displacement; }
+  bool support() const { return kind == Kind::clamp || kind == Kind::roller; }
 };
 
 /// Half-space n.x >= offset that particles (spheres of their radius) may not enter.

@@ -24,6 +24,8 @@ Solver::Solver(Model& model, Numerics numerics)
                                                   : HandleConstraints{});
   // update_velocities() reads the reactions of the displacement handles every substep.
   m_edge_boost.resize(m_model.rods.edges.size());
+  m_roller_impulse.assign(m_model.handles.size(), 0.0);
+  for (const Handle& hd : m_model.handles) m_has_rollers |= hd.kind == Handle::Kind::roller;
   m_read_every_substep.assign(m_model.groups.size(), 0);
   for (std::size_t k = 0; k < m_model.handles.size(); ++k)
     if (m_model.handles[k].kind == Handle::Kind::displacement)
@@ -211,6 +213,31 @@ void Solver::project(double h, bool keep_multipliers) {
         if (p.inv_mass[i] > 0)
           project_ground(p.x.col(i), p.radius[i], ground.normal, ground.offset);
     }
+    if (m_has_rollers) {
+#pragma omp single
+      project_rollers(it == 0);
+    }
+  }
+}
+
+void Solver::project_rollers(bool first_iteration) {
+  // The roller's hard constraint C_i = n . (x_i - X_i) = 0 per free particle, projected like a
+  // collision (Müller et al. 2007, sec. 3.3): with w_i = 1 / m_i and |grad C| = 1, XPBD's
+  // dlambda = -C / w = -m C and dx = -n C (Macklin et al. 2016, eq. 18 at zero compliance). The
+  // multipliers of the substep sum to the roller's force on the body, lambda n / h^2
+  // (handle_state). Kinematic particles (also in a clamp or a driven load) keep their motion.
+  Particles& p = m_model.particles;
+  for (std::size_t k = 0; k < m_model.handles.size(); ++k) {
+    const Handle& hd = m_model.handles[k];
+    if (hd.kind != Handle::Kind::roller) continue;
+    double lambda = first_iteration ? 0.0 : m_roller_impulse[k];
+    for (int i : hd.particles) {
+      if (p.inv_mass[i] == 0) continue;
+      const double C = hd.normal.dot(p.x.col(i) - p.rest_x.col(i));
+      p.x.col(i) -= C * hd.normal;
+      lambda -= p.mass[i] * C;
+    }
+    m_roller_impulse[k] = lambda;
   }
 }
 
@@ -326,6 +353,9 @@ HandleState Solver::handle_state(int k) const {
   s.displacement /= static_cast<double>(hd.particles.size());
   if (hd.kind == Handle::Kind::force) {
     s.reaction = hd.ramp_factor(m_time) * hd.value;
+  } else if (hd.kind == Handle::Kind::roller) {
+    const double h = m_numerics.substep_s();
+    s.reaction = (m_roller_impulse[k] / (h * h)) * hd.normal;
   } else {
     s.reaction = -constraint_force_sum(m_model, m_numerics.substep_s(), m_handle_constraints[k]);
   }

@@ -82,6 +82,8 @@ class Solver {
   void check_state() const;
   double kinetic_energy() const;
   void stabilise_edges();
+  /// Projects every roller support's particles onto its plane (call from one thread).
+  void project_rollers(bool first_iteration);
 
   Model& m_model;
   Numerics m_numerics;
@@ -95,7 +97,10 @@ class Solver {
   /// Per group: 1 if its multipliers are read every substep (displacement handles' reactions).
   std::vector<unsigned char> m_read_every_substep;
   RodDirectBatches m_rod_batches;  ///< rods, 4 per batched direct solve
-  Eigen::VectorXd m_edge_boost;    ///< stabilise_edges() scratch, one per rod edge (no allocation)
+  /// Per handle: a roller's summed multiplier over this substep's iterations [kg m].
+  std::vector<double> m_roller_impulse;
+  bool m_has_rollers = false;
+  Eigen::VectorXd m_edge_boost;  ///< stabilise_edges() scratch, one per rod edge (no allocation)
 };
 
 /// Per-particle constraint forces (3xN) implied by the last substep's multipliers,
