@@ -2,6 +2,7 @@
 // Scenes written in code for tests, in the same JSON the program reads.
 #include <string>
 
+#include "pbdwood/solver/numerics.hpp"
 #include "wood/scene.hpp"
 
 namespace pbdwood::test {
@@ -14,6 +15,16 @@ inline wood::Scene beam_scene(const std::string& size, const std::string& member
                            R"( "material": {"preset": "sitka-spruce"}, )" +
                            members + "}";
   return wood::parse_scene(text, "test-beam.json");
+}
+
+/// Numerics at 1 cm spacing (no jitter, the default frame) with the given substeps and
+/// iterations.
+inline Numerics numerics(int substeps, int iterations) {
+  Numerics n;
+  n.spacing_m = 0.01;
+  n.substeps = substeps;
+  n.iterations = iterations;
+  return n;
 }
 
 }  // namespace pbdwood::test

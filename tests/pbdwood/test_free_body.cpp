@@ -231,10 +231,7 @@ TEST(Roller, HoldsItsParticlesOnItsPlaneAndLetsThemSlide) {
          "loads": [{"name": "mid", "type": "force", "box": [[0.09, -1, 0.02], [0.11, 1, 1]],
                     "value": [0, 0, -200]}],
          "end_time_s": 1)");
-  Numerics n;
-  n.spacing_m = 0.01;
-  n.substeps = 20;
-  n.iterations = 2;
+  const Numerics n = test::numerics(20, 2);
   Model model = build_lattice_model(scene, n);
   ASSERT_EQ(model.handles[0].kind, Handle::Kind::roller);
   ASSERT_EQ(model.handles[0].particles.size(), 3u);

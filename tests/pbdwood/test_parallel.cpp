@@ -20,10 +20,7 @@ Eigen::Matrix3Xd run_with_threads(int threads,
       R"("supports": [{"name": "root", "type": "clamp", "box": [[-1, -1, -1], [0.01, 1, 1]]}],
          "loads": [{"name": "tip", "type": "force", "box": [[0.39, -1, -1], [1, 1, 1]], "value": [0, 0, -500]}],
          "end_time_s": 1)");
-  Numerics n;
-  n.spacing_m = 0.01;
-  n.substeps = 5;
-  n.iterations = 2;
+  Numerics n = test::numerics(5, 2);
   n.rod_solver = rods;
   Model model = build_lattice_model(scene, n);
   EXPECT_GE(model.particles.size(), Solver::kParallelThreshold);
@@ -63,10 +60,7 @@ TEST(HandleReaction, RestrictedSumEqualsTheFullForceField) {
          "loads": [{"name": "tip", "type": "displacement", "box": [[0.09, -1, -1], [1, 1, 1]],
                     "value": [0, 0, -1e-4], "ramp_s": 0.001}],
          "end_time_s": 1)");
-  Numerics n;
-  n.spacing_m = 0.01;
-  n.substeps = 10;
-  n.iterations = 2;
+  const Numerics n = test::numerics(10, 2);
   Model model = build_lattice_model(scene, n);
   Solver solver(model, n);
   for (int f = 0; f < 2; ++f) solver.step();

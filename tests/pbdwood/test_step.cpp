@@ -22,10 +22,7 @@ void expect_step_equals_its_substeps(int iterations) {
                    {"name": "side", "type": "force", "box": [[0.04, -1, -1], [0.06, 1, 1]],
                     "value": [0, 5, 0], "ramp_s": 0.002}],
          "end_time_s": 1)");
-  Numerics n;
-  n.spacing_m = 0.01;
-  n.substeps = 10;
-  n.iterations = iterations;
+  const Numerics n = test::numerics(10, iterations);
   Model stepped = build_lattice_model(scene, n);
   Model substepped = stepped;
   Solver a(stepped, n), b(substepped, n);
