@@ -139,7 +139,7 @@ PBDWOOD_LANE void shape_matching_batch(ShapeMatchingGroups& groups, int g0, int 
 
   // Pass 0: gather each member slot, and the centre and moment matrix as gather_group does:
   // c = sum m x / sum m,  A = sum m x r^T + sum (m a^2 / 5) R(q_i conj(q0_i)).
-  // k[j][l]: the member (an index into members and the multipliers) in slot j of lane l; a slot
+  // k[j][l]: the member (an index into members) in slot j of lane l; a slot
   // past the group's size holds its first member as the dummy. stored[l], kept[l]: slots whose
   // state, and whose multipliers, are written back.
   int k[kMaxGroupMembers][W], stored[W], kept[W];

@@ -22,10 +22,10 @@ Solver::Solver(Model& model, Numerics numerics)
   for (const Handle& hd : m_model.handles)
     m_handle_constraints.push_back(hd.kinematic() ? handle_constraints(m_model, hd)
                                                   : HandleConstraints{});
-  // update_velocities() reads the reactions of the displacement handles every substep.
   m_edge_boost.resize(m_model.rods.edges.size());
   m_roller_impulse.assign(m_model.handles.size(), 0.0);
   for (const Handle& hd : m_model.handles) m_has_rollers |= hd.kind == Handle::Kind::roller;
+  // update_velocities() reads the reactions of the displacement handles every substep.
   m_read_every_substep.assign(m_model.groups.size(), 0);
   for (std::size_t k = 0; k < m_model.handles.size(); ++k)
     if (m_model.handles[k].kind == Handle::Kind::displacement)
