@@ -255,6 +255,25 @@ TEST(Roller, HoldsItsParticlesOnItsPlaneAndLetsThemSlide) {
   }
 }
 
+// The example three-point bending scene (README, "Both methods on one scene") builds: each of its
+// five roller supports holds one line of particles along y at the bottom (5 at 1 cm), and none
+// of them is kinematic.
+TEST(Roller, ExampleThreePointSceneHoldsOneLinePerSupport) {
+  const wood::Scene scene = wood::load_scene(PBDWOOD_SCENES_DIR "/spruce-3pb.json");
+  const Model model = build_lattice_model(scene, resolve_numerics(scene));
+  int rollers = 0;
+  for (const Handle& hd : model.handles) {
+    if (hd.kind != Handle::Kind::roller) continue;
+    ++rollers;
+    ASSERT_EQ(hd.particles.size(), 5u) << hd.name;
+    for (int i : hd.particles) {
+      EXPECT_NEAR(model.particles.rest_x(2, i), 0.005, 1e-12) << hd.name;
+      EXPECT_GT(model.particles.inv_mass[i], 0.0) << hd.name;
+    }
+  }
+  EXPECT_EQ(rollers, 5);
+}
+
 }  // namespace
 }  // namespace pbdwood
 
