@@ -150,4 +150,29 @@ TEST(Cli, GoodRunWritesTheWholeContract) {
   EXPECT_TRUE(fs::exists(out / "summary.json"));
 }
 
+// Roller supports go to the summary's `supports`, each with its reaction, which lies along the
+// roller's normal (a multiple of it: exact zeros in the other components).
+TEST(Cli, RollerSupportsAreReportedWithTheirReactions) {
+  const std::string rollers =
+      R"("supports": [{"name": "left", "type": "roller", "box": [[-1, -1, -1], [0.01, 1, 0.01]], "normal": [0, 0, 1]},
+                      {"name": "right", "type": "roller", "box": [[0.05, -1, -1], [1, 1, 0.01]], "normal": [0, 0, 1]}],
+        "loads": [{"name": "mid", "type": "force", "box": [[0.02, -1, 0.01], [0.04, 1, 1]], "value": [0, 0, -1], "ramp_s": 0.002}],)";
+  std::string text = kGood;
+  const auto from = text.find(R"("supports")"), to = text.find(R"("end_time_s")");
+  text.replace(from, to - from, rollers);
+  const fs::path out = temp_dir() / "out_rollers";
+  const Result r = run(write_scene("rollers.json", text), out);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const nlohmann::json s = nlohmann::json::parse(std::ifstream(out / "summary.json"));
+  ASSERT_EQ(s["supports"].size(), 2u);
+  ASSERT_EQ(s["loads"].size(), 1u);
+  EXPECT_EQ(s["supports"][0]["name"], "left");
+  EXPECT_EQ(s["supports"][1]["name"], "right");
+  for (const auto& support : s["supports"]) {
+    EXPECT_EQ(support["reaction_force_N"][0].get<double>(), 0.0);
+    EXPECT_EQ(support["reaction_force_N"][1].get<double>(), 0.0);
+    EXPECT_NE(support["reaction_force_N"][2].get<double>(), 0.0);
+  }
+}
+
 }  // namespace
