@@ -71,8 +71,9 @@ void BM_ShapeMatchingGroups(benchmark::State& state) {
 
 /// The same sweep through the batched kernel, as the solver runs it with range(2) = kGroupBatch
 /// groups per call (one per SIMD lane); range(2) = 8 is the AVX-512 variant the solver does not
-/// use (shape_matching.hpp says why). `use`: what the sweep does with the multipliers.
-void shape_matching_batched_sweep(benchmark::State& state, MultiplierUse use) {
+/// use (shape_matching.hpp says why). only_iteration: the sweep reads no multiplier and writes
+/// none back (MultiplierUse with an all-zero keep mask), else it reads and writes them all.
+void shape_matching_batched_sweep(benchmark::State& state, bool only_iteration) {
   set_threads(state);
   const int lanes = static_cast<int>(state.range(2));
   if (lanes == kWideGroupBatch && !wide_kernels_supported()) {
@@ -83,6 +84,9 @@ void shape_matching_batched_sweep(benchmark::State& state, MultiplierUse use) {
   Model m = beam(static_cast<int>(state.range(0)), n);
   ShapeMatchingGroups& G = m.groups;
   const double h = n.substep_s();
+  const std::vector<unsigned char> keep_none(G.size(), 0);
+  const MultiplierUse use =
+      only_iteration ? MultiplierUse{true, keep_none.data()} : MultiplierUse{};
   for (auto _ : state) {
 #pragma omp parallel
     sweep_colours(G.colour_offsets, lanes, [&](int first, int last) {
@@ -105,15 +109,14 @@ void shape_matching_batched_sweep(benchmark::State& state, MultiplierUse use) {
 /// (the reference preset's second), the general case and the one the README's target is
 /// measured on.
 void BM_ShapeMatchingGroupsBatched(benchmark::State& state) {
-  shape_matching_batched_sweep(state, MultiplierUse{});
+  shape_matching_batched_sweep(state, false);
 }
 
 /// A substep's only iteration inside a step: no multiplier is read (they start at zero) and none
 /// is written (nothing reads them; this beam has no displacement handle). 59 of the interactive
 /// preset's 60 substeps per frame run this.
 void BM_ShapeMatchingGroupsBatchedOnlyIteration(benchmark::State& state) {
-  const std::vector<unsigned char> none(1 << 20, 0);  // keep nothing; more than any beam here
-  shape_matching_batched_sweep(state, MultiplierUse{true, none.data()});
+  shape_matching_batched_sweep(state, true);
 }
 
 void BM_RodSegmentsDirect(benchmark::State& state) {

@@ -87,7 +87,7 @@ PBDWOOD_LANE void shape_matching_batch(ShapeMatchingGroups& groups, int g0, int 
   int group[W], begin[W], size[W];
   int slots = 0;
   V size_v;
-  bool real_group[W], keep[W], any_kept = false;
+  bool real_group[W], keep[W], any_kept = false, all_kept = true;
   for (int l = 0; l < W; ++l) {
     group[l] = g0 + std::min(l, count - 1);
     begin[l] = groups.offsets[group[l]];
@@ -96,6 +96,7 @@ PBDWOOD_LANE void shape_matching_batch(ShapeMatchingGroups& groups, int g0, int 
     real_group[l] = l < count;
     keep[l] = real_group[l] && multipliers.writes(group[l]);
     any_kept = any_kept || keep[l];
+    all_kept = all_kept && (keep[l] || !real_group[l]);
     slots = std::max(slots, size[l]);
   }
   assert(slots <= kMaxGroupMembers);
@@ -108,8 +109,6 @@ PBDWOOD_LANE void shape_matching_batch(ShapeMatchingGroups& groups, int g0, int 
       W == kGroupBatch && groups.lambda_lane[g0] == 0 &&
       groups.lambda_block[g0 + count - 1] == block0 &&
       (g0 + count == groups.size() || groups.lambda_block[g0 + count] != block0);
-  bool all_kept = true;
-  for (int l = 0; l < count; ++l) all_kept = all_kept && keep[l];
   if (own_blocks && (!first_iteration || any_kept)) {
     // First touched in pass 1: fetch the lines now, for writing, behind pass 0 and the rotation
     // extraction (10 k beam, one thread: -13 % time per sweep with the earlier row layout).
