@@ -217,8 +217,8 @@ double model_bytes(const Model& m) {
   };
   const Particles& p = m.particles;
   double b = mat(p.rest_x) + mat(p.x) + mat(p.x_prev) + mat(p.v) + mat(p.omega) + mat(p.force) +
-             mat(p.mass) + mat(p.inv_mass) + mat(p.radius) + mat(p.inv_inertia) + vec(p.rest_q) +
-             vec(p.q) + vec(p.q_prev);
+             mat(p.mass) + mat(p.inv_mass) + mat(p.radius) + mat(p.inv_inertia) + vec(p.q) +
+             vec(p.q_prev);
   const ShapeMatchingGroups& G = m.groups;
   b += vec(G.offsets) + vec(G.members) + vec(G.centre) + mat(G.rest_centroid) + vec(G.lambda) +
        vec(G.lambda_block) + vec(G.lambda_lane) + mat(G.kappa) + vec(G.rest_frame) +

@@ -60,7 +60,7 @@ void set_rigid_state(Model& m, const Eigen::Matrix3d& R, const Vector3d& t, cons
   for (int i = 0; i < p.size(); ++i) {
     p.x.col(i) = R * (p.rest_x.col(i) - c) + c + t;
     p.v.col(i) = V + Omega.cross(p.x.col(i) - (c + t));
-    p.q[i] = qR * p.rest_q[i];
+    p.q[i] = qR;  // rotated from rest (particles.hpp)
     p.omega.col(i) = Omega;
   }
   RodEdges& e = m.rods.edges;

@@ -137,7 +137,7 @@ TEST(GroupStrain, HomogeneousStrainIsRecoveredInTheFibreFrame) {
   for (int i = 0; i < model.particles.size(); ++i) {
     model.particles.x.col(i) =
         R * (model.particles.rest_x.col(i) + eps * model.particles.rest_x.col(i));
-    model.particles.q[i] = Quaterniond(R) * model.particles.rest_q[i];
+    model.particles.q[i] = Quaterniond(R);  // rotated from rest (particles.hpp)
   }
   for (int g = 0; g < model.groups.size(); ++g) {
     Vector3d c;

@@ -101,7 +101,7 @@ void build_groups(Model& model, const Eigen::Matrix3Xi& index) {
   G.rest_centroid.setZero(3, ng);
   layout_multipliers(G);
   G.kappa.setZero(3, ng);
-  G.rest_frame.assign(ng, Eigen::Matrix3d::Identity());
+  G.rest_frame.assign(ng, Eigen::Quaterniond::Identity());
   G.rest_moment_inv.assign(ng, Eigen::Matrix3d::Identity());
   G.rotation.assign(ng, Eigen::Quaterniond::Identity());
 }
@@ -119,8 +119,7 @@ void finish_model(Model& model, const Eigen::Matrix3Xi& lattice_index,
   const double cell_volume = h.prod();
 
   // Fibre frame at every particle (uniform fields today; curved fields come with preprocessing).
-  const Eigen::Matrix3d frame0 =
-      p.rest_q.empty() ? Eigen::Matrix3d::Identity() : p.rest_q[0].toRotationMatrix();
+  const Eigen::Matrix3d frame0 = model.fibre_frame.toRotationMatrix();
 
   if (parts.groups) {
     build_groups(model, lattice_index);
@@ -140,8 +139,7 @@ void finish_model(Model& model, const Eigen::Matrix3Xi& lattice_index,
         const Eigen::Vector3d r = G.rest_offset(p.rest_x, g, k);
         S.noalias() += p.mass[G.members[k]] * r * r.transpose();
       }
-      const Eigen::Matrix3d Q0 = p.rest_q[G.centre[g]].toRotationMatrix();
-      G.rest_frame[g] = Q0;
+      G.rest_frame[g] = model.fibre_frame;
       // A degenerate (flat or linear) group has a singular second moment: pseudo-inverse.
       Eigen::JacobiSVD<Eigen::Matrix3d> svd(S, Eigen::ComputeFullU | Eigen::ComputeFullV);
       Eigen::Vector3d sv = svd.singularValues();
@@ -220,7 +218,7 @@ void finish_model(Model& model, const Eigen::Matrix3Xi& lattice_index,
         CouplingConstraint c;
         c.particle = particle;
         c.edge = e;
-        c.rest_relative = p.rest_q[particle].conjugate() * q_rest;
+        c.rest_relative = q_rest;  // the particle's rest orientation is the identity
         c.compliance = 1.0 / k_couple;
         rods.coupling.push_back(c);
       }
@@ -374,12 +372,11 @@ Model build_lattice_model(const wood::Scene& scene, const Numerics& numerics) {
   p.resize(n);
   const double mass = scene.material.density * h.prod();
   const double radius = 0.5 * std::cbrt(h.prod());
-  const Eigen::Quaterniond q0 = Eigen::Quaterniond(F).normalized();
+  model.fibre_frame = Eigen::Quaterniond(F).normalized();
   Eigen::Matrix3Xi lattice_index(3, n);
   for (int i = 0; i < n; ++i) {
     p.rest_x.col(i) = p.x.col(i) = p.x_prev.col(i) = positions[i];
     lattice_index.col(i) = indices[i];
-    p.rest_q[i] = p.q[i] = p.q_prev[i] = q0;
     p.mass[i] = mass;
     p.inv_mass[i] = 1.0 / mass;
     p.radius[i] = radius;

@@ -17,7 +17,7 @@ namespace {
 struct MemberScratch {
   Eigen::Vector3d x[kMaxGroupMembers];     ///< current positions
   Eigen::Vector3d r[kMaxGroupMembers];     ///< rest offsets X_i - c0
-  Eigen::Quaterniond p[kMaxGroupMembers];  ///< q_i conj(q0_i), the member's rotation from rest
+  Eigen::Quaterniond p[kMaxGroupMembers];  ///< q_i, the member's rotation from rest (particles.hpp)
 };
 
 /// One pass over the members of group g: centre c and moment matrix A (see the header). With
@@ -43,7 +43,8 @@ struct MemberScratch {
     total_mass += m;
     A.noalias() += mx * r.transpose();
     // Oriented-particle term: a sphere of radius a has  integral x x^T dm = (m a^2 / 5) I.
-    const Eigen::Quaterniond rel = p.q[i] * p.rest_q[i].conjugate();
+    // The particle's rotation from rest is q_i itself (particles.hpp).
+    const Eigen::Quaterniond& rel = p.q[i];
     A.noalias() += (0.2 * m * p.radius[i] * p.radius[i]) * rel.toRotationMatrix();
     if (scratch) {
       const int j = k - begin;
@@ -74,7 +75,7 @@ PBDWOOD_KERNEL void project_shape_matching_group(ShapeMatchingGroups& groups, in
   Eigen::Quaterniond& rotation = groups.rotation[g];
   extract_rotation(A, rotation, rotation_iterations);
   const Eigen::Matrix3d R = rotation.toRotationMatrix();
-  const Eigen::Matrix3d Q = R * groups.rest_frame[g];
+  const Eigen::Matrix3d Q = groups.frame(g);
   const Eigen::Vector3d kappa = groups.kappa.col(g);
   const double kappa_q = kappa.mean();
   const double inv_dt2 = 1.0 / (dt * dt);
@@ -128,7 +129,7 @@ PBDWOOD_KERNEL void project_shape_matching_group(ShapeMatchingGroups& groups, in
     j_rr.noalias() += (m * rel_x) * rel_x.transpose();
     j_iso += m * rel_x.squaredNorm();
     if (wq > 0.0) {
-      // Goal orientation R q0_i; theta = 2 Im(R q0_i conj(q_i)) = 2 Im(R conj(p_i)), C = -theta.
+      // Goal orientation R q0_i = R; theta = 2 Im(R conj(q_i)), C = -theta.
       const Eigen::Vector3d theta = rotation_difference(rotation, s.p[j]);
       const double spin = 1.0 / wq;
       const Eigen::Vector3d dlq = gamma_q * spin * theta - gamma_beta_q * lq;
@@ -189,7 +190,7 @@ double shape_matching_energy(const ShapeMatchingGroups& groups, int g, const Par
   Eigen::Quaterniond rotation = groups.rotation[g];
   extract_rotation(A, rotation, 20);
   const Eigen::Matrix3d R = rotation.toRotationMatrix();
-  const Eigen::Matrix3d Q = R * groups.rest_frame[g];
+  const Eigen::Matrix3d Q = (rotation * groups.rest_frame[g]).toRotationMatrix();
   const Eigen::Vector3d kappa = groups.kappa.col(g);
   const double kappa_q = kappa.mean();
   double energy = 0;
@@ -199,8 +200,7 @@ double shape_matching_energy(const ShapeMatchingGroups& groups, int g, const Par
         Q.transpose() * (p.x.col(i) - c - R * groups.rest_offset(p.rest_x, g, k));
     energy += 0.5 * p.mass[i] * kappa.dot(C.cwiseAbs2());
     const double inertia = 0.4 * p.mass[i] * p.radius[i] * p.radius[i];
-    energy +=
-        0.5 * inertia * kappa_q * rotation_difference(rotation * p.rest_q[i], p.q[i]).squaredNorm();
+    energy += 0.5 * inertia * kappa_q * rotation_difference(rotation, p.q[i]).squaredNorm();
   }
   return energy;
 }

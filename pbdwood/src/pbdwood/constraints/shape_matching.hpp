@@ -7,7 +7,8 @@ namespace pbdwood {
 
 /// Moment matrix of group g including the oriented-particle term (Müller and Chentanez 2011,
 /// eq. 8-9):  A = sum_i m_i (x_i - c) r_i^T + sum_i (m_i a_i^2 / 5) R(q_i) R(q0_i)^T,
-/// with c the current mass centre; returns c through `centre`.
+/// with c the current mass centre; returns c through `centre`. A particle's rest orientation q0_i
+/// is the identity (particles.hpp), so the second sum is sum_i (m_i a_i^2 / 5) R(q_i).
 Eigen::Matrix3d group_moment_matrix(const ShapeMatchingGroups& groups, int g, const Particles& p,
                                     Eigen::Vector3d& centre);
 
@@ -25,10 +26,10 @@ struct MultiplierUse {
   bool writes(int g) const { return keep == nullptr || keep[g] != 0; }
 };
 
-/// Projects group g once. Goal positions g_i = c + R r_i and goal orientations R q0_i, with R the
-/// rotation of A (warm-started in groups.rotation[g]). The error e_i = x_i - g_i is resolved in
-/// the rotated fibre frame Q = R Q0, one XPBD constraint per axis a with compliance
-/// alpha = 1 / (kappa_a m_i) (Macklin et al. 2016, "XPBD", eq. 18):
+/// Projects group g once. Goal positions g_i = c + R r_i and goal orientations R q0_i = R, with R
+/// the rotation of A (warm-started in groups.rotation[g]). The error e_i = x_i - g_i is resolved in
+/// the rotated fibre frame Q = R Q0 (groups.frame(g)), one XPBD constraint per axis a with
+/// compliance alpha = 1 / (kappa_a m_i) (Macklin et al. 2016, "XPBD", eq. 18):
 ///   dlambda = (-C - alpha~ lambda) / (w_i + alpha~),  alpha~ = alpha / dt^2,  dx_i = w_i Q
 ///   dlambda.
 /// The orientation goal uses kappa_q = mean(kappa) and the particle inertia in the same way.

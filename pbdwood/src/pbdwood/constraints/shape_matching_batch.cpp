@@ -25,7 +25,8 @@ struct MemberSlot {
   V3T<V> x;  ///< current position
   V3T<V> r;  ///< rest offset X_i - c0
   Q4T<V> q;  ///< current orientation
-  Q4T<V> p;  ///< q_i conj(q0_i), the member's rotation from rest
+  Q4T<V> p;  ///< the member's rotation from rest: q_i itself (particles.hpp), kept apart from q
+             ///< because pass 1 reads it after pass 0, and pass 3 updates q
   V m, w, wq;
   V3T<V> dx, dtheta;
 };
@@ -116,20 +117,22 @@ PBDWOOD_LANE void shape_matching_batch(ShapeMatchingGroups& groups, int g0, int 
     for (std::size_t b = 0; b < slots * sizeof(MultiplierBlock); b += 64)
       __builtin_prefetch(at + b, 1);
   }
-  Q4T<V> rotation;
+  Q4T<V> rotation, frame0;
   {
-    const double* rows[W];
-    for (int l = 0; l < W; ++l) rows[l] = groups.rotation[group[l]].coeffs().data();
+    const double *rows[W], *frames[W];
+    for (int l = 0; l < W; ++l) {
+      rows[l] = groups.rotation[group[l]].coeffs().data();
+      frames[l] = groups.rest_frame[group[l]].coeffs().data();
+    }
     V c[4];
     load_columns<4>(rows, c);
     rotation = q4(c);
+    load_columns<4>(frames, c);
+    frame0 = q4(c);
   }
-  M3T<V> Q0;
   V3T<V> kappa, c0;
   for (int l = 0; l < W; ++l) {
     const int g = group[l];
-    for (int a = 0; a < 3; ++a)
-      for (int b = 0; b < 3; ++b) Q0.m[a][b][l] = groups.rest_frame[g](a, b);
     kappa.x[l] = groups.kappa(0, g), kappa.y[l] = groups.kappa(1, g),
     kappa.z[l] = groups.kappa(2, g);
     c0.x[l] = groups.rest_centroid(0, g), c0.y[l] = groups.rest_centroid(1, g),
@@ -137,7 +140,7 @@ PBDWOOD_LANE void shape_matching_batch(ShapeMatchingGroups& groups, int g0, int 
   }
 
   // Pass 0: gather each member slot, and the centre and moment matrix as gather_group does:
-  // c = sum m x / sum m,  A = sum m x r^T + sum (m a^2 / 5) R(q_i conj(q0_i)).
+  // c = sum m x / sum m,  A = sum m x r^T + sum (m a^2 / 5) R(q_i).
   // k[j][l]: the member (an index into members) in slot j of lane l; a slot
   // past the group's size holds its first member as the dummy. stored[l], kept[l]: slots whose
   // state, and whose multipliers, are written back.
@@ -161,20 +164,18 @@ PBDWOOD_LANE void shape_matching_batch(ShapeMatchingGroups& groups, int g0, int 
     for (int l = 0; l < W; ++l) i[l] = groups.members[k[j][l]];
     const auto real = splat<V>(j) < size_v;
     {
-      const double *x[W], *X[W], *q[W], *q0[W];
+      const double *x[W], *X[W], *q[W];
       for (int l = 0; l < W; ++l) {
         x[l] = &p.x(0, i[l]), X[l] = &p.rest_x(0, i[l]);
-        q[l] = p.q[i[l]].coeffs().data(), q0[l] = p.rest_q[i[l]].coeffs().data();
+        q[l] = p.q[i[l]].coeffs().data();
       }
-      V cx[3], cX[3], cq[4], cq0[4];
+      V cx[3], cX[3], cq[4];
       load_columns<3>(x, cx);
       load_columns<3>(X, cX);
       load_columns<4>(q, cq);
-      load_columns<4>(q0, cq0);
       sj.x = {cx[0], cx[1], cx[2]};
       sj.r = V3T<V>{cX[0], cX[1], cX[2]} - c0;
-      sj.q = q4(cq);
-      sj.p = sj.q * conjugate(q4(cq0));
+      sj.q = sj.p = q4(cq);
     }
     V m, w, wq, radius;
     for (int l = 0; l < W; ++l) {
@@ -202,7 +203,7 @@ PBDWOOD_LANE void shape_matching_batch(ShapeMatchingGroups& groups, int g0, int 
 
   extract_rotation(A, rotation, rotation_iterations);
   const M3T<V> R = rotation_matrix(rotation);
-  const M3T<V> Q = R * Q0;
+  const M3T<V> Q = rotation_matrix(rotation * frame0);  // ShapeMatchingGroups::frame
   const V inv_dt2 = splat<V>(1.0 / (dt * dt));
   const V kappa_q = (kappa.x + kappa.y + kappa.z) / 3.0;
   // The scalar kernel's XPBD coefficients (see project_shape_matching_group).
@@ -247,7 +248,7 @@ PBDWOOD_LANE void shape_matching_batch(ShapeMatchingGroups& groups, int g0, int 
     j_rr[0] += mr.x * rel_x.x, j_rr[1] += mr.x * rel_x.y, j_rr[2] += mr.x * rel_x.z;
     j_rr[3] += mr.y * rel_x.y, j_rr[4] += mr.y * rel_x.z, j_rr[5] += mr.z * rel_x.z;
     j_iso += sj.m * dot(rel_x, rel_x);
-    // Goal orientation R q0_i: theta = 2 Im(R conj(p_i)).
+    // Goal orientation: theta = 2 Im(R conj(p_i)).
     const auto oriented = movable & (sj.wq > 0.0);
     const V3T<V> theta = rotation_difference(rotation, sj.p);
     const V spin = select(oriented, 1.0 / select(oriented, sj.wq, splat<V>(1)), V{});

@@ -58,6 +58,9 @@ struct Model {
   wood::Material material;
   StiffnessSplit split;
   Eigen::Vector3d cell_size = Eigen::Vector3d::Zero();  ///< lattice spacing along L, R, T [m]
+  /// The fibre frame at rest, world from fibre (uniform fields; curved fields come with
+  /// preprocessing): R(fibre_frame) has columns L, R, T.
+  Eigen::Quaterniond fibre_frame = Eigen::Quaterniond::Identity();
 };
 
 }  // namespace pbdwood

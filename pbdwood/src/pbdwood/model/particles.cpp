@@ -7,7 +7,6 @@ void Particles::resize(int n) {
   x.setZero(3, n);
   x_prev.setZero(3, n);
   v.setZero(3, n);
-  rest_q.assign(n, Eigen::Quaterniond::Identity());
   q.assign(n, Eigen::Quaterniond::Identity());
   q_prev.assign(n, Eigen::Quaterniond::Identity());
   omega.setZero(3, n);

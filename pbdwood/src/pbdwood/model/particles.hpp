@@ -14,11 +14,15 @@ struct Particles {
   Eigen::Matrix3Xd x;       ///< 3xN current positions [m]
   Eigen::Matrix3Xd x_prev;  ///< 3xN positions at the start of the substep [m]
   Eigen::Matrix3Xd v;       ///< 3xN linear velocities [m/s]
-  QuaternionArray rest_q;   ///< N rest orientations (world from body)
-  QuaternionArray q;        ///< N current orientations
-  QuaternionArray q_prev;   ///< N orientations at the start of the substep
-  Eigen::Matrix3Xd omega;   ///< 3xN angular velocities, world frame [rad/s]
-  Eigen::VectorXd mass;     ///< N masses [kg]
+  /// N orientations: each particle's rotation from its rest orientation, which is the identity
+  /// for every particle (a sphere has no preferred axes; the fibre frame is carried by the
+  /// groups' rest frames and the rod edges). The dynamics do not depend on that choice: a
+  /// constant rest orientation q0 multiplies every q on the right, and the integration, the
+  /// angular velocity and the constraints are all invariant under q -> q q0.
+  QuaternionArray q;
+  QuaternionArray q_prev;  ///< N orientations at the start of the substep
+  Eigen::Matrix3Xd omega;  ///< 3xN angular velocities, world frame [rad/s]
+  Eigen::VectorXd mass;    ///< N masses [kg]
   Eigen::VectorXd
       inv_mass;            ///< N inverse masses, 0 for kinematic (clamped/driven) particles [1/kg]
   Eigen::VectorXd radius;  ///< N ellipsoid radius (spheres) [m]; inertia 2/5 m r^2

@@ -41,7 +41,9 @@ struct ShapeMatchingGroups {
   std::vector<unsigned char> lambda_lane;  ///< G: the group's lane in its batch
   Eigen::Matrix3Xd
       kappa;  ///< 3xG stiffness per unit mass along the rest fibre axes L, R, T [1/s^2]
-  std::vector<Eigen::Matrix3d> rest_frame;  ///< G: fibre frame at rest, columns L, R, T (world)
+  /// G: fibre frame at rest (world from fibre: R(rest_frame[g]) has columns L, R, T). 32 B per
+  /// group where the matrix took 72.
+  std::vector<Eigen::Quaterniond> rest_frame;
   std::vector<Eigen::Matrix3d>
       rest_moment_inv;  ///< G: (sum m r r^T)^-1, for the group's deformation gradient
   std::vector<Eigen::Quaterniond>
@@ -68,6 +70,10 @@ struct ShapeMatchingGroups {
   const double* lambda_at(int g, int j, int a) const {
     return &lambda[lambda_block[g] + j].c[a][lambda_lane[g]];
   }
+
+  /// The group's current fibre frame Q = R(rotation[g] rest_frame[g]): its columns are the
+  /// current L, R, T axes, in which the goals' multipliers and stiffnesses are expressed.
+  Eigen::Matrix3d frame(int g) const { return (rotation[g] * rest_frame[g]).toRotationMatrix(); }
 
   int size() const { return static_cast<int>(centre.size()); }
   int member_count() const { return static_cast<int>(members.size()); }

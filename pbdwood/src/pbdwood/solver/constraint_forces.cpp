@@ -25,7 +25,7 @@ Eigen::Matrix3Xd constraint_forces(const Model& model, double h) {
   // the solver's residual, which is spread over all members the same way.
   for (int g = 0; g < G.size(); ++g) {
     const int b = G.offsets[g], e = G.offsets[g + 1];
-    const Eigen::Matrix3d Q = G.rotation[g].toRotationMatrix() * G.rest_frame[g];
+    const Eigen::Matrix3d Q = G.frame(g);
     Eigen::Vector3d sum = Eigen::Vector3d::Zero();
     double kinematic_mass = 0, mass = 0;
     for (int k = b; k < e; ++k) {
@@ -84,7 +84,7 @@ Eigen::Vector3d constraint_force_sum(const Model& model, double h, const HandleC
   }
   for (int g : on.groups) {
     const int b = G.offsets[g], e = G.offsets[g + 1];
-    const Eigen::Matrix3d Q = G.rotation[g].toRotationMatrix() * G.rest_frame[g];
+    const Eigen::Matrix3d Q = G.frame(g);
     Eigen::Vector3d sum = Eigen::Vector3d::Zero(), on_members = Eigen::Vector3d::Zero();
     double kinematic_mass = 0, mass = 0, share = 0;
     for (int k = b; k < e; ++k) {

@@ -7,7 +7,7 @@ namespace pbdwood {
 wood::Vector6d group_strain(const Model& model, int g) {
   const Eigen::Matrix3d F = group_deformation_gradient(model.groups, g, model.particles);
   const Eigen::Matrix3d R = model.groups.rotation[g].toRotationMatrix();
-  const Eigen::Matrix3d Q0 = model.groups.rest_frame[g];
+  const Eigen::Matrix3d Q0 = model.groups.rest_frame[g].toRotationMatrix();
   const Eigen::Matrix3d RtF = R.transpose() * F;
   const Eigen::Matrix3d e =
       Q0.transpose() * (0.5 * (RtF + RtF.transpose()) - Eigen::Matrix3d::Identity()) * Q0;
