@@ -24,9 +24,7 @@ template <class V>
 struct MemberSlot {
   V3T<V> x;  ///< current position
   V3T<V> r;  ///< rest offset X_i - c0
-  Q4T<V> q;  ///< current orientation
-  Q4T<V> p;  ///< the member's rotation from rest: q_i itself (particles.hpp), kept apart from q
-             ///< because pass 1 reads it after pass 0, and pass 3 updates q
+  Q4T<V> q;  ///< current orientation, which is the rotation from rest (particles.hpp)
   V m, w, wq;
   V3T<V> dx, dtheta;
 };
@@ -65,13 +63,19 @@ PBDWOOD_LANE void load_multipliers(const double* block, double* const* at_lane, 
 template <class V>
 PBDWOOD_LANE void store_multipliers(double* block, double* const* at_lane, const int* kept, int j,
                                     const V3T<V>& lx, const V3T<V>& lq) {
-  const V c[6] = {lx.x, lx.y, lx.z, lq.x, lq.y, lq.z};
   if constexpr (width<V> == kGroupBatch) {
     if (!at_lane) {
-      for (int a = 0; a < 6; ++a) std::memcpy(block + a * kGroupBatch, &c[a], sizeof(V));
+      // Six vector stores (a loop over an array of the six made GCC copy them through the stack).
+      std::memcpy(block + 0 * kGroupBatch, &lx.x, sizeof(V));
+      std::memcpy(block + 1 * kGroupBatch, &lx.y, sizeof(V));
+      std::memcpy(block + 2 * kGroupBatch, &lx.z, sizeof(V));
+      std::memcpy(block + 3 * kGroupBatch, &lq.x, sizeof(V));
+      std::memcpy(block + 4 * kGroupBatch, &lq.y, sizeof(V));
+      std::memcpy(block + 5 * kGroupBatch, &lq.z, sizeof(V));
       return;
     }
   }
+  const V c[6] = {lx.x, lx.y, lx.z, lq.x, lq.y, lq.z};
   for (int l = 0; l < width<V>; ++l)
     if (j < kept[l])
       for (int a = 0; a < 6; ++a) at_lane[l][a * kGroupBatch] = c[a][l];
@@ -141,13 +145,11 @@ PBDWOOD_LANE void shape_matching_batch(ShapeMatchingGroups& groups, int g0, int 
 
   // Pass 0: gather each member slot, and the centre and moment matrix as gather_group does:
   // c = sum m x / sum m,  A = sum m x r^T + sum (m a^2 / 5) R(q_i).
-  // k[j][l]: the member (an index into members) in slot j of lane l; a slot
+  // particle[j][l]: the particle in slot j of lane l, found in pass 0 and kept for pass 3; a slot
   // past the group's size holds its first member as the dummy. stored[l], kept[l]: slots whose
   // state, and whose multipliers, are written back.
-  int k[kMaxGroupMembers][W], stored[W], kept[W];
+  int particle[kMaxGroupMembers][W], stored[W], kept[W];
   for (int l = 0; l < W; ++l) {
-    for (int j = 0; j < size[l]; ++j) k[j][l] = begin[l] + j;
-    for (int j = size[l]; j < slots; ++j) k[j][l] = begin[l];
     stored[l] = real_group[l] ? size[l] : 0;
     kept[l] = keep[l] ? size[l] : 0;
   }
@@ -161,7 +163,8 @@ PBDWOOD_LANE void shape_matching_batch(ShapeMatchingGroups& groups, int g0, int 
   for (int j = 0; j < slots; ++j) {
     MemberSlot<V>& sj = s[j];
     int i[W];
-    for (int l = 0; l < W; ++l) i[l] = groups.members[k[j][l]];
+    for (int l = 0; l < W; ++l)
+      particle[j][l] = i[l] = groups.members[begin[l] + (j < size[l] ? j : 0)];
     const auto real = splat<V>(j) < size_v;
     {
       const double *x[W], *X[W], *q[W];
@@ -175,7 +178,7 @@ PBDWOOD_LANE void shape_matching_batch(ShapeMatchingGroups& groups, int g0, int 
       load_columns<4>(q, cq);
       sj.x = {cx[0], cx[1], cx[2]};
       sj.r = V3T<V>{cX[0], cX[1], cX[2]} - c0;
-      sj.q = sj.p = q4(cq);
+      sj.q = q4(cq);
     }
     V m, w, wq, radius;
     for (int l = 0; l < W; ++l) {
@@ -190,7 +193,7 @@ PBDWOOD_LANE void shape_matching_batch(ShapeMatchingGroups& groups, int g0, int 
     const V3T<V> mx = m * sj.x;
     c += mx;
     total_mass += m;
-    const M3T<V> Rp = rotation_matrix(sj.p);
+    const M3T<V> Rp = rotation_matrix(sj.q);
     // Oriented-particle term: a sphere of radius a has  integral x x^T dm = (m a^2 / 5) I.
     const V orient = 0.2 * m * radius * radius;
     const V mxv[3] = {mx.x, mx.y, mx.z}, rv[3] = {sj.r.x, sj.r.y, sj.r.z};
@@ -248,9 +251,9 @@ PBDWOOD_LANE void shape_matching_batch(ShapeMatchingGroups& groups, int g0, int 
     j_rr[0] += mr.x * rel_x.x, j_rr[1] += mr.x * rel_x.y, j_rr[2] += mr.x * rel_x.z;
     j_rr[3] += mr.y * rel_x.y, j_rr[4] += mr.y * rel_x.z, j_rr[5] += mr.z * rel_x.z;
     j_iso += sj.m * dot(rel_x, rel_x);
-    // Goal orientation: theta = 2 Im(R conj(p_i)).
+    // Goal orientation: theta = 2 Im(R conj(q_i)).
     const auto oriented = movable & (sj.wq > 0.0);
-    const V3T<V> theta = rotation_difference(rotation, sj.p);
+    const V3T<V> theta = rotation_difference(rotation, sj.q);
     const V spin = select(oriented, 1.0 / select(oriented, sj.wq, splat<V>(1)), V{});
     const V3T<V> dlq = select(oriented, (gamma_q * spin) * theta - gamma_beta_q * lq, zero3<V>());
     lq += dlq;
@@ -292,7 +295,7 @@ PBDWOOD_LANE void shape_matching_batch(ShapeMatchingGroups& groups, int g0, int 
     double *x_at[W], *q_at[W];
     bool store[W];
     for (int l = 0; l < W; ++l) {
-      const int i = groups.members[k[j][l]];
+      const int i = particle[j][l];
       x_at[l] = &p.x(0, i), q_at[l] = p.q[i].coeffs().data();
       store[l] = j < stored[l];
     }
