@@ -21,6 +21,11 @@
 #include <cstring>
 #include <type_traits>
 
+#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__)
+#include <immintrin.h>
+#define PBDWOOD_LANE_MASK8 1
+#endif
+
 #pragma GCC diagnostic push
 #pragma GCC diagnostic ignored "-Wpsabi"
 
@@ -63,14 +68,79 @@ PBDWOOD_LANE V sqrt(const V& a) {
   for (int l = 0; l < width<V>; ++l) r[l] = std::sqrt(a[l]);
   return r;
 }
-/// Lane-wise choice: where `take_a` is non-zero (a comparison result), a, else b.
+/// Lane-wise choice: where `take_a` is set (a comparison result: less(), greater(), ...), a,
+/// else b.
 template <class Mask, LaneVector V>
 PBDWOOD_LANE V select(const Mask& take_a, const V& a, const V& b) {
   return take_a ? a : b;
 }
+
+// Comparisons. 4 lanes: GCC's vector comparison, a vector of 4 integers with all bits set or
+// none, which ?: and & take. 8 lanes: one bit per lane in an AVX-512 mask register. GCC 12 lowers
+// comparisons and ?: of 8 doubles in a target("arch=x86-64-v4") function lane by lane (vcomisd,
+// setcc, an insert per lane: 80 scalar compares in the 8-lane shape-matching kernel, which made
+// it 1.5 times slower than the 4-lane one). The 8-lane forms are therefore the AVX-512
+// instructions themselves (Intel SDM vol. 2: VCMPPD into a mask register, VBLENDMPD under it), as
+// inline assembly: an intrinsic would need every helper on the way to carry the v4 target. They
+// are only ever inlined into the x86-64-v4 kernels (PBDWOOD_WIDE_KERNEL).
+#ifdef PBDWOOD_LANE_MASK8
+/// The comparison result of 8 lanes: bit l for lane l.
+struct Mask8 {
+  __mmask8 bits;
+};
+PBDWOOD_LANE Mask8 operator&(Mask8 a, Mask8 b) { return {static_cast<__mmask8>(a.bits & b.bits)}; }
+namespace detail {
+/// Bit l: a[l] (predicate) b[l], the predicates of _mm512_cmp_pd_mask (_CMP_LT_OQ, ...).
+template <int Predicate>
+PBDWOOD_LANE Mask8 compare8(const vec<8>& a, const vec<8>& b) {
+  Mask8 m;
+  asm("vcmppd %3, %2, %1, %0" : "=k"(m.bits) : "v"(a), "v"(b), "i"(Predicate));
+  return m;
+}
+/// Lane l: a[l] where bit l of take_a is set, else b[l].
+PBDWOOD_LANE vec<8> blend8(Mask8 take_a, const vec<8>& a, const vec<8>& b) {
+  vec<8> r;
+  asm("vblendmpd %2, %1, %0%{%3%}" : "=v"(r) : "v"(b), "v"(a), "Yk"(take_a.bits));
+  return r;
+}
+}  // namespace detail
+template <LaneVector V>
+requires(width<V> == 8) PBDWOOD_LANE V select(Mask8 take_a, const V& a, const V& b) {
+  return detail::blend8(take_a, a, b);
+}
+#define PBDWOOD_LANE_COMPARE(name, op, predicate)  \
+  template <LaneVector V>                          \
+  PBDWOOD_LANE auto name(const V& a, const V& b) { \
+    if constexpr (width<V> == 8)                   \
+      return detail::compare8<predicate>(a, b);    \
+    else                                           \
+      return a op b;                               \
+  }                                                \
+  template <LaneVector V>                          \
+  PBDWOOD_LANE auto name(const V& a, double b) {   \
+    return name(a, splat<V>(b));                   \
+  }
+#else
+#define PBDWOOD_LANE_COMPARE(name, op, predicate)  \
+  template <LaneVector V>                          \
+  PBDWOOD_LANE auto name(const V& a, const V& b) { \
+    return a op b;                                 \
+  }                                                \
+  template <LaneVector V>                          \
+  PBDWOOD_LANE auto name(const V& a, double b) {   \
+    return a op b;                                 \
+  }
+#endif
+// Ordered predicates for <, >, ==, unordered for != (C's != is true when either is NaN).
+PBDWOOD_LANE_COMPARE(less, <, _CMP_LT_OQ)
+PBDWOOD_LANE_COMPARE(greater, >, _CMP_GT_OQ)
+PBDWOOD_LANE_COMPARE(equal, ==, _CMP_EQ_OQ)
+PBDWOOD_LANE_COMPARE(not_equal, !=, _CMP_NEQ_UQ)
+#undef PBDWOOD_LANE_COMPARE
+
 template <LaneVector V>
 PBDWOOD_LANE V abs(const V& a) {
-  return a < 0.0 ? -a : a;
+  return select(less(a, 0.0), -a, a);
 }
 namespace detail {
 using vec2 = double __attribute__((vector_size(2 * sizeof(double))));
@@ -294,7 +364,7 @@ PBDWOOD_LANE Q4T<V> rotated_by(const Q4T<V>& q, const V3T<V>& dtheta) {
 template <LaneVector V>
 PBDWOOD_LANE V3T<V> rotation_difference(const Q4T<V>& a, const Q4T<V>& b) {
   const Q4T<V> d = a * conjugate(b);
-  const V two = select(d.w < 0.0, splat<V>(-2.0), splat<V>(2.0));
+  const V two = select(less(d.w, 0.0), splat<V>(-2.0), splat<V>(2.0));
   return two * d.vec();
 }
 
@@ -313,9 +383,9 @@ PBDWOOD_LANE void extract_rotation(const M3T<V>& A, Q4T<V>& q, int max_iteration
         abs(dot(R.col(0), A.col(0)) + dot(R.col(1), A.col(1)) + dot(R.col(2), A.col(2))) + 1e-300;
     const V3T<V> omega = {omega_num.x / denom, omega_num.y / denom, omega_num.z / denom};
     const V angle = sqrt(dot(omega, omega));
-    done = select(angle < tolerance, splat<V>(1), done);
+    done = select(less(angle, tolerance), splat<V>(1), done);
     const Q4T<V> dq{splat<V>(1.0), 0.5 * omega.x, 0.5 * omega.y, 0.5 * omega.z};
-    q = select(done != 0.0, q, normalized(dq * q));
+    q = select(not_equal(done, 0.0), q, normalized(dq * q));
   }
 }
 

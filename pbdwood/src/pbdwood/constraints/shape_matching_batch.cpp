@@ -165,7 +165,7 @@ PBDWOOD_LANE void shape_matching_batch(ShapeMatchingGroups& groups, int g0, int 
     int i[W];
     for (int l = 0; l < W; ++l)
       particle[j][l] = i[l] = groups.members[begin[l] + (j < size[l] ? j : 0)];
-    const auto real = splat<V>(j) < size_v;
+    const auto real = less(splat<V>(j), size_v);
     {
       const double *x[W], *X[W], *q[W];
       for (int l = 0; l < W; ++l) {
@@ -188,7 +188,7 @@ PBDWOOD_LANE void shape_matching_batch(ShapeMatchingGroups& groups, int g0, int 
     sj.m = m = select(real, m, V{});
     sj.w = w = select(real, w, V{});
     sj.wq = select(real, wq, V{});
-    kinematic = select(real & (w == 0.0), splat<V>(1), kinematic);
+    kinematic = select(real & equal(w, 0.0), splat<V>(1), kinematic);
 
     const V3T<V> mx = m * sj.x;
     c += mx;
@@ -235,7 +235,7 @@ PBDWOOD_LANE void shape_matching_batch(ShapeMatchingGroups& groups, int g0, int 
     double* const* const at_lane = own_blocks ? nullptr : at;
     V3T<V> lx = zero3<V>(), lq = zero3<V>();
     if (!first_iteration) load_multipliers(block, at_lane, lx, lq);
-    const auto movable = sj.w > 0.0;
+    const auto movable = greater(sj.w, 0.0);
     const V3T<V> rel_x = sj.x - c;
     const V3T<V> C = transpose_times(Q, rel_x - R * sj.r);
     // -C / w = -C m for a movable member (w = 1 / m); the mask keeps the rest at zero.
@@ -252,7 +252,7 @@ PBDWOOD_LANE void shape_matching_batch(ShapeMatchingGroups& groups, int g0, int 
     j_rr[3] += mr.y * rel_x.y, j_rr[4] += mr.y * rel_x.z, j_rr[5] += mr.z * rel_x.z;
     j_iso += sj.m * dot(rel_x, rel_x);
     // Goal orientation: theta = 2 Im(R conj(q_i)).
-    const auto oriented = movable & (sj.wq > 0.0);
+    const auto oriented = movable & greater(sj.wq, 0.0);
     const V3T<V> theta = rotation_difference(rotation, sj.q);
     const V spin = select(oriented, 1.0 / select(oriented, sj.wq, splat<V>(1)), V{});
     const V3T<V> dlq = select(oriented, (gamma_q * spin) * theta - gamma_beta_q * lq, zero3<V>());
@@ -278,7 +278,7 @@ PBDWOOD_LANE void shape_matching_batch(ShapeMatchingGroups& groups, int g0, int 
   const V adj11 = a * f - cc * cc, adj12 = b * cc - a * e, adj22 = a * d - b * b;
   const V inv_det = 1.0 / (a * adj00 + b * adj01 + cc * adj02);
   const V3T<V> domega =
-      select(kinematic == 0.0,
+      select(equal(kinematic, 0.0),
              V3T<V>{inv_det * (adj00 * torque.x + adj01 * torque.y + adj02 * torque.z),
                     inv_det * (adj01 * torque.x + adj11 * torque.y + adj12 * torque.z),
                     inv_det * (adj02 * torque.x + adj12 * torque.y + adj22 * torque.z)},
@@ -290,8 +290,8 @@ PBDWOOD_LANE void shape_matching_batch(ShapeMatchingGroups& groups, int g0, int 
   for (int j = 0; j < slots; ++j) {
     MemberSlot<V>& sj = s[j];
     const V3T<V> x = sj.x + (sj.dx - cross(domega, sj.x - c));
-    const Q4T<V> q =
-        select((sj.w > 0.0) & (sj.wq > 0.0), rotated_by(sj.q, sj.dtheta - domega), sj.q);
+    const Q4T<V> q = select(greater(sj.w, 0.0) & greater(sj.wq, 0.0),
+                            rotated_by(sj.q, sj.dtheta - domega), sj.q);
     double *x_at[W], *q_at[W];
     bool store[W];
     for (int l = 0; l < W; ++l) {
