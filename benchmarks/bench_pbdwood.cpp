@@ -69,9 +69,9 @@ void BM_ShapeMatchingGroups(benchmark::State& state) {
       double(state.iterations()) * G.member_count(), benchmark::Counter::kIsRate);
 }
 
-/// The same sweep through the batched kernel, as the solver runs it with range(2) = kGroupBatch
-/// groups per call (one per SIMD lane); range(2) = 8 is the AVX-512 variant the solver does not
-/// use (shape_matching.hpp says why). only_iteration: the sweep reads no multiplier and writes
+/// The same sweep through the batched kernel, as the solver runs it, with range(2) = 4 or 8
+/// groups per call (one per SIMD lane); the solver takes 8 where the CPU has AVX-512, else 4
+/// (Solver::m_group_lanes). only_iteration: the sweep reads no multiplier and writes
 /// none back (MultiplierUse with an all-zero keep mask), else it reads and writes them all.
 void shape_matching_batched_sweep(benchmark::State& state, bool only_iteration) {
   set_threads(state);

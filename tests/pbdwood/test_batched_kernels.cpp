@@ -127,9 +127,9 @@ void turn_rod_frames(Model& m, unsigned seed) {
 // corrections of ~1e-4 m, so the expected difference is ~1e-16 x 1e2 x (error growth over two
 // rotation-extraction sweeps and two iterations, O(10)) ~ 1e-13 of the correction.
 //
-// solver_batches: the batches the solver runs instead (sweep_colours: kGroupBatch groups from
-// each colour's first), whose multipliers the kernel reads and writes as whole blocks; the
-// cycling batches straddle the blocks and take the kernel's lane-by-lane path.
+// solver_batches: the batches the solver runs instead (sweep_colours: `lanes` groups from each
+// colour's first), whose multipliers the kernel reads and writes as whole vectors; the cycling
+// batches straddle the blocks and take the kernel's lane-by-lane path.
 void expect_batches_equal_the_scalar_kernel(int lanes, bool solver_batches = false) {
   // 16 x 6 x 6 cells: 32 colours of 2 to 34 groups, so that batches of every count up to 8
   // occur.
@@ -216,6 +216,11 @@ TEST(ShapeMatchingBatch, WideKernelEqualsTheScalarKernel) {
   expect_batches_equal_the_scalar_kernel(kWideGroupBatch);
 }
 
+TEST(ShapeMatchingBatch, WideKernelEqualsTheScalarKernelInTheSolversBatches) {
+  if (!wide_kernels_supported()) GTEST_SKIP() << "this CPU has no AVX-512: no 8-lane kernel";
+  expect_batches_equal_the_scalar_kernel(kWideGroupBatch, true);
+}
+
 // Multipliers left unwritten (MultiplierUse::keep) change nothing but themselves: two iterations
 // over every colour from stale multipliers, the second writing back only every third group's,
 // give the same positions, orientations and rotations to the bit as writing back all (the
@@ -263,16 +268,17 @@ TEST(ShapeMatchingMultipliers, UnkeptOnesChangeNothingElseInTheScalarKernel) {
   });
 }
 
-// The multipliers are laid out for the solver's batches: kGroupBatch groups from each colour's
-// first share blocks, one lane each, and a batch has one block per member of its largest group.
+// The multipliers are laid out for the solver's batches: kWideGroupBatch groups from each colour's
+// first share blocks, one lane each (the 4-lane batches are their halves), and a batch has one
+// block per member of its largest group.
 TEST(ShapeMatchingMultipliers, AreLaidOutForTheSolversBatches) {
   const Model m = deformed_lattice("[0.16, 0.06, 0.06]");
   const ShapeMatchingGroups& G = m.groups;
   int next_block = 0, partial = 0;
   for (std::size_t c = 0; c + 1 < G.colour_offsets.size(); ++c)
-    for (int g0 = G.colour_offsets[c]; g0 < G.colour_offsets[c + 1]; g0 += kGroupBatch) {
-      const int g1 = std::min(g0 + kGroupBatch, G.colour_offsets[c + 1]);
-      partial += g1 - g0 < kGroupBatch;
+    for (int g0 = G.colour_offsets[c]; g0 < G.colour_offsets[c + 1]; g0 += kWideGroupBatch) {
+      const int g1 = std::min(g0 + kWideGroupBatch, G.colour_offsets[c + 1]);
+      partial += g1 - g0 < kWideGroupBatch;
       int largest = 0;
       for (int g = g0; g < g1; ++g) {
         EXPECT_EQ(G.lambda_block[g], next_block) << g;
@@ -291,11 +297,15 @@ TEST(ShapeMatchingMultipliers, AreLaidOutForTheSolversBatches) {
 }
 
 TEST(ShapeMatchingMultipliers, UnkeptOnesChangeNothingElseInTheSolversBatches) {
-  expect_unkept_multipliers_change_nothing_else([](Model& m, MultiplierUse use) {
-    sweep_colours(m.groups.colour_offsets, kGroupBatch, [&](int g, int end) {
-      project_shape_matching_batch(m.groups, g, end - g, m.particles, 1e-4, 2, use);
+  for (int lanes : {kGroupBatch, kWideGroupBatch}) {
+    if (lanes == kWideGroupBatch && !wide_kernels_supported()) continue;
+    SCOPED_TRACE(lanes);
+    expect_unkept_multipliers_change_nothing_else([lanes](Model& m, MultiplierUse use) {
+      sweep_colours(m.groups.colour_offsets, lanes, [&](int g, int end) {
+        project_shape_matching_batch(m.groups, g, end - g, m.particles, 1e-4, 2, use, lanes);
+      });
     });
-  });
+  }
 }
 
 TEST(ShapeMatchingMultipliers, UnkeptOnesChangeNothingElseInTheBatchedKernel) {

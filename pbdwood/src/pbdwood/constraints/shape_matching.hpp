@@ -36,14 +36,9 @@ struct MultiplierUse {
 void project_shape_matching_group(ShapeMatchingGroups& groups, int g, Particles& p, double dt,
                                   int rotation_iterations, MultiplierUse multipliers = {});
 
-// kGroupBatch (model/shape_matching_groups.hpp): groups project_shape_matching_batch projects at
-// once (one per SIMD lane), as the solver runs it.
-/// The kernel also exists with 8 lanes (one AVX-512 register), for CPUs with x86-64-v4
-/// (wide_kernels_supported(), kernel_dispatch.hpp). It is not the solver's: on the machine of
-/// the README's figures (AMD EPYC, Zen 5) it is 26-39 % slower than 4 lanes on one thread. Its
-/// gather and scatter are per lane and do not shrink, batches of 8 pad more dummy members, and
-/// its scratch is twice as large (28 KB of a 48 KB L1). The benchmark reports both.
-inline constexpr int kWideGroupBatch = 8;
+// kGroupBatch, kWideGroupBatch (model/shape_matching_groups.hpp): groups
+// project_shape_matching_batch projects at once, one per SIMD lane. The solver takes 8 lanes where
+// the CPU has AVX-512 (wide_kernels_supported(), kernel_dispatch.hpp), else 4.
 
 /// Projects groups g0 .. g0 + count - 1 (1 <= count <= lanes) once, each exactly as
 /// project_shape_matching_group does (same formulas, same order of terms per group; results

@@ -35,20 +35,21 @@ PBDWOOD_LANE Q4T<V> q4(const V (&c)[4]) {
   return {c[3], c[0], c[1], c[2]};
 }
 
+/// Component stride of a MultiplierBlock: component a of a lane's column at column[a * kStride].
+constexpr int kStride = kWideGroupBatch;
+
 /// Component a (0, 1, 2 position goal, 3, 4, 5 orientation goal) of the multipliers in one
-/// member slot of the kernel's lanes, and back: `at` is either one block (the batch's own, all
-/// lanes: at_lane == nullptr, six vector moves) or, per lane l, at_lane[l] pointing at the lane's
-/// column (component a at at_lane[l][a * kGroupBatch]).
+/// member slot of the kernel's lanes, and back: either the batch's own lanes of one block
+/// (at_lane == nullptr; `block` points at the first lane's column: six vector moves) or, per lane
+/// l, at_lane[l] pointing at the lane's column.
 template <class V>
 PBDWOOD_LANE V load_component(const double* block, double* const* at_lane, int a) {
   V v;
-  if constexpr (width<V> == kGroupBatch) {
-    if (!at_lane) {
-      std::memcpy(&v, block + a * kGroupBatch, sizeof v);
-      return v;
-    }
+  if (!at_lane) {
+    std::memcpy(&v, block + a * kStride, sizeof v);
+    return v;
   }
-  for (int l = 0; l < width<V>; ++l) v[l] = at_lane[l][a * kGroupBatch];
+  for (int l = 0; l < width<V>; ++l) v[l] = at_lane[l][a * kStride];
   return v;
 }
 template <class V>
@@ -59,26 +60,24 @@ PBDWOOD_LANE void load_multipliers(const double* block, double* const* at_lane, 
   lq = {load_component<V>(block, at_lane, 3), load_component<V>(block, at_lane, 4),
         load_component<V>(block, at_lane, 5)};
 }
-/// Writes all lanes of a block (width<V> == kGroupBatch), or the lanes l with j < kept[l].
+/// Writes the batch's lanes of a block (at_lane == nullptr), or the lanes l with j < kept[l].
 template <class V>
 PBDWOOD_LANE void store_multipliers(double* block, double* const* at_lane, const int* kept, int j,
                                     const V3T<V>& lx, const V3T<V>& lq) {
-  if constexpr (width<V> == kGroupBatch) {
-    if (!at_lane) {
-      // Six vector stores (a loop over an array of the six made GCC copy them through the stack).
-      std::memcpy(block + 0 * kGroupBatch, &lx.x, sizeof(V));
-      std::memcpy(block + 1 * kGroupBatch, &lx.y, sizeof(V));
-      std::memcpy(block + 2 * kGroupBatch, &lx.z, sizeof(V));
-      std::memcpy(block + 3 * kGroupBatch, &lq.x, sizeof(V));
-      std::memcpy(block + 4 * kGroupBatch, &lq.y, sizeof(V));
-      std::memcpy(block + 5 * kGroupBatch, &lq.z, sizeof(V));
-      return;
-    }
+  if (!at_lane) {
+    // Six vector stores (a loop over an array of the six made GCC copy them through the stack).
+    std::memcpy(block + 0 * kStride, &lx.x, sizeof(V));
+    std::memcpy(block + 1 * kStride, &lx.y, sizeof(V));
+    std::memcpy(block + 2 * kStride, &lx.z, sizeof(V));
+    std::memcpy(block + 3 * kStride, &lq.x, sizeof(V));
+    std::memcpy(block + 4 * kStride, &lq.y, sizeof(V));
+    std::memcpy(block + 5 * kStride, &lq.z, sizeof(V));
+    return;
   }
   const V c[6] = {lx.x, lx.y, lx.z, lq.x, lq.y, lq.z};
   for (int l = 0; l < width<V>; ++l)
     if (j < kept[l])
-      for (int a = 0; a < 6; ++a) at_lane[l][a * kGroupBatch] = c[a][l];
+      for (int a = 0; a < 6; ++a) at_lane[l][a * kStride] = c[a][l];
 }
 
 template <int W>
@@ -105,21 +104,20 @@ PBDWOOD_LANE void shape_matching_batch(ShapeMatchingGroups& groups, int g0, int 
     slots = std::max(slots, size[l]);
   }
   assert(slots <= kMaxGroupMembers);
-  // The solver's batches (W = kGroupBatch groups from a colour's first, sweep_colours) are the
-  // batches the multipliers are laid out for (layout_multipliers): their blocks are read and
-  // written as whole vectors. Any other partition of a colour (the tests', the 8-lane kernel's)
-  // goes lane by lane through the same storage.
-  const int block0 = groups.lambda_block[g0];
+  // The solver's batches (W groups from a colour's first, sweep_colours) are the batches the
+  // multipliers are laid out for (layout_multipliers: 8 groups, or either half of them): their
+  // lanes of each block are read and written as whole vectors, padding lanes included, which
+  // belong to no group. Any other partition of a colour (the tests') goes lane by lane through
+  // the same storage.
+  const int block0 = groups.lambda_block[g0], lane0 = groups.lambda_lane[g0];
   const bool own_blocks =
-      W == kGroupBatch && groups.lambda_lane[g0] == 0 &&
-      groups.lambda_block[g0 + count - 1] == block0 &&
-      (g0 + count == groups.size() || groups.lambda_block[g0 + count] != block0);
+      lane0 % W == 0 && groups.lambda_block[g0 + count - 1] == block0 &&
+      (count == W || g0 + count == groups.size() || groups.lambda_block[g0 + count] != block0);
   if (own_blocks && (!first_iteration || any_kept)) {
     // First touched in pass 1: fetch the lines now, for writing, behind pass 0 and the rotation
     // extraction (10 k beam, one thread: -13 % time per sweep with the earlier row layout).
-    const char* at = reinterpret_cast<const char*>(&groups.lambda[block0]);
-    for (std::size_t b = 0; b < slots * sizeof(MultiplierBlock); b += 64)
-      __builtin_prefetch(at + b, 1);
+    for (int j = 0; j < slots; ++j)
+      for (int a = 0; a < 6; ++a) __builtin_prefetch(&groups.lambda[block0 + j].c[a][lane0], 1);
   }
   Q4T<V> rotation, frame0;
   {
@@ -228,7 +226,7 @@ PBDWOOD_LANE void shape_matching_batch(ShapeMatchingGroups& groups, int g0, int 
     MemberSlot<V>& sj = s[j];
     // The slot's multipliers: the batch's own block, or lane by lane (dummy slots read the
     // group's last member's and write nothing).
-    double* const block = own_blocks ? groups.lambda[block0 + j].c[0] : nullptr;
+    double* const block = own_blocks ? &groups.lambda[block0 + j].c[0][lane0] : nullptr;
     double* at[W];
     if (!own_blocks)
       for (int l = 0; l < W; ++l) at[l] = groups.lambda_at(group[l], std::min(j, size[l] - 1), 0);

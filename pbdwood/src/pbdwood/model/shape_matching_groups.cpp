@@ -10,8 +10,8 @@ void layout_multipliers(ShapeMatchingGroups& groups) {
   groups.lambda_lane.assign(groups.size(), 0);
   int blocks = 0;
   for (std::size_t c = 0; c + 1 < colours.size(); ++c)
-    for (int g0 = colours[c]; g0 < colours[c + 1]; g0 += kGroupBatch) {
-      const int g1 = std::min(g0 + kGroupBatch, colours[c + 1]);
+    for (int g0 = colours[c]; g0 < colours[c + 1]; g0 += kWideGroupBatch) {
+      const int g1 = std::min(g0 + kWideGroupBatch, colours[c + 1]);
       int slots = 0;
       for (int g = g0; g < g1; ++g) {
         groups.lambda_block[g] = blocks;

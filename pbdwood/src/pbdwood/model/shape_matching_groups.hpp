@@ -11,16 +11,19 @@ namespace pbdwood {
 /// Largest group the kernels accept: the centre and its 18 face and edge neighbours (+ slack).
 inline constexpr int kMaxGroupMembers = 32;
 
-/// Groups the solver projects at once, one per SIMD lane (project_shape_matching_batch): 4
-/// doubles fill an AVX2 register. The multipliers are laid out for batches of this many.
+/// Groups the 4-lane batched kernel projects at once, one per SIMD lane
+/// (project_shape_matching_batch): 4 doubles fill an AVX2 register.
 inline constexpr int kGroupBatch = 4;
+/// Groups the 8-lane kernel projects at once (one AVX-512 register), where the CPU has it.
+inline constexpr int kWideGroupBatch = 8;
 
-/// The multipliers of one member slot of one batch: component a of the member in lane l at
-/// c[a][l]; a = 0, 1, 2 the position goal's fibre-frame components [kg m], 3, 4, 5 the
-/// orientation goal's [kg m^2]. 192 bytes, three cache lines, read and written by the batched
-/// kernel as six aligned vectors.
+/// The multipliers of one member slot of one batch of kWideGroupBatch groups: component a of the
+/// member in lane l at c[a][l]; a = 0, 1, 2 the position goal's fibre-frame components [kg m],
+/// 3, 4, 5 the orientation goal's [kg m^2]. 384 bytes, one cache line per component, read and
+/// written as six aligned vectors by the 8-lane kernel, and by the 4-lane kernel, whose batches
+/// are the halves of the 8-lane ones, as six aligned half lines.
 struct alignas(64) MultiplierBlock {
-  double c[6][kGroupBatch];
+  double c[6][kWideGroupBatch];
 };
 
 struct ShapeMatchingGroups {
@@ -32,8 +35,9 @@ struct ShapeMatchingGroups {
   /// member: 24 B per member, 19 members per particle, is most of the model's memory otherwise.
   Eigen::Matrix3Xd rest_centroid;
   /// The XPBD multipliers, laid out for the batched sweep (layout_multipliers()): the groups of
-  /// each colour form batches of kGroupBatch consecutive groups from the colour's first (as
-  /// sweep_colours hands them out); a batch owns one block per member of its largest group, and
+  /// each colour form batches of kWideGroupBatch consecutive groups from the colour's first (as
+  /// sweep_colours hands them out, in batches of 8 or of 4, the halves of those); a batch owns
+  /// one block per member of its largest group, and
   /// member j of the group in lane l keeps its multipliers in column l of block
   /// lambda_block[g] + j. Read them through lambda_x() and lambda_q().
   std::vector<MultiplierBlock> lambda;
@@ -56,8 +60,9 @@ struct ShapeMatchingGroups {
     return rest_x.col(members[k]) - rest_centroid.col(g);
   }
 
-  using LaneVector3 = Eigen::Map<Eigen::Vector3d, 0, Eigen::InnerStride<kGroupBatch>>;
-  using ConstLaneVector3 = Eigen::Map<const Eigen::Vector3d, 0, Eigen::InnerStride<kGroupBatch>>;
+  using LaneVector3 = Eigen::Map<Eigen::Vector3d, 0, Eigen::InnerStride<kWideGroupBatch>>;
+  using ConstLaneVector3 =
+      Eigen::Map<const Eigen::Vector3d, 0, Eigen::InnerStride<kWideGroupBatch>>;
   /// Multipliers of the position goal of member j (0 <= j < group size) of group g [kg m].
   LaneVector3 lambda_x(int g, int j) { return LaneVector3(lambda_at(g, j, 0)); }
   ConstLaneVector3 lambda_x(int g, int j) const { return ConstLaneVector3(lambda_at(g, j, 0)); }
@@ -80,7 +85,7 @@ struct ShapeMatchingGroups {
 };
 
 /// Lays out (and zeroes) the multipliers of `groups` for its offsets and colour_offsets: batches
-/// of kGroupBatch from the first group of each colour, each as many blocks as its largest group
+/// of kWideGroupBatch from the first group of each colour, each as many blocks as its largest group
 /// has members.
 void layout_multipliers(ShapeMatchingGroups& groups);
 

@@ -6,6 +6,7 @@
 
 #include "pbdwood/constraints/cosserat.hpp"
 #include "pbdwood/constraints/ground.hpp"
+#include "pbdwood/constraints/kernel_dispatch.hpp"
 #include "pbdwood/constraints/rod_direct_solver.hpp"
 #include "pbdwood/constraints/shape_matching.hpp"
 #include "pbdwood/model/quaternion.hpp"
@@ -27,6 +28,7 @@ Solver::Solver(Model& model, Numerics numerics)
   for (const Handle& hd : m_model.handles) m_has_rollers |= hd.kind == Handle::Kind::roller;
   // update_velocities() reads the reactions of the displacement handles every substep.
   m_read_every_substep.assign(m_model.groups.size(), 0);
+  m_group_lanes = wide_kernels_supported() ? kWideGroupBatch : kGroupBatch;
   for (std::size_t k = 0; k < m_model.handles.size(); ++k)
     if (m_model.handles[k].kind == Handle::Kind::displacement)
       for (int g : m_handle_constraints[k].groups) m_read_every_substep[g] = 1;
@@ -200,12 +202,12 @@ void Solver::project(double h, bool keep_multipliers) {
     sweep_colours(rods.c_colours, kRodChunk, [&](int first, int last) {
       project_orientation_coupling_range(rods, p, first, last, h, it == 0);
     });
-    // Groups of one colour in batches of kGroupBatch, one per SIMD lane.
+    // Groups of one colour in batches of m_group_lanes, one per SIMD lane.
     const bool last_iteration = it + 1 == m_numerics.iterations;
     const MultiplierUse use{
         it == 0, last_iteration && !keep_multipliers ? m_read_every_substep.data() : nullptr};
-    sweep_colours(groups.colour_offsets, kGroupBatch, [&](int first, int last) {
-      project_shape_matching_batch(groups, first, last - first, p, h, rot_it, use);
+    sweep_colours(groups.colour_offsets, m_group_lanes, [&](int first, int last) {
+      project_shape_matching_batch(groups, first, last - first, p, h, rot_it, use, m_group_lanes);
     });
     if (ground.enabled) {
 #pragma omp for schedule(static)

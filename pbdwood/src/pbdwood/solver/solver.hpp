@@ -96,6 +96,11 @@ class Solver {
   std::vector<HandleConstraints> m_handle_constraints;  ///< per handle, for its reaction
   /// Per group: 1 if its multipliers are read every substep (displacement handles' reactions).
   std::vector<unsigned char> m_read_every_substep;
+  /// Groups per batched shape-matching call, one per SIMD lane: kWideGroupBatch where the CPU has
+  /// AVX-512 (wide_kernels_supported()), else kGroupBatch. Each lane computes its group with
+  /// the same formulas in both, so they may differ in the last bits (FMA contraction); neither
+  /// depends on the thread count.
+  int m_group_lanes = kGroupBatch;
   RodDirectBatches m_rod_batches;  ///< rods, 4 per batched direct solve
   /// Per handle: a roller's summed multiplier over this substep's iterations [kg m].
   std::vector<double> m_roller_impulse;
