@@ -113,12 +113,10 @@ PBDWOOD_LANE void shape_matching_batch(ShapeMatchingGroups& groups, int g0, int 
   const bool own_blocks =
       lane0 % W == 0 && groups.lambda_block[g0 + count - 1] == block0 &&
       (count == W || g0 + count == groups.size() || groups.lambda_block[g0 + count] != block0);
-  if (own_blocks && (!first_iteration || any_kept)) {
-    // First touched in pass 1: fetch the lines now, for writing, behind pass 0 and the rotation
-    // extraction (10 k beam, one thread: -13 % time per sweep with the earlier row layout).
-    for (int j = 0; j < slots; ++j)
-      for (int a = 0; a < 6; ++a) __builtin_prefetch(&groups.lambda[block0 + j].c[a][lane0], 1);
-  }
+  // The blocks are first touched in pass 1: pass 0 fetches each slot's lines, for writing, as it
+  // gathers the slot (all of them at once, before pass 0, was 3-8 % slower with 8 lanes: more
+  // misses in flight than the core tracks).
+  const bool prefetch = own_blocks && (!first_iteration || any_kept);
   Q4T<V> rotation, frame0;
   {
     const double *rows[W], *frames[W];
@@ -160,6 +158,8 @@ PBDWOOD_LANE void shape_matching_batch(ShapeMatchingGroups& groups, int g0, int 
     for (int b = 0; b < 3; ++b) A.m[a][b] = V{};
   for (int j = 0; j < slots; ++j) {
     MemberSlot<V>& sj = s[j];
+    if (prefetch)
+      for (int a = 0; a < 6; ++a) __builtin_prefetch(&groups.lambda[block0 + j].c[a][lane0], 1);
     int i[W];
     for (int l = 0; l < W; ++l)
       particle[j][l] = i[l] = groups.members[begin[l] + (j < size[l] ? j : 0)];
