@@ -25,13 +25,27 @@ namespace {
 
 using namespace pbdwood;
 
-/// A beam of about n particles, 10 : 1 : 1 cells, spruce, clamped at x = 0.
-Model beam(int n, Numerics& numerics) {
-  const int side = std::max(2, static_cast<int>(std::round(std::cbrt(n / 10.0))));
+/// The bodies the benchmarks run on, 1 cm cells of spruce, clamped at x = 0:
+///  - beam: about n particles, 10 : 1 : 1 cells; its interior groups have 19 members (the
+///    particle and its 18 face and edge neighbours), 16.9 on average on the 10 k beam;
+///  - plank: a board two cells thick, 2 : 1 in plan, about n particles; every group has the
+///    particle, its 8 in-plane and 5 out-of-plane face and edge neighbours, 14 members in the
+///    interior (13.6 on average at 10 k): the group size the README's shape-matching target is set
+///    for.
+enum class Body { beam, plank };
+Model lattice_body(int n, Numerics& numerics, Body body = Body::beam) {
   const double h = 0.01;
+  Eigen::Vector3i cells;
+  if (body == Body::beam) {
+    const int side = std::max(2, static_cast<int>(std::round(std::cbrt(n / 10.0))));
+    cells = {10 * side, side, side};
+  } else {
+    const int width = std::max(1, static_cast<int>(std::round(std::sqrt(n / 4.0))));
+    cells = {2 * width, width, 2};
+  }
   std::ostringstream text;
-  text << R"({"name": "bench", "geometry": {"type": "box", "size": [)" << 10 * side * h << ", "
-       << side * h << ", " << side * h
+  text << R"({"name": "bench", "geometry": {"type": "box", "size": [)" << cells[0] * h << ", "
+       << cells[1] * h << ", " << cells[2] * h
        << R"(]}, "fibers": {"type": "uniform", "L": [1, 0, 0], "R": [0, 1, 0]},
           "material": {"preset": "sitka-spruce"},
           "supports": [{"name": "root", "type": "clamp", "box": [[-1, -1, -1], [0.005, 10, 10]]}],
@@ -53,7 +67,7 @@ void set_threads(benchmark::State& state) { omp_set_num_threads(static_cast<int>
 void BM_ShapeMatchingGroups(benchmark::State& state) {
   set_threads(state);
   Numerics n;
-  Model m = beam(static_cast<int>(state.range(0)), n);
+  Model m = lattice_body(static_cast<int>(state.range(0)), n);
   ShapeMatchingGroups& G = m.groups;
   const double h = n.substep_s();
   for (auto _ : state) {
@@ -73,7 +87,8 @@ void BM_ShapeMatchingGroups(benchmark::State& state) {
 /// groups per call (one per SIMD lane); the solver takes 8 where the CPU has AVX-512, else 4
 /// (Solver::m_group_lanes). only_iteration: the sweep reads no multiplier and writes
 /// none back (MultiplierUse with an all-zero keep mask), else it reads and writes them all.
-void shape_matching_batched_sweep(benchmark::State& state, bool only_iteration) {
+void shape_matching_batched_sweep(benchmark::State& state, bool only_iteration,
+                                  Body body = Body::beam) {
   set_threads(state);
   const int lanes = static_cast<int>(state.range(2));
   if (lanes == kWideGroupBatch && !wide_kernels_supported()) {
@@ -81,7 +96,7 @@ void shape_matching_batched_sweep(benchmark::State& state, bool only_iteration) 
     return;
   }
   Numerics n;
-  Model m = beam(static_cast<int>(state.range(0)), n);
+  Model m = lattice_body(static_cast<int>(state.range(0)), n, body);
   ShapeMatchingGroups& G = m.groups;
   const double h = n.substep_s();
   const std::vector<unsigned char> keep_none(G.size(), 0);
@@ -103,6 +118,7 @@ void shape_matching_batched_sweep(benchmark::State& state, bool only_iteration) 
   for (std::size_t c = 0; c + 1 < G.colour_offsets.size(); ++c)
     batches += (G.colour_offsets[c + 1] - G.colour_offsets[c] + lanes - 1) / lanes;
   state.counters["groups_per_call"] = double(G.size()) / batches;
+  state.counters["colours"] = double(G.colour_offsets.size() - 1);  // a barrier each
 }
 
 /// An iteration that reads and writes every multiplier: a substep's second or later iteration
@@ -119,10 +135,15 @@ void BM_ShapeMatchingGroupsBatchedOnlyIteration(benchmark::State& state) {
   shape_matching_batched_sweep(state, true);
 }
 
+/// BM_ShapeMatchingGroupsBatched on the plank: groups of about 14 members.
+void BM_ShapeMatchingGroupsBatchedPlank(benchmark::State& state) {
+  shape_matching_batched_sweep(state, false, Body::plank);
+}
+
 void BM_RodSegmentsDirect(benchmark::State& state) {
   set_threads(state);
   Numerics n;
-  Model m = beam(static_cast<int>(state.range(0)), n);
+  Model m = lattice_body(static_cast<int>(state.range(0)), n);
   RodSet& rods = m.rods;
   const double h = n.substep_s();
   for (auto _ : state) {
@@ -139,7 +160,7 @@ void BM_RodSegmentsDirect(benchmark::State& state) {
 void BM_RodSegmentsDirectBatched(benchmark::State& state) {
   set_threads(state);
   Numerics n;
-  Model m = beam(static_cast<int>(state.range(0)), n);
+  Model m = lattice_body(static_cast<int>(state.range(0)), n);
   RodSet& rods = m.rods;
   const RodDirectBatches plan = plan_rod_direct_batches(rods);
   const int batches = static_cast<int>(plan.batches.size());
@@ -161,7 +182,7 @@ void BM_RodSegmentsDirectBatched(benchmark::State& state) {
 void BM_RodSegmentsGaussSeidel(benchmark::State& state) {
   set_threads(state);
   Numerics n;
-  Model m = beam(static_cast<int>(state.range(0)), n);
+  Model m = lattice_body(static_cast<int>(state.range(0)), n);
   RodSet& rods = m.rods;
   RodEdges& e = rods.edges;
   Particles& p = m.particles;
@@ -192,7 +213,7 @@ void BM_RodSegmentsGaussSeidelBatched(benchmark::State& state) {
   set_threads(state);
   constexpr int kChunk = 16 * kRodBatch;  // the solver's kRodChunk
   Numerics n;
-  Model m = beam(static_cast<int>(state.range(0)), n);
+  Model m = lattice_body(static_cast<int>(state.range(0)), n);
   RodSet& rods = m.rods;
   const double h = n.substep_s();
   for (auto _ : state) {
@@ -239,7 +260,7 @@ double model_bytes(const Model& m) {
 void BM_Substep(benchmark::State& state) {
   set_threads(state);
   Numerics n;
-  Model m = beam(static_cast<int>(state.range(0)), n);
+  Model m = lattice_body(static_cast<int>(state.range(0)), n);
   n.substeps = 10;
   Solver solver(m, n);
   for (auto _ : state) {
@@ -259,7 +280,7 @@ void BM_Substep(benchmark::State& state) {
 void BM_Frame(benchmark::State& state) {
   set_threads(state);
   Numerics n;
-  Model m = beam(static_cast<int>(state.range(0)), n);
+  Model m = lattice_body(static_cast<int>(state.range(0)), n);
   Solver solver(m, n);
   for (auto _ : state) solver.step();
   state.counters["substeps"] = n.substeps;
@@ -286,6 +307,13 @@ void batched_group_sizes(benchmark::internal::Benchmark* b) {
   b->UseRealTime()->Unit(benchmark::kMillisecond);
 }
 
+/// The plank at 10 k particles, both widths.
+void plank_sizes(benchmark::internal::Benchmark* b) {
+  for (int lanes : {4, 8})
+    for (int threads : {1, 2}) b->Args({10000, threads, lanes});
+  b->UseRealTime()->Unit(benchmark::kMillisecond);
+}
+
 void substep_sizes(benchmark::internal::Benchmark* b) {
   for (int n : {1000, 10000, 100000})
     for (int threads : {1, 2}) b->Args({n, threads});
@@ -295,6 +323,7 @@ void substep_sizes(benchmark::internal::Benchmark* b) {
 BENCHMARK(BM_ShapeMatchingGroups)->Apply(group_sizes);
 BENCHMARK(BM_ShapeMatchingGroupsBatched)->Apply(batched_group_sizes);
 BENCHMARK(BM_ShapeMatchingGroupsBatchedOnlyIteration)->Apply(batched_group_sizes);
+BENCHMARK(BM_ShapeMatchingGroupsBatchedPlank)->Apply(plank_sizes);
 BENCHMARK(BM_RodSegmentsDirect)->Apply(sizes);
 BENCHMARK(BM_RodSegmentsDirectBatched)->Apply(sizes);
 BENCHMARK(BM_RodSegmentsGaussSeidel)->Apply(sizes);
