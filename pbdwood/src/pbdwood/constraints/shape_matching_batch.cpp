@@ -1,7 +1,7 @@
 // The batched shape-matching kernel: W groups of one colour per call, one per SIMD lane (the
-// scalar reference kernel and the formulas are in shape_matching.cpp / .hpp). W = 4, the
-// solver's, is compiled as x86-64-v4, x86-64-v3 and baseline clones; W = 8 for x86-64-v4
-// (AVX-512), callable where the CPU has it (kernel_dispatch.hpp).
+// scalar reference kernel and the formulas are in shape_matching.cpp / .hpp). W = 8 is compiled
+// for x86-64-v4 (AVX-512) and is the solver's where the CPU has it (kernel_dispatch.hpp); W = 4,
+// the solver's elsewhere, as x86-64-v4, x86-64-v3 and baseline clones.
 #include <algorithm>
 #include <cassert>
 #include <cstring>
