@@ -381,9 +381,9 @@ PBDWOOD_LANE void extract_rotation(const M3T<V>& A, Q4T<V>& q, int max_iteration
         cross(R.col(0), A.col(0)) + cross(R.col(1), A.col(1)) + cross(R.col(2), A.col(2));
     const V denom =
         abs(dot(R.col(0), A.col(0)) + dot(R.col(1), A.col(1)) + dot(R.col(2), A.col(2))) + 1e-300;
-    const V3T<V> omega = {omega_num.x / denom, omega_num.y / denom, omega_num.z / denom};
-    const V angle = sqrt(dot(omega, omega));
-    done = select(less(angle, tolerance), splat<V>(1), done);
+    const V inv_denom = 1.0 / denom;
+    const V3T<V> omega = inv_denom * omega_num;
+    done = select(less(dot(omega, omega), tolerance * tolerance), splat<V>(1), done);
     const Q4T<V> dq{splat<V>(1.0), 0.5 * omega.x, 0.5 * omega.y, 0.5 * omega.z};
     q = select(not_equal(done, 0.0), q, normalized(dq * q));
   }

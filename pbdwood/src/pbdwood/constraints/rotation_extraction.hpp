@@ -19,9 +19,8 @@ namespace pbdwood {
         R.col(0).cross(A.col(0)) + R.col(1).cross(A.col(1)) + R.col(2).cross(A.col(2));
     const double denom =
         std::abs(R.col(0).dot(A.col(0)) + R.col(1).dot(A.col(1)) + R.col(2).dot(A.col(2))) + 1e-300;
-    const Eigen::Vector3d omega = omega_num / denom;
-    const double angle = omega.norm();
-    if (angle < tolerance) break;
+    const Eigen::Vector3d omega = (1.0 / denom) * omega_num;
+    if (omega.squaredNorm() < tolerance * tolerance) break;  // |omega| < tolerance
     // exp(omega) to first order, renormalised: the fixed point is the same and it needs no
     // trigonometry; steps are small once warm-started.
     const Eigen::Quaterniond dq(1.0, 0.5 * omega.x(), 0.5 * omega.y(), 0.5 * omega.z());

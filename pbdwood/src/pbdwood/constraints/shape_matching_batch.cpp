@@ -131,12 +131,17 @@ PBDWOOD_LANE void shape_matching_batch(ShapeMatchingGroups& groups, int g0, int 
     frame0 = q4(c);
   }
   V3T<V> kappa, c0;
-  for (int l = 0; l < W; ++l) {
-    const int g = group[l];
-    kappa.x[l] = groups.kappa(0, g), kappa.y[l] = groups.kappa(1, g),
-    kappa.z[l] = groups.kappa(2, g);
-    c0.x[l] = groups.rest_centroid(0, g), c0.y[l] = groups.rest_centroid(1, g),
-    c0.z[l] = groups.rest_centroid(2, g);
+  {
+    const double *k[W], *centroid[W];
+    for (int l = 0; l < W; ++l) {
+      k[l] = &groups.kappa(0, group[l]);
+      centroid[l] = &groups.rest_centroid(0, group[l]);
+    }
+    V c[3];
+    load_columns<3>(k, c);
+    kappa = {c[0], c[1], c[2]};
+    load_columns<3>(centroid, c);
+    c0 = {c[0], c[1], c[2]};
   }
 
   // Pass 0: gather each member slot, and the centre and moment matrix as gather_group does:
