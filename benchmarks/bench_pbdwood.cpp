@@ -30,7 +30,7 @@ using namespace pbdwood;
 ///    particle and its 18 face and edge neighbours), 16.9 on average on the 10 k beam;
 ///  - plank: a board two cells thick, 2 : 1 in plan, about n particles; every group has the
 ///    particle, its 8 in-plane and 5 out-of-plane face and edge neighbours, 14 members in the
-///    interior (13.6 on average at 10 k): the group size the README's shape-matching target is set
+///    interior (13.8 on average at 10 k): the group size the README's shape-matching target is set
 ///    for.
 enum class Body { beam, plank };
 Model lattice_body(int n, Numerics& numerics, Body body = Body::beam) {

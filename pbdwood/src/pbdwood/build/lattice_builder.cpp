@@ -118,7 +118,7 @@ void finish_model(Model& model, const Eigen::Matrix3Xi& lattice_index,
   const Eigen::Vector3d h = model.cell_size;  // along L, R, T
   const double cell_volume = h.prod();
 
-  // Fibre frame at every particle (uniform fields today; curved fields come with preprocessing).
+  // The fibre frame at rest (uniform fields today; curved fields come with preprocessing).
   const Eigen::Matrix3d frame0 = model.fibre_frame.toRotationMatrix();
 
   if (parts.groups) {

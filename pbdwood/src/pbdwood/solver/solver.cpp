@@ -26,9 +26,9 @@ Solver::Solver(Model& model, Numerics numerics)
   m_edge_boost.resize(m_model.rods.edges.size());
   m_roller_impulse.assign(m_model.handles.size(), 0.0);
   for (const Handle& hd : m_model.handles) m_has_rollers |= hd.kind == Handle::Kind::roller;
+  m_group_lanes = wide_kernels_supported() ? kWideGroupBatch : kGroupBatch;
   // update_velocities() reads the reactions of the displacement handles every substep.
   m_read_every_substep.assign(m_model.groups.size(), 0);
-  m_group_lanes = wide_kernels_supported() ? kWideGroupBatch : kGroupBatch;
   for (std::size_t k = 0; k < m_model.handles.size(); ++k)
     if (m_model.handles[k].kind == Handle::Kind::displacement)
       for (int g : m_handle_constraints[k].groups) m_read_every_substep[g] = 1;
