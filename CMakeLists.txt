@@ -13,6 +13,7 @@ option(PBDWOOD_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSaniti
 option(PBDWOOD_NATIVE "Optimise for the build machine (-march=native); off so binaries are portable" OFF)
 
 include(GNUInstallDirs)
+list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
 include(cmake/pbdwood_options.cmake)
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
@@ -43,4 +44,5 @@ configure_package_config_file(cmake/pbdwoodConfig.cmake.in ${CMAKE_CURRENT_BINAR
   INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/pbdwood)
 write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/pbdwoodConfigVersion.cmake COMPATIBILITY SameMinorVersion)
 install(FILES ${CMAKE_CURRENT_BINARY_DIR}/pbdwoodConfig.cmake ${CMAKE_CURRENT_BINARY_DIR}/pbdwoodConfigVersion.cmake
+  cmake/FindCHOLMOD.cmake
   DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/pbdwood)

@@ -18,7 +18,11 @@ target_sources(pbdwood_core PRIVATE
   src/pbdwood/solver/numerics.cpp
   src/pbdwood/solver/solver.cpp
   src/pbdwood/solver/constraint_forces.cpp
-  src/pbdwood/solver/group_strain.cpp)
+  src/pbdwood/solver/group_strain.cpp
+  src/pbdwood/global/dofs.cpp
+  src/pbdwood/global/elastic_terms.cpp
+  src/pbdwood/global/preconditioner.cpp
+  src/pbdwood/global/global_solver.cpp)
 # The SIMD kernels (constraints/lanes.hpp) take lane-wise square roots; with errno semantics GCC
 # keeps each one scalar with a libm fallback (nothing in the kernels reads errno). -Wno-psabi:
 # the baseline clone is told that 32-byte vectors would be passed differently with AVX, but the
@@ -32,8 +36,10 @@ set_source_files_properties(
 target_include_directories(pbdwood_core PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/src>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+# CHOLMOD factors the global solver's coarse Galerkin matrix (global/preconditioner.cpp).
+find_package(CHOLMOD REQUIRED)
 target_link_libraries(pbdwood_core PUBLIC pbdwood::wood Eigen3::Eigen OpenMP::OpenMP_CXX
-  PRIVATE pbdwood_warnings)
+  PRIVATE CHOLMOD::CHOLMOD pbdwood_warnings)
 
 # Writers. Serial HDF5 and VTK live here and never meet deal.II (which uses the MPI HDF5).
 find_package(HDF5 REQUIRED COMPONENTS C)

@@ -6,7 +6,7 @@ target_compile_definitions(pbdwood_test_support INTERFACE
   PBDWOOD_EXECUTABLE="$<TARGET_FILE:pbdwood>"
   PBDWOOD_SCENES_DIR="${PROJECT_SOURCE_DIR}/scenes")
 
-add_executable(test_pbdwood_unit test_kernels.cpp test_batched_kernels.cpp test_colouring.cpp test_free_body.cpp test_cli.cpp test_parallel.cpp test_step.cpp)
+add_executable(test_pbdwood_unit test_global_terms.cpp test_kernels.cpp test_batched_kernels.cpp test_colouring.cpp test_free_body.cpp test_cli.cpp test_parallel.cpp test_step.cpp)
 target_link_libraries(test_pbdwood_unit PRIVATE pbdwood::core pbdwood_test_support GTest::gtest_main pbdwood_warnings nlohmann_json::nlohmann_json)
 add_dependencies(test_pbdwood_unit pbdwood)
 gtest_discover_tests(test_pbdwood_unit PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)

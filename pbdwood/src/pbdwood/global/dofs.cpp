@@ -1,0 +1,70 @@
+#include "pbdwood/global/dofs.hpp"
+
+#include <cmath>
+
+namespace pbdwood {
+
+FreeDofs::FreeDofs(const Model& m) {
+  const Particles& p = m.particles;
+  position.resize(p.size());
+  rotation.resize(p.size());
+  for (int i = 0; i < p.size(); ++i) {
+    position[i] = p.inv_mass[i] > 0;
+    rotation[i] = p.inv_inertia[i] > 0;
+  }
+  const RodEdges& edges = m.rods.edges;
+  edge.resize(edges.size());
+  for (int e = 0; e < edges.size(); ++e) edge[e] = !edges.fixed[e];
+  for (const Handle& hd : m.handles) {
+    if (hd.kind != Handle::Kind::roller) continue;
+    for (int i : hd.particles) {
+      if (!position[i]) continue;
+      sliding.push_back(i);
+      sliding_normal.push_back(hd.normal);
+    }
+  }
+}
+
+void FreeDofs::project(Eigen::VectorXd& v) const {
+  const int n = static_cast<int>(position.size());
+  for (int i = 0; i < n; ++i) {
+    if (!position[i]) v.segment<3>(DofLayout::x(i)).setZero();
+    if (!rotation[i]) v.segment<3>(DofLayout::theta(i)).setZero();
+  }
+  const int base = 6 * n;
+  for (std::size_t e = 0; e < edge.size(); ++e)
+    if (!edge[e]) v.segment<3>(base + 3 * static_cast<int>(e)).setZero();
+  for (std::size_t k = 0; k < sliding.size(); ++k) {
+    auto x = v.segment<3>(DofLayout::x(sliding[k]));
+    x -= sliding_normal[k] * sliding_normal[k].dot(x);
+  }
+}
+
+Eigen::Quaterniond exp_rotation(const Eigen::Vector3d& theta) {
+  const double angle = theta.norm();
+  if (angle < 1e-12) {
+    // Second-order series: exp(theta) = (theta / 2, 1 - |theta|^2 / 8) + O(|theta|^3).
+    Eigen::Quaterniond q(1.0 - angle * angle / 8.0, 0.5 * theta.x(), 0.5 * theta.y(),
+                         0.5 * theta.z());
+    return q.normalized();
+  }
+  const double s = std::sin(0.5 * angle) / angle;
+  return Eigen::Quaterniond(std::cos(0.5 * angle), s * theta.x(), s * theta.y(), s * theta.z());
+}
+
+void apply_increment(Model& m, const Eigen::VectorXd& d) {
+  Particles& p = m.particles;
+  const int n = p.size();
+  for (int i = 0; i < n; ++i) {
+    p.x.col(i) += d.segment<3>(DofLayout::x(i));
+    const Eigen::Vector3d t = d.segment<3>(DofLayout::theta(i));
+    if (t.squaredNorm() > 0) p.q[i] = (exp_rotation(t) * p.q[i]).normalized();
+  }
+  RodEdges& edges = m.rods.edges;
+  for (int e = 0; e < edges.size(); ++e) {
+    const Eigen::Vector3d t = d.segment<3>(6 * n + 3 * e);
+    if (t.squaredNorm() > 0) edges.q[e] = (exp_rotation(t) * edges.q[e]).normalized();
+  }
+}
+
+}  // namespace pbdwood

@@ -1,0 +1,446 @@
+#include "pbdwood/global/elastic_terms.hpp"
+
+#include <Eigen/LU>
+#include <cassert>
+
+#include "pbdwood/constraints/rotation_extraction.hpp"
+#include "pbdwood/global/dofs.hpp"
+#include "pbdwood/solver/colour_sweep.hpp"
+
+namespace pbdwood {
+
+namespace {
+
+using Eigen::Matrix3d;
+using Eigen::Quaterniond;
+using Eigen::Vector3d;
+
+/// Terms per call of a colour sweep: enough to amortise the call, few enough to balance threads.
+constexpr int kChunk = 32;
+
+Matrix3d cross_matrix(const Vector3d& v) {
+  Matrix3d m;
+  m << 0, -v.z(), v.y(), v.z(), 0, -v.x(), -v.y(), v.x(), 0;
+  return m;
+}
+
+/// For theta = 2 Im(D) on the w >= 0 representative of a unit quaternion D: the Jacobian with
+/// respect to a left increment D <- exp(a) D is s (D_w 1 - [D_v]x), and with respect to a right
+/// one D <- D exp(-b) it is -s (D_w 1 + [D_v]x), s the sign that picks the representative
+/// (first order in a, b; from (a/2, 0) D and D (b/2, 0)).
+Matrix3d left_jacobian(const Quaterniond& D) {
+  const double s = D.w() >= 0 ? 1.0 : -1.0;
+  return s * (D.w() * Matrix3d::Identity() - cross_matrix(D.vec()));
+}
+Matrix3d right_jacobian(const Quaterniond& D) {
+  const double s = D.w() >= 0 ? 1.0 : -1.0;
+  return -s * (D.w() * Matrix3d::Identity() + cross_matrix(D.vec()));
+}
+Vector3d twice_im(const Quaterniond& D) { return (D.w() >= 0 ? 2.0 : -2.0) * D.vec(); }
+
+// --- Rods ------------------------------------------------------------------------------------
+
+struct StretchShearTerm {
+  Matrix3d R;
+  Vector3d d;  ///< (x1 - x0) / l
+  double inv_length;
+  StretchShearTerm(const Model& m, const StretchShearConstraint& s)
+      : R(m.rods.edges.q[s.edge].toRotationMatrix()),
+        d((m.particles.x.col(s.p1) - m.particles.x.col(s.p0)) / s.rest_length),
+        inv_length(1.0 / s.rest_length) {}
+  /// C = R^T (x1 - x0) / l - e3; dC = R^T ((dx1 - dx0) / l + d x dtheta_e).
+  Vector3d violation() const { return R.transpose() * d - Vector3d::UnitZ(); }
+  Vector3d apply(const Vector3d& dx0, const Vector3d& dx1, const Vector3d& dth) const {
+    return R.transpose() * ((dx1 - dx0) * inv_length + d.cross(dth));
+  }
+  /// J^T z scattered: x0 -= R z / l, x1 += R z / l, theta_e += R z x d.
+  template <class Out>
+  void scatter(const Vector3d& z, Out& out, int x0, int x1, int e) const {
+    const Vector3d Rz = R * z;
+    out.template segment<3>(x1) += Rz * inv_length;
+    out.template segment<3>(x0) -= Rz * inv_length;
+    out.template segment<3>(e) += Rz.cross(d);
+  }
+};
+
+struct BendTwistTerm {
+  Matrix3d B;  ///< dC/dtheta1 = -dC/dtheta0
+  Vector3d C;
+  BendTwistTerm(const Model& m, const BendTwistConstraint& b) {
+    const Quaterniond& q0 = m.rods.edges.q[b.e0];
+    const Quaterniond D = q0.conjugate() * m.rods.edges.q[b.e1];
+    const double s = D.w() >= 0 ? 1.0 : -1.0;
+    C = s * D.vec() - b.rest_darboux;
+    // d Im(conj(q0) q1) = Im((u, 0) D) = (D_w 1 - [D_v]x) u with u = R(q0)^T (dth1 - dth0) / 2.
+    B = (0.5 * s) * (D.w() * Matrix3d::Identity() - cross_matrix(D.vec())) *
+        q0.toRotationMatrix().transpose();
+  }
+};
+
+struct CouplingTerm {
+  Matrix3d Jp, Je;  ///< dtheta / dtheta_p, dtheta / dtheta_e
+  Vector3d theta;
+  CouplingTerm(const Model& m, const CouplingConstraint& c) {
+    const Quaterniond D =
+        m.particles.q[c.particle] * c.rest_relative * m.rods.edges.q[c.edge].conjugate();
+    theta = twice_im(D);
+    Jp = left_jacobian(D);
+    Je = right_jacobian(D);
+  }
+};
+
+// --- Shape matching --------------------------------------------------------------------------
+
+/// One group's members and frame at the current state, gathered once per evaluation.
+struct GroupTerm {
+  int n = 0;
+  int index[kMaxGroupMembers];
+  double mass[kMaxGroupMembers], inertia[kMaxGroupMembers];
+  Vector3d y[kMaxGroupMembers];  ///< x_i - c
+  Vector3d r[kMaxGroupMembers];  ///< rest offsets
+  double total_mass = 0;
+  Matrix3d R, Q, t_inv;
+  Quaterniond rotation;
+  Vector3d kappa;
+  double kappa_q = 0;
+
+  GroupTerm(const Model& m, const GroupLinearisation& lin, int g) {
+    const ShapeMatchingGroups& G = m.groups;
+    const Particles& p = m.particles;
+    const int b = G.offsets[g];
+    n = G.offsets[g + 1] - b;
+    assert(n <= kMaxGroupMembers);
+    const Vector3d c = lin.centroid.col(g);
+    for (int j = 0; j < n; ++j) {
+      const int i = G.members[b + j];
+      index[j] = i;
+      mass[j] = p.mass[i];
+      inertia[j] = 0.4 * p.mass[i] * p.radius[i] * p.radius[i];
+      y[j] = p.x.col(i) - c;
+      r[j] = G.rest_offset(p.rest_x, g, b + j);
+      total_mass += mass[j];
+    }
+    rotation = G.rotation[g];
+    R = rotation.toRotationMatrix();
+    Q = (rotation * G.rest_frame[g]).toRotationMatrix();
+    t_inv = lin.t_inv[g];
+    kappa = G.kappa.col(g);
+    kappa_q = kappa.mean();
+  }
+};
+
+/// The group's polar rotation and linearisation data; returns the mass centre.
+Vector3d linearise_group(Model& m, int g, Matrix3d& t_inv) {
+  ShapeMatchingGroups& G = m.groups;
+  const Particles& p = m.particles;
+  const Vector3d c0 = G.rest_centroid.col(g);
+  Matrix3d A = Matrix3d::Zero();
+  Vector3d c = Vector3d::Zero();
+  double M = 0;
+  for (int k = G.offsets[g]; k < G.offsets[g + 1]; ++k) {
+    const int i = G.members[k];
+    const double mi = p.mass[i];
+    // sum m r = 0, so A = sum m (x - c) r^T = sum m x r^T.
+    A.noalias() += (mi * p.x.col(i)) * (p.rest_x.col(i) - c0).transpose();
+    A.noalias() += (0.2 * mi * p.radius[i] * p.radius[i]) * p.q[i].toRotationMatrix();
+    c += mi * p.x.col(i);
+    M += mi;
+  }
+  Quaterniond& q = G.rotation[g];
+  extract_rotation(A, q, 8);
+  // Newton on skew(R^T A) = 0: with R <- R exp([w]x), skew(R^T A) changes by -[T w]x / 2, T =
+  // tr(S) 1 - S (S the symmetric part of R^T A); quadratic convergence from the warm start.
+  const double scale = A.norm();
+  Matrix3d T;
+  for (int it = 0; it < 4; ++it) {
+    const Matrix3d S = q.toRotationMatrix().transpose() * A;
+    const Vector3d v(S(2, 1) - S(1, 2), S(0, 2) - S(2, 0), S(1, 0) - S(0, 1));
+    const Matrix3d Ssym = 0.5 * (S + S.transpose());
+    T = Ssym.trace() * Matrix3d::Identity() - Ssym;
+    if (v.norm() <= 1e-14 * scale) break;
+    q = (q * exp_rotation(T.inverse() * v)).normalized();
+  }
+  const Matrix3d S = q.toRotationMatrix().transpose() * A;
+  const Matrix3d Ssym = 0.5 * (S + S.transpose());
+  t_inv = (Ssym.trace() * Matrix3d::Identity() - Ssym).inverse();
+  return c / M;
+}
+
+double group_energy(const Model& m, int g) {
+  const ShapeMatchingGroups& G = m.groups;
+  const Particles& p = m.particles;
+  const Quaterniond& rot = G.rotation[g];
+  const Matrix3d R = rot.toRotationMatrix();
+  const Matrix3d Q = (rot * G.rest_frame[g]).toRotationMatrix();
+  const Vector3d kappa = G.kappa.col(g);
+  const double kappa_q = kappa.mean();
+  Vector3d c = Vector3d::Zero();
+  double M = 0;
+  for (int k = G.offsets[g]; k < G.offsets[g + 1]; ++k) {
+    c += p.mass[G.members[k]] * p.x.col(G.members[k]);
+    M += p.mass[G.members[k]];
+  }
+  c /= M;
+  double e = 0;
+  for (int k = G.offsets[g]; k < G.offsets[g + 1]; ++k) {
+    const int i = G.members[k];
+    const Vector3d C = Q.transpose() * (p.x.col(i) - c - R * G.rest_offset(p.rest_x, g, k));
+    e += 0.5 * p.mass[i] * kappa.dot(C.cwiseAbs2());
+    const double inertia = 0.4 * p.mass[i] * p.radius[i] * p.radius[i];
+    e += 0.5 * inertia * kappa_q * twice_im(rot * p.q[i].conjugate()).squaredNorm();
+  }
+  return e;
+}
+
+void group_gradient(const Model& m, const GroupLinearisation& lin, int g, Eigen::VectorXd& out) {
+  const GroupTerm t(m, lin, g);
+  const Particles& p = m.particles;
+  Vector3d gx[kMaxGroupMembers], gth[kMaxGroupMembers];
+  Vector3d gc = Vector3d::Zero(), gw = Vector3d::Zero();
+  for (int j = 0; j < t.n; ++j) {
+    const Vector3d C = t.Q.transpose() * (t.y[j] - t.R * t.r[j]);
+    const Vector3d Qz = t.Q * (t.mass[j] * t.kappa.cwiseProduct(C));
+    gx[j] = Qz;
+    gc -= Qz;
+    gw += Qz.cross(t.y[j]);
+    const Quaterniond D = t.rotation * p.q[t.index[j]].conjugate();
+    const Vector3d zq = (t.inertia[j] * t.kappa_q) * twice_im(D);
+    gth[j] = right_jacobian(D).transpose() * zq;
+    gw += left_jacobian(D).transpose() * zq;
+  }
+  // Through the centroid (dc = sum m dx / M) and the polar rotation (see the header).
+  const Vector3d gomega = t.t_inv * (t.R.transpose() * gw);
+  for (int j = 0; j < t.n; ++j) {
+    gx[j] += (t.mass[j] / t.total_mass) * gc + t.mass[j] * (t.R * gomega.cross(t.r[j]));
+    const Matrix3d N = t.R.transpose() * p.q[t.index[j]].toRotationMatrix();
+    const Matrix3d Gj = N.trace() * Matrix3d::Identity() - N;
+    gth[j] += (0.5 * t.inertia[j]) * (t.R * (Gj.transpose() * gomega));
+    out.segment<3>(DofLayout::x(t.index[j])) += gx[j];
+    out.segment<3>(DofLayout::theta(t.index[j])) += gth[j];
+  }
+}
+
+void group_hessian_product(const Model& m, const GroupLinearisation& lin, int g,
+                           const Eigen::VectorXd& v, Eigen::VectorXd& out) {
+  const GroupTerm t(m, lin, g);
+  Vector3d dx[kMaxGroupMembers], dth[kMaxGroupMembers];
+  Vector3d dc = Vector3d::Zero(), b = Vector3d::Zero();
+  for (int j = 0; j < t.n; ++j) {
+    dx[j] = v.segment<3>(DofLayout::x(t.index[j]));
+    dth[j] = v.segment<3>(DofLayout::theta(t.index[j]));
+    dc += t.mass[j] * dx[j];
+    // vee(R^T dA - dA^T R): m r x (R^T dx) per position, 2 (m a^2 / 5) R^T dtheta = I R^T dtheta
+    // per orientation (member and group frames taken as aligned in the Hessian).
+    b += t.mass[j] * t.r[j].cross(t.R.transpose() * dx[j]) + t.inertia[j] * (t.R.transpose() * dth[j]);
+  }
+  dc /= t.total_mass;
+  const Vector3d dw = t.R * (t.t_inv * b);
+  Vector3d gc = Vector3d::Zero(), gw = Vector3d::Zero();
+  for (int j = 0; j < t.n; ++j) {
+    const Vector3d dC = t.Q.transpose() * (dx[j] - dc + t.y[j].cross(dw));
+    const Vector3d Qz = t.Q * (t.mass[j] * t.kappa.cwiseProduct(dC));
+    dx[j] = Qz;  // reused as the output
+    gc -= Qz;
+    gw += Qz.cross(t.y[j]);
+    const Vector3d zq = (t.inertia[j] * t.kappa_q) * (dw - dth[j]);
+    dth[j] = -zq;
+    gw += zq;
+  }
+  const Vector3d gomega = t.R * (t.t_inv * (t.R.transpose() * gw));
+  for (int j = 0; j < t.n; ++j) {
+    out.segment<3>(DofLayout::x(t.index[j])) +=
+        dx[j] + (t.mass[j] / t.total_mass) * gc + t.mass[j] * gomega.cross(t.R * t.r[j]);
+    out.segment<3>(DofLayout::theta(t.index[j])) += dth[j] + t.inertia[j] * gomega;
+  }
+}
+
+void group_diagonal_blocks(const Model& m, const GroupLinearisation& lin, int g,
+                           std::vector<Matrix6d>& blocks) {
+  // Column block of member j in the Jacobian of the Hessian product above: its position moves
+  // the rotation by Kx = R T^-1 m_j [r_j]x R^T and the centroid by m_j / M; its orientation turns
+  // it by Kth = R T^-1 I_j R^T. With W_i = m_i Q diag(kappa) Q^T, S1 = sum W_i [y_i]x = 0
+  // (sum m y = 0) and S2 = sum [y_i]x^T W_i [y_i]x, the 6x6 block J_j^T W J_j is closed-form.
+  const GroupTerm t(m, lin, g);
+  const Matrix3d Wk = t.Q * t.kappa.asDiagonal() * t.Q.transpose();
+  Matrix3d S2 = Matrix3d::Zero();
+  double Iq = 0;
+  for (int j = 0; j < t.n; ++j) {
+    const Matrix3d Y = cross_matrix(t.y[j]);
+    S2.noalias() += t.mass[j] * (Y.transpose() * Wk * Y);
+    Iq += t.inertia[j] * t.kappa_q;
+  }
+  const Matrix3d S0 = t.total_mass * Wk;
+  const Matrix3d I3 = Matrix3d::Identity();
+  const Matrix3d RT = t.R * t.t_inv;
+  for (int j = 0; j < t.n; ++j) {
+    const double a = t.mass[j] / t.total_mass;
+    const Matrix3d Wj = t.mass[j] * Wk;
+    const Matrix3d WY = Wj * cross_matrix(t.y[j]);
+    const Matrix3d Kx = RT * (t.mass[j] * cross_matrix(t.r[j])) * t.R.transpose();
+    const Matrix3d Kth = RT * t.inertia[j] * t.R.transpose();
+    const double iq = t.inertia[j] * t.kappa_q;
+    const Matrix3d X = WY * Kx;
+    Matrix6d B;
+    B.topLeftCorner<3, 3>() = Wj * (1 - 2 * a) + a * a * S0 + X + X.transpose() +
+                              Kx.transpose() * S2 * Kx + Iq * Kx.transpose() * Kx;
+    B.bottomRightCorner<3, 3>() = Kth.transpose() * S2 * Kth + Iq * Kth.transpose() * Kth -
+                                  iq * (Kth + Kth.transpose()) + iq * I3;
+    const Matrix3d XT = WY * Kth + Kx.transpose() * S2 * Kth + Iq * Kx.transpose() * Kth -
+                        iq * Kx.transpose();
+    B.topRightCorner<3, 3>() = XT;
+    B.bottomLeftCorner<3, 3>() = XT.transpose();
+    blocks[t.index[j]] += B;
+  }
+}
+
+}  // namespace
+
+void linearise_groups(Model& m, GroupLinearisation& lin, bool parallel) {
+  const int ng = m.groups.size();
+  lin.centroid.resize(3, ng);
+  lin.t_inv.resize(ng);
+#pragma omp parallel for schedule(static) if (parallel)
+  for (int g = 0; g < ng; ++g) lin.centroid.col(g) = linearise_group(m, g, lin.t_inv[g]);
+}
+
+double elastic_energy(const Model& m, bool parallel) {
+  const RodSet& rods = m.rods;
+  double e = 0;
+  const int nss = static_cast<int>(rods.stretch_shear.size());
+  const int nbt = static_cast<int>(rods.bend_twist.size());
+  const int nc = static_cast<int>(rods.coupling.size());
+  const int ng = m.groups.size();
+#pragma omp parallel if (parallel)
+  {
+#pragma omp for schedule(static) reduction(+ : e) nowait
+    for (int k = 0; k < nss; ++k) {
+      const StretchShearTerm t(m, rods.stretch_shear[k]);
+      e += 0.5 * (t.violation().array().square() / rods.stretch_shear[k].compliance.array()).sum();
+    }
+#pragma omp for schedule(static) reduction(+ : e) nowait
+    for (int k = 0; k < nbt; ++k) {
+      const BendTwistTerm t(m, rods.bend_twist[k]);
+      e += 0.5 * (t.C.array().square() / rods.bend_twist[k].compliance.array()).sum();
+    }
+#pragma omp for schedule(static) reduction(+ : e) nowait
+    for (int k = 0; k < nc; ++k) {
+      const CouplingConstraint& c = rods.coupling[k];
+      const Quaterniond D = m.particles.q[c.particle] * c.rest_relative *
+                            m.rods.edges.q[c.edge].conjugate();
+      e += 0.5 * twice_im(D).squaredNorm() / c.compliance;
+    }
+#pragma omp for schedule(static) reduction(+ : e)
+    for (int g = 0; g < ng; ++g) e += group_energy(m, g);
+  }
+  return e;
+}
+
+void add_elastic_gradient(const Model& m, const GroupLinearisation& lin, Eigen::VectorXd& g,
+                          bool parallel) {
+  const RodSet& rods = m.rods;
+  const DofLayout dofs(m);
+#pragma omp parallel if (parallel)
+  {
+    sweep_colours(rods.ss_colours, kChunk, [&](int first, int last) {
+      for (int k = first; k < last; ++k) {
+        const StretchShearConstraint& s = rods.stretch_shear[k];
+        const StretchShearTerm t(m, s);
+        const Vector3d z = t.violation().cwiseQuotient(s.compliance);
+        t.scatter(z, g, DofLayout::x(s.p0), DofLayout::x(s.p1), dofs.edge(s.edge));
+      }
+    });
+    sweep_colours(rods.bt_colours, kChunk, [&](int first, int last) {
+      for (int k = first; k < last; ++k) {
+        const BendTwistConstraint& b = rods.bend_twist[k];
+        const BendTwistTerm t(m, b);
+        const Vector3d Bz = t.B.transpose() * t.C.cwiseQuotient(b.compliance);
+        g.segment<3>(dofs.edge(b.e1)) += Bz;
+        g.segment<3>(dofs.edge(b.e0)) -= Bz;
+      }
+    });
+    sweep_colours(rods.c_colours, kChunk, [&](int first, int last) {
+      for (int k = first; k < last; ++k) {
+        const CouplingConstraint& c = rods.coupling[k];
+        const CouplingTerm t(m, c);
+        const Vector3d z = t.theta / c.compliance;
+        g.segment<3>(DofLayout::theta(c.particle)) += t.Jp.transpose() * z;
+        g.segment<3>(dofs.edge(c.edge)) += t.Je.transpose() * z;
+      }
+    });
+    sweep_colours(m.groups.colour_offsets, kChunk / 4, [&](int first, int last) {
+      for (int k = first; k < last; ++k) group_gradient(m, lin, k, g);
+    });
+  }
+}
+
+void add_elastic_hessian_product(const Model& m, const GroupLinearisation& lin,
+                                 const Eigen::VectorXd& v, Eigen::VectorXd& out, bool parallel) {
+  const RodSet& rods = m.rods;
+  const DofLayout dofs(m);
+#pragma omp parallel if (parallel)
+  {
+    sweep_colours(rods.ss_colours, kChunk, [&](int first, int last) {
+      for (int k = first; k < last; ++k) {
+        const StretchShearConstraint& s = rods.stretch_shear[k];
+        const StretchShearTerm t(m, s);
+        const int x0 = DofLayout::x(s.p0), x1 = DofLayout::x(s.p1), e = dofs.edge(s.edge);
+        const Vector3d dC = t.apply(v.segment<3>(x0), v.segment<3>(x1), v.segment<3>(e));
+        t.scatter(dC.cwiseQuotient(s.compliance), out, x0, x1, e);
+      }
+    });
+    sweep_colours(rods.bt_colours, kChunk, [&](int first, int last) {
+      for (int k = first; k < last; ++k) {
+        const BendTwistConstraint& b = rods.bend_twist[k];
+        const BendTwistTerm t(m, b);
+        const int e0 = dofs.edge(b.e0), e1 = dofs.edge(b.e1);
+        const Vector3d dC = t.B * (v.segment<3>(e1) - v.segment<3>(e0));
+        const Vector3d Bz = t.B.transpose() * dC.cwiseQuotient(b.compliance);
+        out.segment<3>(e1) += Bz;
+        out.segment<3>(e0) -= Bz;
+      }
+    });
+    sweep_colours(rods.c_colours, kChunk, [&](int first, int last) {
+      for (int k = first; k < last; ++k) {
+        const CouplingConstraint& c = rods.coupling[k];
+        const CouplingTerm t(m, c);
+        const int tp = DofLayout::theta(c.particle), te = dofs.edge(c.edge);
+        const Vector3d z = (t.Jp * v.segment<3>(tp) + t.Je * v.segment<3>(te)) / c.compliance;
+        out.segment<3>(tp) += t.Jp.transpose() * z;
+        out.segment<3>(te) += t.Je.transpose() * z;
+      }
+    });
+    sweep_colours(m.groups.colour_offsets, kChunk / 4, [&](int first, int last) {
+      for (int k = first; k < last; ++k) group_hessian_product(m, lin, k, v, out);
+    });
+  }
+}
+
+void add_elastic_diagonal_blocks(const Model& m, const GroupLinearisation& lin,
+                                 std::vector<Matrix6d>& particle_blocks,
+                                 std::vector<Eigen::Matrix3d>& edge_blocks) {
+  const RodSet& rods = m.rods;
+  for (const StretchShearConstraint& s : rods.stretch_shear) {
+    const StretchShearTerm t(m, s);
+    const Matrix3d W = s.compliance.cwiseInverse().asDiagonal();
+    const Matrix3d Bx = (t.inv_length * t.inv_length) * (t.R * W * t.R.transpose());
+    particle_blocks[s.p0].topLeftCorner<3, 3>() += Bx;
+    particle_blocks[s.p1].topLeftCorner<3, 3>() += Bx;
+    const Matrix3d Jt = t.R.transpose() * cross_matrix(t.d);
+    edge_blocks[s.edge] += Jt.transpose() * W * Jt;
+  }
+  for (const BendTwistConstraint& b : rods.bend_twist) {
+    const BendTwistTerm t(m, b);
+    const Matrix3d H = t.B.transpose() * b.compliance.cwiseInverse().asDiagonal() * t.B;
+    edge_blocks[b.e0] += H;
+    edge_blocks[b.e1] += H;
+  }
+  for (const CouplingConstraint& c : rods.coupling) {
+    const CouplingTerm t(m, c);
+    particle_blocks[c.particle].bottomRightCorner<3, 3>() +=
+        t.Jp.transpose() * t.Jp / c.compliance;
+    edge_blocks[c.edge] += t.Je.transpose() * t.Je / c.compliance;
+  }
+  for (int g = 0; g < m.groups.size(); ++g) group_diagonal_blocks(m, lin, g, particle_blocks);
+}
+
+}  // namespace pbdwood

@@ -1,0 +1,289 @@
+#include "pbdwood/global/global_solver.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace pbdwood {
+
+namespace {
+
+Eigen::Vector3d twice_im(const Eigen::Quaterniond& D) {
+  return (D.w() >= 0 ? 2.0 : -2.0) * D.vec();
+}
+/// d(2 Im D) / da for D <- exp(a) D (see elastic_terms.cpp).
+Eigen::Matrix3d left_jacobian(const Eigen::Quaterniond& D) {
+  const double s = D.w() >= 0 ? 1.0 : -1.0;
+  Eigen::Matrix3d X;
+  X << 0, -D.z(), D.y(), D.z(), 0, -D.x(), -D.y(), D.x(), 0;
+  return s * (D.w() * Eigen::Matrix3d::Identity() - X);
+}
+
+}  // namespace
+
+GlobalSolver::GlobalSolver(Model& model, GlobalSettings settings, bool parallel)
+    : m_model(model),
+      m_settings(settings),
+      m_parallel(parallel),
+      m_dofs(model),
+      m_free(model),
+      m_precond(settings.preconditioner, settings.block_cells) {
+  m_roller_count = m_free.sliding.size();
+  m_length_scale = model.cell_size.maxCoeff() > 0 ? model.cell_size.minCoeff() : 1.0;
+  m_handle_force.setZero(3, model.particles.size());
+}
+
+void GlobalSolver::save_state() {
+  m_x_saved = m_model.particles.x;
+  m_q_saved = m_model.particles.q;
+  m_edge_saved = m_model.rods.edges.q;
+  m_rot_saved = m_model.groups.rotation;
+}
+
+void GlobalSolver::restore_state() {
+  m_model.particles.x = m_x_saved;
+  m_model.particles.q = m_q_saved;
+  m_model.rods.edges.q = m_edge_saved;
+  m_model.groups.rotation = m_rot_saved;
+}
+
+double GlobalSolver::objective(double h) const {
+  const Particles& p = m_model.particles;
+  const RodEdges& edges = m_model.rods.edges;
+  double phi = elastic_energy(m_model, m_parallel);
+  const double inv_h2 = h > 0 ? 1.0 / (h * h) : 0.0;
+  for (int i = 0; i < p.size(); ++i) {
+    if (m_free.position[i]) {
+      if (inv_h2 > 0) phi += 0.5 * inv_h2 * p.mass[i] * (p.x.col(i) - m_x_pred.col(i)).squaredNorm();
+      phi -= (p.force.col(i) + p.mass[i] * m_model.gravity).dot(p.x.col(i));
+    }
+    if (m_free.rotation[i] && inv_h2 > 0) {
+      const double inertia = 0.4 * p.mass[i] * p.radius[i] * p.radius[i];
+      phi += 0.5 * inv_h2 * inertia * twice_im(p.q[i] * m_q_pred[i].conjugate()).squaredNorm();
+    }
+  }
+  for (int e = 0; e < edges.size(); ++e) {
+    if (!m_free.edge[e]) continue;
+    const Eigen::Vector3d theta = twice_im(edges.q[e] * edges.q_prev[e].conjugate());
+    if (inv_h2 > 0) {
+      phi += 0.5 * inv_h2 * edges.inertia[e] *
+             twice_im(edges.q[e] * m_edge_pred[e].conjugate()).squaredNorm();
+    }
+    phi -= edges.torque.col(e).dot(theta);
+  }
+  return phi;
+}
+
+void GlobalSolver::gradient(double h, Eigen::VectorXd& g) {
+  const Particles& p = m_model.particles;
+  const RodEdges& edges = m_model.rods.edges;
+  g.setZero(m_dofs.size());
+  add_elastic_gradient(m_model, m_lin, g, m_parallel);
+  for (int i = 0; i < p.size(); ++i) m_handle_force.col(i) = g.segment<3>(DofLayout::x(i));
+  const double inv_h2 = h > 0 ? 1.0 / (h * h) : 0.0;
+  for (int i = 0; i < p.size(); ++i) {
+    if (m_free.position[i]) {
+      g.segment<3>(DofLayout::x(i)) -= p.force.col(i) + p.mass[i] * m_model.gravity;
+      if (inv_h2 > 0)
+        g.segment<3>(DofLayout::x(i)) += inv_h2 * p.mass[i] * (p.x.col(i) - m_x_pred.col(i));
+    }
+    if (m_free.rotation[i] && inv_h2 > 0) {
+      const double inertia = 0.4 * p.mass[i] * p.radius[i] * p.radius[i];
+      const Eigen::Quaterniond D = p.q[i] * m_q_pred[i].conjugate();
+      g.segment<3>(DofLayout::theta(i)) +=
+          (inv_h2 * inertia) * (left_jacobian(D).transpose() * twice_im(D));
+    }
+  }
+  for (int e = 0; e < edges.size(); ++e) {
+    if (!m_free.edge[e]) continue;
+    const Eigen::Quaterniond D0 = edges.q[e] * edges.q_prev[e].conjugate();
+    g.segment<3>(m_dofs.edge(e)) -= left_jacobian(D0).transpose() * edges.torque.col(e);
+    if (inv_h2 > 0) {
+      const Eigen::Quaterniond D = edges.q[e] * m_edge_pred[e].conjugate();
+      g.segment<3>(m_dofs.edge(e)) +=
+          (inv_h2 * edges.inertia[e]) * (left_jacobian(D).transpose() * twice_im(D));
+    }
+  }
+  // The constrained components of the residual are the supports' reactions.
+  m_sliding_force.resize(m_free.sliding.size());
+  for (std::size_t k = 0; k < m_free.sliding.size(); ++k)
+    m_sliding_force[k] = m_free.sliding_normal[k].dot(g.segment<3>(DofLayout::x(m_free.sliding[k])));
+  m_free.project(g);
+}
+
+void GlobalSolver::hessian_product(double h, const Eigen::VectorXd& v,
+                                   Eigen::VectorXd& out) const {
+  const Particles& p = m_model.particles;
+  const RodEdges& edges = m_model.rods.edges;
+  out.setZero(v.size());
+  add_elastic_hessian_product(m_model, m_lin, v, out, m_parallel);
+  if (h > 0) {
+    const double inv_h2 = 1.0 / (h * h);
+    for (int i = 0; i < p.size(); ++i) {
+      const double inertia = 0.4 * p.mass[i] * p.radius[i] * p.radius[i];
+      out.segment<3>(DofLayout::x(i)) += (inv_h2 * p.mass[i]) * v.segment<3>(DofLayout::x(i));
+      out.segment<3>(DofLayout::theta(i)) += (inv_h2 * inertia) * v.segment<3>(DofLayout::theta(i));
+    }
+    for (int e = 0; e < edges.size(); ++e)
+      out.segment<3>(m_dofs.edge(e)) += (inv_h2 * edges.inertia[e]) * v.segment<3>(m_dofs.edge(e));
+  }
+  m_free.project(out);
+}
+
+double GlobalSolver::residual_norm(const Eigen::VectorXd& g) const {
+  // Rotational components (torques, N m) divided by the spacing: force units throughout.
+  const double inv_l2 = 1.0 / (m_length_scale * m_length_scale);
+  double s = 0;
+  for (int i = 0; i < m_dofs.particles; ++i) {
+    s += g.segment<3>(DofLayout::x(i)).squaredNorm();
+    s += inv_l2 * g.segment<3>(DofLayout::theta(i)).squaredNorm();
+  }
+  s += inv_l2 * g.tail(3 * m_dofs.edges).squaredNorm();
+  return std::sqrt(s);
+}
+
+int GlobalSolver::conjugate_gradient(double h, const Eigen::VectorXd& b, Eigen::VectorXd& x,
+                                     double rtol) {
+  x.setZero(b.size());
+  Eigen::VectorXd r = b, z, q, Ap;
+  m_precond.apply(r, z, m_free);
+  Eigen::VectorXd d = z;
+  double rz = r.dot(z);
+  const double target = rtol * residual_norm(b);
+  int k = 0;
+  while (k < m_settings.max_krylov_iterations) {
+    hessian_product(h, d, Ap);
+    const double dAd = d.dot(Ap);
+    ++k;
+    if (!(dAd > 0)) break;  // the Hessian is semidefinite on a null mode: stop on it
+    const double alpha = rz / dAd;
+    x += alpha * d;
+    r -= alpha * Ap;
+    if (residual_norm(r) <= target) break;
+    m_precond.apply(r, z, m_free);
+    const double rz_new = r.dot(z);
+    d = z + (rz_new / rz) * d;
+    rz = rz_new;
+  }
+  return k;
+}
+
+void GlobalSolver::add_ground_contacts() {
+  // A frictionless ground: particles (spheres) found below n . x = offset + radius are put on it
+  // and slide on it for the rest of the step (active set; released at the next step's start).
+  const GroundPlane& ground = m_model.ground;
+  if (!ground.enabled) return;
+  Particles& p = m_model.particles;
+  for (int i = 0; i < p.size(); ++i) {
+    if (!m_free.position[i]) continue;
+    const double gap = ground.normal.dot(p.x.col(i)) - ground.offset - p.radius[i];
+    if (gap >= 0) continue;
+    if (std::find(m_free.sliding.begin() + static_cast<long>(m_roller_count), m_free.sliding.end(),
+                  i) != m_free.sliding.end())
+      continue;
+    p.x.col(i) -= gap * ground.normal;
+    m_free.sliding.push_back(i);
+    m_free.sliding_normal.push_back(ground.normal);
+  }
+}
+
+StepStats GlobalSolver::solve(double h, double damping_rate) {
+  Particles& p = m_model.particles;
+  RodEdges& edges = m_model.rods.edges;
+  const bool dynamic = h > 0;
+  StepStats stats;
+  m_free.sliding.resize(m_roller_count);
+  m_free.sliding_normal.resize(m_roller_count);
+
+  // Prediction x~ = x_n + h v_n (velocities damped by exp(-c h)), the initial guess.
+  m_x_pred.resize(3, p.size());
+  m_q_pred.resize(p.size());
+  m_edge_pred.resize(edges.size());
+  const double decay = dynamic ? std::exp(-damping_rate * h) : 1.0;
+  for (int i = 0; i < p.size(); ++i) {
+    p.x_prev.col(i) = p.x.col(i);
+    p.q_prev[i] = p.q[i];
+    if (dynamic && m_free.position[i]) p.x.col(i) += h * decay * p.v.col(i);
+    if (dynamic && m_free.rotation[i]) p.q[i] = exp_rotation(h * decay * p.omega.col(i)) * p.q[i];
+    m_x_pred.col(i) = p.x.col(i);
+    m_q_pred[i] = p.q[i];
+  }
+  for (int e = 0; e < edges.size(); ++e) {
+    edges.q_prev[e] = edges.q[e];
+    if (dynamic && m_free.edge[e]) edges.q[e] = exp_rotation(h * decay * edges.omega.col(e)) * edges.q[e];
+    m_edge_pred[e] = edges.q[e];
+  }
+  for (std::size_t k = 0; k < m_roller_count; ++k) {
+    const int i = m_free.sliding[k];
+    const Eigen::Vector3d& n = m_free.sliding_normal[k];
+    p.x.col(i) -= n * n.dot(p.x.col(i) - p.rest_x.col(i));
+  }
+  add_ground_contacts();
+
+  linearise_groups(m_model, m_lin, m_parallel);
+  Eigen::VectorXd g, d;
+  gradient(h, g);
+  // The step's force scale: loads, elastic forces and inertial forces at the prediction.
+  double scale = 0;
+  {
+    Eigen::VectorXd f = Eigen::VectorXd::Zero(m_dofs.size());
+    Eigen::VectorXd el = Eigen::VectorXd::Zero(m_dofs.size());
+    add_elastic_gradient(m_model, m_lin, el, m_parallel);
+    for (int i = 0; i < p.size(); ++i)
+      f.segment<3>(DofLayout::x(i)) = p.force.col(i) + p.mass[i] * m_model.gravity;
+    m_free.project(f);
+    m_free.project(el);
+    scale = residual_norm(f) + residual_norm(el) + residual_norm(g - el + f);
+  }
+  double r = residual_norm(g);
+  for (;;) {
+    stats.relative_residual = scale > 0 ? r / scale : 0.0;
+    if (r <= m_settings.tolerance * scale || r == 0) {
+      stats.converged = true;
+      break;
+    }
+    if (stats.newton_iterations == m_settings.max_newton_iterations) break;
+    if (m_rebuild || h != m_setup_h) {
+      m_precond.setup(m_model, m_lin, dynamic ? 1.0 / (h * h) : 0.0, m_free,
+                      [&](const Eigen::VectorXd& v, Eigen::VectorXd& out) {
+                        hessian_product(h, v, out);
+                      });
+      m_rebuild = false;
+      m_setup_h = h;
+      m_reference_krylov = 0;
+      stats.preconditioner_rebuilt = true;
+    }
+    // Inexact Newton: the linear solve needs only to reach the Newton tolerance (with a margin)
+    // if the problem is linear, and less while the residual is far above it.
+    const double rtol = std::clamp(0.5 * m_settings.tolerance * scale / r, 1e-12, 0.1);
+    const int k = conjugate_gradient(h, -g, d, rtol);
+    stats.krylov_iterations += k;
+    if (m_reference_krylov == 0)
+      m_reference_krylov = std::max(k, 5);
+    else if (k > m_settings.rebuild_factor * m_reference_krylov)
+      m_rebuild = true;
+    ++stats.newton_iterations;
+
+    // Backtracking line search on the objective (Armijo), from the full Newton step.
+    const double phi0 = objective(h);
+    const double slope = g.dot(d);
+    save_state();
+    double alpha = 1.0;
+    for (int ls = 0; ls < 30; ++ls) {
+      apply_increment(m_model, alpha * d);
+      linearise_groups(m_model, m_lin, m_parallel);
+      const double phi = objective(h);
+      if (phi <= phi0 + 1e-4 * alpha * slope + 1e-13 * std::abs(phi0)) break;
+      restore_state();
+      alpha *= 0.5;
+      if (ls == 29) linearise_groups(m_model, m_lin, m_parallel);
+    }
+    const std::size_t contacts = m_free.sliding.size();
+    add_ground_contacts();
+    if (m_free.sliding.size() != contacts) linearise_groups(m_model, m_lin, m_parallel);
+    gradient(h, g);
+    r = residual_norm(g);
+  }
+  return stats;
+}
+
+}  // namespace pbdwood

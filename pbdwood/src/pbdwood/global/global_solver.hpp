@@ -1,0 +1,109 @@
+#pragma once
+// The global solver: each time step of implicit Euler solved as one minimisation over all
+// positions and orientations (Martin et al. 2011, "Example-based elastic materials", the
+// variational form; Gast et al. 2015, "Optimization integrator for large time steps"):
+//
+//   x_{n+1} = argmin  1/(2 h^2) |x - x~|_M^2 + U(x) - f . x,   x~ = x_n + h v_n (damped),
+//
+// with the rotational inertia 1/(2 h^2) I |2 Im(q conj(q~))|^2 likewise, U the compliance energy
+// of every constraint (global/elastic_terms.hpp) and f the external loads and gravity. The
+// static mode drops the inertia (h -> infinity) and finds the equilibrium U'(x) = f.
+//
+// Newton's method on this objective: each iteration solves H dx = -g, H the Gauss-Newton
+// Hessian plus M / h^2, by preconditioned CG (global/preconditioner.hpp) to a relative tolerance
+// that tightens as the Newton residual falls, then a backtracking line search on the objective
+// keeps every step a descent step (so the solve is stable for any h). Why the primal form and
+// not XPBD's dual (multiplier) system: the model has about 17 shape-matching rows per particle
+// and 6 DoF, so the dual system is 17 times larger and singular up to the tiny compliances of
+// wood (alpha / h^2), while the primal system is well posed and its stiff low modes are what a
+// coarse space captures.
+//
+// Clamped and driven particles and fixed rod frames are not unknowns; rollers and ground
+// contacts constrain the normal component of a particle (FreeDofs). The residual is measured as
+// |g| with rotational components divided by the lattice spacing (force units throughout), relative
+// to the step's force scale |f| + |U'(x~)| + |M (x~ - x_n)| / h^2 (all on the free DoFs).
+#include <Eigen/Core>
+#include <memory>
+#include <vector>
+
+#include "pbdwood/global/dofs.hpp"
+#include "pbdwood/global/elastic_terms.hpp"
+#include "pbdwood/global/preconditioner.hpp"
+#include "pbdwood/model/model.hpp"
+
+namespace pbdwood {
+
+struct GlobalSettings {
+  double tolerance = 1e-6;  ///< Newton: relative residual at which a step is converged
+  int max_newton_iterations = 30;
+  int max_krylov_iterations = 400;  ///< per Newton iteration
+  Preconditioner::Kind preconditioner = Preconditioner::Kind::two_level;
+  int block_cells = 3;  ///< coarse blocks of block_cells^3 lattice cells
+  /// The preconditioner is rebuilt when a step's CG iterations exceed this factor times those of
+  /// the step right after the last set-up (its factor ages as the body rotates), and always after
+  /// a change of h or of topology.
+  double rebuild_factor = 2.0;
+};
+
+struct StepStats {
+  int newton_iterations = 0;
+  int krylov_iterations = 0;   ///< summed over the step's Newton iterations
+  double relative_residual = 0;  ///< at the end of the step
+  bool converged = false;
+  bool preconditioner_rebuilt = false;
+};
+
+class GlobalSolver {
+ public:
+  GlobalSolver(Model& model, GlobalSettings settings, bool parallel);
+
+  /// One implicit Euler step of length h (h <= 0: the static equilibrium) from the current
+  /// state, with x~ predicted from the current velocities damped by exp(-damping_rate h) and the
+  /// external forces in particles.force plus gravity. On return the model holds x_{n+1}; the
+  /// caller updates the velocities. Kinematic particles must already be at their end-of-step
+  /// positions.
+  StepStats solve(double h, double damping_rate);
+
+  /// dU/dx of particle i at the last solution (the force a kinematic particle's handle exerts on
+  /// the body is the sum over its particles) [N], 3xN.
+  const Eigen::Matrix3Xd& elastic_force_on_handles() const { return m_handle_force; }
+  /// The normal force each sliding particle's constraint carries at the last solution [N].
+  const std::vector<double>& sliding_force() const { return m_sliding_force; }
+  const FreeDofs& free_dofs() const { return m_free; }
+  const Preconditioner& preconditioner() const { return m_precond; }
+  /// Marks the preconditioner stale (call after a change of topology).
+  void invalidate() { m_rebuild = true; }
+
+ private:
+  double objective(double h) const;  ///< of the current state (groups linearised)
+  void gradient(double h, Eigen::VectorXd& g);
+  void hessian_product(double h, const Eigen::VectorXd& v, Eigen::VectorXd& out) const;
+  double residual_norm(const Eigen::VectorXd& g) const;
+  int conjugate_gradient(double h, const Eigen::VectorXd& b, Eigen::VectorXd& x, double rtol);
+  void save_state();
+  void restore_state();
+  void add_ground_contacts();
+
+  Model& m_model;
+  GlobalSettings m_settings;
+  bool m_parallel;
+  DofLayout m_dofs;
+  FreeDofs m_free;
+  std::size_t m_roller_count = 0;  ///< the first entries of m_free.sliding are the rollers'
+  GroupLinearisation m_lin;
+  Preconditioner m_precond;
+  bool m_rebuild = true;
+  double m_setup_h = -1;
+  int m_reference_krylov = 0;
+  // The step's prediction: x~, q~ per particle and edge.
+  Eigen::Matrix3Xd m_x_pred;
+  std::vector<Eigen::Quaterniond> m_q_pred, m_edge_pred;
+  double m_length_scale = 1;  ///< lattice spacing, for the rotational residual [m]
+  // Saved state for the line search.
+  Eigen::Matrix3Xd m_x_saved;
+  std::vector<Eigen::Quaterniond> m_q_saved, m_edge_saved, m_rot_saved;
+  Eigen::Matrix3Xd m_handle_force;
+  std::vector<double> m_sliding_force;
+};
+
+}  // namespace pbdwood

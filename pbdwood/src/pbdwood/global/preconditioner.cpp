@@ -1,0 +1,254 @@
+#include "pbdwood/global/preconditioner.hpp"
+
+#include <Eigen/CholmodSupport>
+#include <Eigen/LU>
+#include <algorithm>
+#include <cmath>
+#include <map>
+#include <stdexcept>
+#include <tuple>
+
+namespace pbdwood {
+
+struct Preconditioner::Factor {
+  Eigen::CholmodDecomposition<Eigen::SparseMatrix<double>, Eigen::Lower> cholmod;
+};
+
+Preconditioner::Preconditioner(Kind kind, int block_cells)
+    : m_kind(kind), m_block_cells(std::max(1, block_cells)) {}
+Preconditioner::~Preconditioner() = default;
+Preconditioner::Preconditioner(Preconditioner&&) noexcept = default;
+Preconditioner& Preconditioner::operator=(Preconditioner&&) noexcept = default;
+
+namespace {
+
+/// The orthogonal projection onto a particle's free (x, theta) directions, 6x6.
+Matrix6d particle_projection(const FreeDofs& free, int i, const Eigen::Vector3d* normal) {
+  Matrix6d P = Matrix6d::Zero();
+  if (free.position[i])
+    P.topLeftCorner<3, 3>() = normal ? Eigen::Matrix3d(Eigen::Matrix3d::Identity() -
+                                                       (*normal) * normal->transpose())
+                                     : Eigen::Matrix3d::Identity();
+  if (free.rotation[i]) P.bottomRightCorner<3, 3>().setIdentity();
+  return P;
+}
+
+/// Pi (Pi D Pi + 1 - Pi)^-1 Pi: the inverse of D on the free directions, zero on the others.
+template <int n>
+Eigen::Matrix<double, n, n> projected_inverse(const Eigen::Matrix<double, n, n>& D,
+                                              const Eigen::Matrix<double, n, n>& P) {
+  using M = Eigen::Matrix<double, n, n>;
+  const M I = M::Identity();
+  const M A = P * D * P + (I - P);
+  return P * A.inverse() * P;
+}
+
+}  // namespace
+
+void Preconditioner::setup(const Model& m, const GroupLinearisation& lin, double inertia_scale,
+                           const FreeDofs& free, const HessianOperator& H) {
+  const Particles& p = m.particles;
+  const RodEdges& edges = m.rods.edges;
+  std::vector<Matrix6d> blocks(p.size(), Matrix6d::Zero());
+  std::vector<Eigen::Matrix3d> edge_blocks(edges.size(), Eigen::Matrix3d::Zero());
+  add_elastic_diagonal_blocks(m, lin, blocks, edge_blocks);
+  std::vector<const Eigen::Vector3d*> normal(p.size(), nullptr);
+  for (std::size_t k = 0; k < free.sliding.size(); ++k)
+    normal[free.sliding[k]] = &free.sliding_normal[k];
+  m_particle_inv.resize(p.size());
+  for (int i = 0; i < p.size(); ++i) {
+    const double inertia = 0.4 * p.mass[i] * p.radius[i] * p.radius[i];
+    blocks[i].topLeftCorner<3, 3>().diagonal().array() += inertia_scale * p.mass[i];
+    blocks[i].bottomRightCorner<3, 3>().diagonal().array() += inertia_scale * inertia;
+    m_particle_inv[i] = projected_inverse<6>(blocks[i], particle_projection(free, i, normal[i]));
+  }
+  m_edge_inv.resize(edges.size());
+  for (int e = 0; e < edges.size(); ++e) {
+    if (!free.edge[e]) {
+      m_edge_inv[e].setZero();
+      continue;
+    }
+    edge_blocks[e].diagonal().array() += inertia_scale * edges.inertia[e];
+    m_edge_inv[e] = edge_blocks[e].inverse();
+  }
+  m_setup_products = 0;
+  if (m_kind == Kind::two_level) setup_coarse(m, free, H);
+}
+
+void Preconditioner::setup_coarse(const Model& m, const FreeDofs& free,
+                                  const HessianOperator& H) {
+  const Particles& p = m.particles;
+  const RodSet& rods = m.rods;
+  const DofLayout dofs(m);
+  const int n = p.size(), ne = rods.edges.size();
+
+  // Blocks: cells of block_cells^3 lattice cells in fibre coordinates.
+  const Eigen::Matrix3d F = m.fibre_frame.toRotationMatrix();
+  Eigen::Vector3d smin = Eigen::Vector3d::Constant(1e300);
+  for (int i = 0; i < n; ++i) smin = smin.cwiseMin(F.transpose() * p.rest_x.col(i));
+  const Eigen::Vector3d size = m_block_cells * m.cell_size;
+  using Key = std::tuple<int, int, int>;
+  std::map<Key, int> block_id;
+  std::vector<Eigen::Vector3i> block_coord;
+  std::vector<int> particle_block(n);
+  for (int i = 0; i < n; ++i) {
+    const Eigen::Vector3d s = (F.transpose() * p.rest_x.col(i) - smin).cwiseQuotient(size);
+    const Eigen::Vector3i c(static_cast<int>(std::floor(s.x() + 1e-9)),
+                            static_cast<int>(std::floor(s.y() + 1e-9)),
+                            static_cast<int>(std::floor(s.z() + 1e-9)));
+    auto [it, inserted] =
+        block_id.emplace(Key{c.x(), c.y(), c.z()}, static_cast<int>(block_coord.size()));
+    if (inserted) block_coord.push_back(c);
+    particle_block[i] = it->second;
+  }
+  const int nb = static_cast<int>(block_coord.size());
+  std::vector<int> edge_block(ne, -1);
+  for (const StretchShearConstraint& s : rods.stretch_shear) edge_block[s.edge] = particle_block[s.p0];
+
+  // How far (in blocks, per axis) a term reaches: the colours of the probing must be further apart.
+  Eigen::Vector3i reach = Eigen::Vector3i::Zero();
+  auto span = [&](std::initializer_list<int> bs) {
+    Eigen::Vector3i lo = Eigen::Vector3i::Constant(1 << 30), hi = -lo;
+    for (int b : bs) {
+      if (b < 0) continue;
+      lo = lo.cwiseMin(block_coord[b]);
+      hi = hi.cwiseMax(block_coord[b]);
+    }
+    if (lo.x() <= hi.x()) reach = reach.cwiseMax(hi - lo);
+  };
+  const ShapeMatchingGroups& G = m.groups;
+  for (int g = 0; g < G.size(); ++g) {
+    Eigen::Vector3i lo = Eigen::Vector3i::Constant(1 << 30), hi = -lo;
+    for (int k = G.offsets[g]; k < G.offsets[g + 1]; ++k) {
+      lo = lo.cwiseMin(block_coord[particle_block[G.members[k]]]);
+      hi = hi.cwiseMax(block_coord[particle_block[G.members[k]]]);
+    }
+    reach = reach.cwiseMax(hi - lo);
+  }
+  for (const StretchShearConstraint& s : rods.stretch_shear)
+    span({particle_block[s.p0], particle_block[s.p1], edge_block[s.edge]});
+  for (const BendTwistConstraint& b : rods.bend_twist) span({edge_block[b.e0], edge_block[b.e1]});
+  for (const CouplingConstraint& c : rods.coupling)
+    span({particle_block[c.particle], edge_block[c.edge]});
+
+  // Block centroids at the current state, and the prolongation P (rigid modes, projected).
+  std::vector<Eigen::Vector3d> centroid(nb, Eigen::Vector3d::Zero());
+  std::vector<double> block_mass(nb, 0.0);
+  for (int i = 0; i < n; ++i) {
+    centroid[particle_block[i]] += p.mass[i] * p.x.col(i);
+    block_mass[particle_block[i]] += p.mass[i];
+  }
+  for (int b = 0; b < nb; ++b) centroid[b] /= block_mass[b];
+  std::vector<const Eigen::Vector3d*> normal(n, nullptr);
+  for (std::size_t k = 0; k < free.sliding.size(); ++k)
+    normal[free.sliding[k]] = &free.sliding_normal[k];
+  std::vector<Eigen::Triplet<double>> t;
+  t.reserve(static_cast<std::size_t>(n) * 21 + ne * 3);
+  for (int i = 0; i < n; ++i) {
+    const int b = particle_block[i];
+    if (free.position[i]) {
+      // x_i = t + w x (x_i - c) = t - [x_i - c]x w, then the roller's projection.
+      Eigen::Matrix<double, 3, 6> rows;
+      const Eigen::Vector3d y = p.x.col(i) - centroid[b];
+      rows.leftCols<3>().setIdentity();
+      rows.rightCols<3>() << 0, y.z(), -y.y(), -y.z(), 0, y.x(), y.y(), -y.x(), 0;
+      if (normal[i]) rows = (Eigen::Matrix3d::Identity() - (*normal[i]) * normal[i]->transpose()) * rows;
+      for (int r = 0; r < 3; ++r)
+        for (int c = 0; c < 6; ++c)
+          if (rows(r, c) != 0) t.emplace_back(DofLayout::x(i) + r, 6 * b + c, rows(r, c));
+    }
+    if (free.rotation[i])
+      for (int r = 0; r < 3; ++r) t.emplace_back(DofLayout::theta(i) + r, 6 * b + 3 + r, 1.0);
+  }
+  for (int e = 0; e < ne; ++e)
+    if (free.edge[e] && edge_block[e] >= 0)
+      for (int r = 0; r < 3; ++r) t.emplace_back(dofs.edge(e) + r, 6 * edge_block[e] + 3 + r, 1.0);
+  m_coarse_size = 6 * nb;
+  m_P.resize(dofs.size(), m_coarse_size);
+  m_P.setFromTriplets(t.begin(), t.end());
+  m_P.makeCompressed();
+
+  // Probing: colour classes of blocks 2 reach + 1 apart per axis; for each class and rigid mode,
+  // one product H P e gives every coarse column of the class (their supports never meet in one
+  // row of P^T H).
+  const Eigen::Vector3i modulus = 2 * reach + Eigen::Vector3i::Ones();
+  auto mod = [](int a, int k) { return ((a % k) + k) % k; };
+  std::map<Key, std::vector<int>> classes;
+  for (int b = 0; b < nb; ++b) {
+    const Eigen::Vector3i& c = block_coord[b];
+    classes[Key{mod(c.x(), modulus.x()), mod(c.y(), modulus.y()), mod(c.z(), modulus.z())}]
+        .push_back(b);
+  }
+  std::vector<Eigen::Triplet<double>> hc;
+  Eigen::VectorXd v(dofs.size()), u(dofs.size()), w(m_coarse_size);
+  Eigen::VectorXd e(m_coarse_size);
+  m_setup_products = 0;
+  for (const auto& [key, members] : classes) {
+    for (int k = 0; k < 6; ++k) {
+      e.setZero();
+      for (int b : members) e[6 * b + k] = 1.0;
+      v = m_P * e;
+      u.setZero();
+      H(v, u);
+      ++m_setup_products;
+      w = m_P.transpose() * u;
+      for (int b : members) {
+        const Eigen::Vector3i& cb = block_coord[b];
+        for (int dx = -reach.x(); dx <= reach.x(); ++dx)
+          for (int dy = -reach.y(); dy <= reach.y(); ++dy)
+            for (int dz = -reach.z(); dz <= reach.z(); ++dz) {
+              auto it = block_id.find(Key{cb.x() + dx, cb.y() + dy, cb.z() + dz});
+              if (it == block_id.end()) continue;
+              const int b2 = it->second;
+              for (int k2 = 0; k2 < 6; ++k2)
+                if (w[6 * b2 + k2] != 0) hc.emplace_back(6 * b2 + k2, 6 * b + k, w[6 * b2 + k2]);
+            }
+      }
+    }
+  }
+  Eigen::SparseMatrix<double> Hc(m_coarse_size, m_coarse_size);
+  Hc.setFromTriplets(hc.begin(), hc.end());
+  // Coarse modes with no free fine DoF (a block inside a clamp) have empty rows; give them a unit
+  // diagonal of the matrix's scale (P maps them to zero, so their values never matter).
+  double dmax = 0;
+  for (int i = 0; i < m_coarse_size; ++i) dmax = std::max(dmax, Hc.coeff(i, i));
+  std::vector<Eigen::Triplet<double>> fix;
+  for (int i = 0; i < m_coarse_size; ++i)
+    if (Hc.coeff(i, i) <= 1e-13 * dmax) fix.emplace_back(i, i, dmax);
+  if (!fix.empty()) {
+    Eigen::SparseMatrix<double> D(m_coarse_size, m_coarse_size);
+    D.setFromTriplets(fix.begin(), fix.end());
+    Hc += D;
+  }
+  if (!m_factor) m_factor = std::make_unique<Factor>();
+  m_factor->cholmod.compute(Hc);
+  if (m_factor->cholmod.info() != Eigen::Success)
+    throw std::runtime_error("global solver: the coarse Galerkin matrix is not positive definite");
+}
+
+void Preconditioner::apply(const Eigen::VectorXd& r, Eigen::VectorXd& z,
+                           const FreeDofs& free) const {
+  const int n = static_cast<int>(m_particle_inv.size());
+  z.resize(r.size());
+  for (int i = 0; i < n; ++i) z.segment<6>(6 * i) = m_particle_inv[i] * r.segment<6>(6 * i);
+  for (std::size_t e = 0; e < m_edge_inv.size(); ++e) {
+    const int o = 6 * n + 3 * static_cast<int>(e);
+    z.segment<3>(o) = m_edge_inv[e] * r.segment<3>(o);
+  }
+  if (m_kind == Kind::two_level) {
+    const Eigen::VectorXd rc = m_P.transpose() * r;
+    const Eigen::VectorXd zc = m_factor->cholmod.solve(rc);
+    z += m_P * zc;
+  }
+  free.project(z);
+}
+
+std::size_t Preconditioner::memory_bytes() const {
+  std::size_t bytes = m_particle_inv.size() * sizeof(Matrix6d) +
+                      m_edge_inv.size() * sizeof(Eigen::Matrix3d) +
+                      static_cast<std::size_t>(m_P.nonZeros()) * (sizeof(double) + sizeof(int));
+  if (m_factor) bytes += m_factor->cholmod.cholmod().memory_inuse;
+  return bytes;
+}
+
+}  // namespace pbdwood
