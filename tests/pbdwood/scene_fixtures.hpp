@@ -17,10 +17,11 @@ inline wood::Scene beam_scene(const std::string& size, const std::string& member
   return wood::parse_scene(text, "test-beam.json");
 }
 
-/// Numerics at 1 cm spacing (no jitter, the default frame) with the given substeps and
-/// iterations.
+/// Gauss-Seidel (XPBD) numerics at 1 cm spacing (no jitter, the default frame) with the given
+/// substeps and iterations.
 inline Numerics numerics(int substeps, int iterations) {
   Numerics n;
+  n.method = Numerics::Method::gauss_seidel;
   n.spacing_m = 0.01;
   n.substeps = substeps;
   n.iterations = iterations;

@@ -17,6 +17,7 @@ using Eigen::Vector3d;
 
 Numerics free_numerics() {
   Numerics n;
+  n.method = Numerics::Method::gauss_seidel;
   n.spacing_m = 0.01;
   n.dt_s = 1e-3;
   n.substeps = 10;
@@ -180,21 +181,24 @@ TEST(Ground, ADroppedBlockComesToRestOnTheGround) {
   wood::Scene scene = test::beam_scene(
       "[0.04, 0.02, 0.02]",
       R"("gravity": [0, 0, -9.81], "ground": {"normal": [0, 0, 1], "offset_m": -0.01}, "end_time_s": 1)");
-  Numerics n;
-  n.spacing_m = 0.01;
-  n.substeps = 10;
-  n.iterations = 2;
-  n.damping = 0.05;
-  Model model = build_lattice_model(scene, n);
-  ASSERT_TRUE(model.ground.enabled);
-  Solver solver(model, n);
-  for (int f = 0; f < 300; ++f) solver.step();
-  const double radius = model.particles.radius.maxCoeff();
-  const double lowest = model.particles.x.row(2).minCoeff();
-  // Resting on the plane: one radius above it, to the weight's compression of a contact-free
-  // lattice (sub-micrometre for spruce) and the solver's residual.
-  EXPECT_NEAR(lowest, -0.01 + radius, 1e-5);
-  EXPECT_LT(model.particles.v.cwiseAbs().maxCoeff(), 1e-3);
+  for (const auto method : {Numerics::Method::global, Numerics::Method::gauss_seidel}) {
+    Numerics n;
+    n.method = method;
+    n.spacing_m = 0.01;
+    n.substeps = 10;
+    n.iterations = 2;
+    n.damping = 0.05;
+    Model model = build_lattice_model(scene, n);
+    ASSERT_TRUE(model.ground.enabled);
+    Solver solver(model, n);
+    for (int f = 0; f < 300; ++f) solver.step();
+    const double radius = model.particles.radius.maxCoeff();
+    const double lowest = model.particles.x.row(2).minCoeff();
+    // Resting on the plane: one radius above it, to the weight's compression of a contact-free
+    // lattice (sub-micrometre for spruce) and the solver's residual.
+    EXPECT_NEAR(lowest, -0.01 + radius, 1e-5) << n.method_name();
+    EXPECT_LT(model.particles.v.cwiseAbs().maxCoeff(), 1e-3) << n.method_name();
+  }
 }
 
 // Cutouts remove the lattice sites inside them (a notch: 2 x 2 x 1 of the 10 x 2 x 2 sites).

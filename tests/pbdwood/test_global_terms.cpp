@@ -45,8 +45,8 @@ void deform(Model& m, double strain, double angle, bool rigid_turn) {
     p.q[i] = exp_rotation(angle * Eigen::Vector3d(u(rng), u(rng), u(rng))) * turn;
   }
   for (int e = 0; e < m.rods.edges.size(); ++e)
-    m.rods.edges.q[e] =
-        exp_rotation(angle * Eigen::Vector3d(u(rng), u(rng), u(rng))) * turn * m.rods.edges.rest_q[e];
+    m.rods.edges.q[e] = exp_rotation(angle * Eigen::Vector3d(u(rng), u(rng), u(rng))) * turn *
+                        m.rods.edges.rest_q[e];
   for (auto& r : m.groups.rotation) r = turn;
 }
 
@@ -106,7 +106,8 @@ TEST(GlobalTerms, HessianIsExactAtRestInAnyRigidPlacement) {
   std::mt19937 rng(3);
   std::uniform_real_distribution<double> u(-1, 1);
   VectorXd v(n);
-  for (int k = 0; k < n; ++k) v[k] = (k < 6 * m.particles.size() && k % 6 < 3 ? 0.01 : 1.0) * u(rng);
+  for (int k = 0; k < n; ++k)
+    v[k] = (k < 6 * m.particles.size() && k % 6 < 3 ? 0.01 : 1.0) * u(rng);
   GroupLinearisation lin;
   linearise_groups(m, lin, false);
   VectorXd Hv = VectorXd::Zero(n);

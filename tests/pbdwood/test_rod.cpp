@@ -47,6 +47,7 @@ Model make_rod() {
 /// response negligible.
 Numerics rod_numerics(int substeps) {
   Numerics n;
+  n.method = Numerics::Method::gauss_seidel;
   n.dt_s = 1e-3;
   n.substeps = substeps;
   n.iterations = 1;

@@ -119,6 +119,9 @@ struct PbdSection {
   std::optional<double> jitter;  ///< lattice jitter as a fraction of spacing, [0, 0.5)
   std::optional<double>
       rest_tolerance;  ///< kinetic energy per unit mass [J/kg] below which a run is at rest
+  std::optional<std::string> solver;  ///< "global" (Newton-CG per step) or "gauss-seidel"
+  std::optional<std::string> mode;    ///< "dynamic" (time steps) or "static" (load steps)
+  std::optional<double> tolerance;    ///< global solver: relative residual of a converged step
 };
 
 /// FE numerics as written in the scene; fem_reference resolves defaults.

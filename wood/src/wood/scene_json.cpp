@@ -430,7 +430,7 @@ PbdSection parse_pbd(const Context& ctx, const json& v, const std::string& path)
   require_object(ctx, v, path);
   reject_unknown_keys(ctx, v, path,
                       {"preset", "spacing_m", "dt_s", "substeps", "iterations", "damping", "jitter",
-                       "rest_tolerance"});
+                       "rest_tolerance", "solver", "mode", "tolerance"});
   PbdSection p;
   if (const json* preset = find(v, "preset")) {
     p.preset = as_string(ctx, *preset, child(path, "preset"));
@@ -452,6 +452,19 @@ PbdSection parse_pbd(const Context& ctx, const json& v, const std::string& path)
   p.jitter = number(
       "jitter", [](double x) { return x >= 0 && x < 0.5; }, "in [0, 0.5)");
   p.rest_tolerance = number("rest_tolerance", is_positive, "> 0");
+  auto choice = [&](const char* key, const char* a, const char* b) -> std::optional<std::string> {
+    const json* x = find(v, key);
+    if (!x) return std::nullopt;
+    std::string value = as_string(ctx, *x, child(path, key));
+    if (value != a && value != b)
+      fail(ctx, child(path, key),
+           std::string("must be \"") + a + "\" or \"" + b + "\", got " + show(value));
+    return value;
+  };
+  p.solver = choice("solver", "global", "gauss-seidel");
+  p.mode = choice("mode", "dynamic", "static");
+  p.tolerance = number(
+      "tolerance", [](double x) { return x > 0 && x < 1; }, "in (0, 1)");
   return p;
 }
 

@@ -16,8 +16,7 @@ struct DofLayout {
   int particles = 0;
   int edges = 0;
 
-  explicit DofLayout(const Model& m)
-      : particles(m.particles.size()), edges(m.rods.edges.size()) {}
+  explicit DofLayout(const Model& m) : particles(m.particles.size()), edges(m.rods.edges.size()) {}
   int size() const { return 6 * particles + 3 * edges; }
   static int x(int i) { return 6 * i; }
   static int theta(int i) { return 6 * i + 3; }

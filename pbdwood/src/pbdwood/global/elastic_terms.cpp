@@ -231,7 +231,8 @@ void group_hessian_product(const Model& m, const GroupLinearisation& lin, int g,
     dc += t.mass[j] * dx[j];
     // vee(R^T dA - dA^T R): m r x (R^T dx) per position, 2 (m a^2 / 5) R^T dtheta = I R^T dtheta
     // per orientation (member and group frames taken as aligned in the Hessian).
-    b += t.mass[j] * t.r[j].cross(t.R.transpose() * dx[j]) + t.inertia[j] * (t.R.transpose() * dth[j]);
+    b += t.mass[j] * t.r[j].cross(t.R.transpose() * dx[j]) +
+         t.inertia[j] * (t.R.transpose() * dth[j]);
   }
   dc /= t.total_mass;
   const Vector3d dw = t.R * (t.t_inv * b);
@@ -285,8 +286,8 @@ void group_diagonal_blocks(const Model& m, const GroupLinearisation& lin, int g,
                               Kx.transpose() * S2 * Kx + Iq * Kx.transpose() * Kx;
     B.bottomRightCorner<3, 3>() = Kth.transpose() * S2 * Kth + Iq * Kth.transpose() * Kth -
                                   iq * (Kth + Kth.transpose()) + iq * I3;
-    const Matrix3d XT = WY * Kth + Kx.transpose() * S2 * Kth + Iq * Kx.transpose() * Kth -
-                        iq * Kx.transpose();
+    const Matrix3d XT =
+        WY * Kth + Kx.transpose() * S2 * Kth + Iq * Kx.transpose() * Kth - iq * Kx.transpose();
     B.topRightCorner<3, 3>() = XT;
     B.bottomLeftCorner<3, 3>() = XT.transpose();
     blocks[t.index[j]] += B;
@@ -325,8 +326,8 @@ double elastic_energy(const Model& m, bool parallel) {
 #pragma omp for schedule(static) reduction(+ : e) nowait
     for (int k = 0; k < nc; ++k) {
       const CouplingConstraint& c = rods.coupling[k];
-      const Quaterniond D = m.particles.q[c.particle] * c.rest_relative *
-                            m.rods.edges.q[c.edge].conjugate();
+      const Quaterniond D =
+          m.particles.q[c.particle] * c.rest_relative * m.rods.edges.q[c.edge].conjugate();
       e += 0.5 * twice_im(D).squaredNorm() / c.compliance;
     }
 #pragma omp for schedule(static) reduction(+ : e)
@@ -436,8 +437,7 @@ void add_elastic_diagonal_blocks(const Model& m, const GroupLinearisation& lin,
   }
   for (const CouplingConstraint& c : rods.coupling) {
     const CouplingTerm t(m, c);
-    particle_blocks[c.particle].bottomRightCorner<3, 3>() +=
-        t.Jp.transpose() * t.Jp / c.compliance;
+    particle_blocks[c.particle].bottomRightCorner<3, 3>() += t.Jp.transpose() * t.Jp / c.compliance;
     edge_blocks[c.edge] += t.Je.transpose() * t.Je / c.compliance;
   }
   for (int g = 0; g < m.groups.size(); ++g) group_diagonal_blocks(m, lin, g, particle_blocks);

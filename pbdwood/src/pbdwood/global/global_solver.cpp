@@ -28,6 +28,16 @@ GlobalSolver::GlobalSolver(Model& model, GlobalSettings settings, bool parallel)
       m_free(model),
       m_precond(settings.preconditioner, settings.block_cells) {
   m_roller_count = m_free.sliding.size();
+  // The rollers' sliding entries, handle by handle, in FreeDofs' order.
+  m_roller_range.assign(model.handles.size(), {0, 0});
+  int next = 0;
+  for (std::size_t k = 0; k < model.handles.size(); ++k) {
+    const Handle& hd = model.handles[k];
+    if (hd.kind != Handle::Kind::roller) continue;
+    m_roller_range[k].first = next;
+    for (int i : hd.particles) next += m_free.position[i] ? 1 : 0;
+    m_roller_range[k].second = next;
+  }
   m_length_scale = model.cell_size.maxCoeff() > 0 ? model.cell_size.minCoeff() : 1.0;
   m_handle_force.setZero(3, model.particles.size());
 }
@@ -53,7 +63,8 @@ double GlobalSolver::objective(double h) const {
   const double inv_h2 = h > 0 ? 1.0 / (h * h) : 0.0;
   for (int i = 0; i < p.size(); ++i) {
     if (m_free.position[i]) {
-      if (inv_h2 > 0) phi += 0.5 * inv_h2 * p.mass[i] * (p.x.col(i) - m_x_pred.col(i)).squaredNorm();
+      if (inv_h2 > 0)
+        phi += 0.5 * inv_h2 * p.mass[i] * (p.x.col(i) - m_x_pred.col(i)).squaredNorm();
       phi -= (p.force.col(i) + p.mass[i] * m_model.gravity).dot(p.x.col(i));
     }
     if (m_free.rotation[i] && inv_h2 > 0) {
@@ -106,12 +117,12 @@ void GlobalSolver::gradient(double h, Eigen::VectorXd& g) {
   // The constrained components of the residual are the supports' reactions.
   m_sliding_force.resize(m_free.sliding.size());
   for (std::size_t k = 0; k < m_free.sliding.size(); ++k)
-    m_sliding_force[k] = m_free.sliding_normal[k].dot(g.segment<3>(DofLayout::x(m_free.sliding[k])));
+    m_sliding_force[k] =
+        m_free.sliding_normal[k].dot(g.segment<3>(DofLayout::x(m_free.sliding[k])));
   m_free.project(g);
 }
 
-void GlobalSolver::hessian_product(double h, const Eigen::VectorXd& v,
-                                   Eigen::VectorXd& out) const {
+void GlobalSolver::hessian_product(double h, const Eigen::VectorXd& v, Eigen::VectorXd& out) const {
   const Particles& p = m_model.particles;
   const RodEdges& edges = m_model.rods.edges;
   out.setZero(v.size());
@@ -186,6 +197,18 @@ void GlobalSolver::add_ground_contacts() {
   }
 }
 
+Eigen::Vector3d GlobalSolver::reaction(int k) const {
+  const Handle& hd = m_model.handles[k];
+  Eigen::Vector3d r = Eigen::Vector3d::Zero();
+  if (hd.kind == Handle::Kind::roller) {
+    for (int j = m_roller_range[k].first; j < m_roller_range[k].second; ++j)
+      if (j < static_cast<int>(m_sliding_force.size())) r += m_sliding_force[j] * hd.normal;
+  } else if (hd.kinematic()) {
+    for (int i : hd.particles) r += m_handle_force.col(i);
+  }
+  return r;
+}
+
 StepStats GlobalSolver::solve(double h, double damping_rate) {
   Particles& p = m_model.particles;
   RodEdges& edges = m_model.rods.edges;
@@ -200,16 +223,14 @@ StepStats GlobalSolver::solve(double h, double damping_rate) {
   m_edge_pred.resize(edges.size());
   const double decay = dynamic ? std::exp(-damping_rate * h) : 1.0;
   for (int i = 0; i < p.size(); ++i) {
-    p.x_prev.col(i) = p.x.col(i);
-    p.q_prev[i] = p.q[i];
     if (dynamic && m_free.position[i]) p.x.col(i) += h * decay * p.v.col(i);
     if (dynamic && m_free.rotation[i]) p.q[i] = exp_rotation(h * decay * p.omega.col(i)) * p.q[i];
     m_x_pred.col(i) = p.x.col(i);
     m_q_pred[i] = p.q[i];
   }
   for (int e = 0; e < edges.size(); ++e) {
-    edges.q_prev[e] = edges.q[e];
-    if (dynamic && m_free.edge[e]) edges.q[e] = exp_rotation(h * decay * edges.omega.col(e)) * edges.q[e];
+    if (dynamic && m_free.edge[e])
+      edges.q[e] = exp_rotation(h * decay * edges.omega.col(e)) * edges.q[e];
     m_edge_pred[e] = edges.q[e];
   }
   for (std::size_t k = 0; k < m_roller_count; ++k) {
@@ -234,19 +255,22 @@ StepStats GlobalSolver::solve(double h, double damping_rate) {
     m_free.project(el);
     scale = residual_norm(f) + residual_norm(el) + residual_norm(g - el + f);
   }
+  // Below the force that strains a cell by 1e-12 the residual is round-off: a body at rest
+  // without loads (scale ~ 0) is converged there rather than iterated to no end.
+  const double floor = 1e-12 * m_model.material.elastic.E_L * m_length_scale * m_length_scale *
+                       std::sqrt(static_cast<double>(p.size()));
   double r = residual_norm(g);
   for (;;) {
     stats.relative_residual = scale > 0 ? r / scale : 0.0;
-    if (r <= m_settings.tolerance * scale || r == 0) {
+    if (r <= m_settings.tolerance * scale + floor) {
       stats.converged = true;
       break;
     }
     if (stats.newton_iterations == m_settings.max_newton_iterations) break;
     if (m_rebuild || h != m_setup_h) {
-      m_precond.setup(m_model, m_lin, dynamic ? 1.0 / (h * h) : 0.0, m_free,
-                      [&](const Eigen::VectorXd& v, Eigen::VectorXd& out) {
-                        hessian_product(h, v, out);
-                      });
+      m_precond.setup(
+          m_model, m_lin, dynamic ? 1.0 / (h * h) : 0.0, m_free,
+          [&](const Eigen::VectorXd& v, Eigen::VectorXd& out) { hessian_product(h, v, out); });
       m_rebuild = false;
       m_setup_h = h;
       m_reference_krylov = 0;
@@ -254,7 +278,7 @@ StepStats GlobalSolver::solve(double h, double damping_rate) {
     }
     // Inexact Newton: the linear solve needs only to reach the Newton tolerance (with a margin)
     // if the problem is linear, and less while the residual is far above it.
-    const double rtol = std::clamp(0.5 * m_settings.tolerance * scale / r, 1e-12, 0.1);
+    const double rtol = std::clamp(0.5 * (m_settings.tolerance * scale + floor) / r, 1e-12, 0.1);
     const int k = conjugate_gradient(h, -g, d, rtol);
     stats.krylov_iterations += k;
     if (m_reference_krylov == 0)

@@ -21,7 +21,8 @@
 // Clamped and driven particles and fixed rod frames are not unknowns; rollers and ground
 // contacts constrain the normal component of a particle (FreeDofs). The residual is measured as
 // |g| with rotational components divided by the lattice spacing (force units throughout), relative
-// to the step's force scale |f| + |U'(x~)| + |M (x~ - x_n)| / h^2 (all on the free DoFs).
+// to the step's force scale |f| + |U'(x~)| + |M (x~ - x_n)| / h^2 (all on the free DoFs), with
+// an absolute floor at round-off (the force that strains a cell by 1e-12).
 #include <Eigen/Core>
 #include <memory>
 #include <vector>
@@ -47,7 +48,7 @@ struct GlobalSettings {
 
 struct StepStats {
   int newton_iterations = 0;
-  int krylov_iterations = 0;   ///< summed over the step's Newton iterations
+  int krylov_iterations = 0;     ///< summed over the step's Newton iterations
   double relative_residual = 0;  ///< at the end of the step
   bool converged = false;
   bool preconditioner_rebuilt = false;
@@ -61,9 +62,13 @@ class GlobalSolver {
   /// state, with x~ predicted from the current velocities damped by exp(-damping_rate h) and the
   /// external forces in particles.force plus gravity. On return the model holds x_{n+1}; the
   /// caller updates the velocities. Kinematic particles must already be at their end-of-step
-  /// positions.
+  /// positions, and x_prev, q_prev (particles and edges) hold the step's start.
   StepStats solve(double h, double damping_rate);
 
+  /// The force handle k (a clamp, driven load or roller) exerts on the body at the last solution
+  /// [N]: for kinematic particles dU/dx summed over them, for a roller the constrained normal
+  /// components of the residual. Zero for force loads (their force is the load).
+  Eigen::Vector3d reaction(int k) const;
   /// dU/dx of particle i at the last solution (the force a kinematic particle's handle exerts on
   /// the body is the sum over its particles) [N], 3xN.
   const Eigen::Matrix3Xd& elastic_force_on_handles() const { return m_handle_force; }
@@ -90,6 +95,7 @@ class GlobalSolver {
   DofLayout m_dofs;
   FreeDofs m_free;
   std::size_t m_roller_count = 0;  ///< the first entries of m_free.sliding are the rollers'
+  std::vector<std::pair<int, int>> m_roller_range;  ///< per handle: its rollers' sliding entries
   GroupLinearisation m_lin;
   Preconditioner m_precond;
   bool m_rebuild = true;

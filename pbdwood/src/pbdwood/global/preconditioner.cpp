@@ -26,9 +26,9 @@ namespace {
 Matrix6d particle_projection(const FreeDofs& free, int i, const Eigen::Vector3d* normal) {
   Matrix6d P = Matrix6d::Zero();
   if (free.position[i])
-    P.topLeftCorner<3, 3>() = normal ? Eigen::Matrix3d(Eigen::Matrix3d::Identity() -
-                                                       (*normal) * normal->transpose())
-                                     : Eigen::Matrix3d::Identity();
+    P.topLeftCorner<3, 3>() =
+        normal ? Eigen::Matrix3d(Eigen::Matrix3d::Identity() - (*normal) * normal->transpose())
+               : Eigen::Matrix3d::Identity();
   if (free.rotation[i]) P.bottomRightCorner<3, 3>().setIdentity();
   return P;
 }
@@ -75,8 +75,7 @@ void Preconditioner::setup(const Model& m, const GroupLinearisation& lin, double
   if (m_kind == Kind::two_level) setup_coarse(m, free, H);
 }
 
-void Preconditioner::setup_coarse(const Model& m, const FreeDofs& free,
-                                  const HessianOperator& H) {
+void Preconditioner::setup_coarse(const Model& m, const FreeDofs& free, const HessianOperator& H) {
   const Particles& p = m.particles;
   const RodSet& rods = m.rods;
   const DofLayout dofs(m);
@@ -103,7 +102,8 @@ void Preconditioner::setup_coarse(const Model& m, const FreeDofs& free,
   }
   const int nb = static_cast<int>(block_coord.size());
   std::vector<int> edge_block(ne, -1);
-  for (const StretchShearConstraint& s : rods.stretch_shear) edge_block[s.edge] = particle_block[s.p0];
+  for (const StretchShearConstraint& s : rods.stretch_shear)
+    edge_block[s.edge] = particle_block[s.p0];
 
   // How far (in blocks, per axis) a term reaches: the colours of the probing must be further apart.
   Eigen::Vector3i reach = Eigen::Vector3i::Zero();
@@ -152,7 +152,8 @@ void Preconditioner::setup_coarse(const Model& m, const FreeDofs& free,
       const Eigen::Vector3d y = p.x.col(i) - centroid[b];
       rows.leftCols<3>().setIdentity();
       rows.rightCols<3>() << 0, y.z(), -y.y(), -y.z(), 0, y.x(), y.y(), -y.x(), 0;
-      if (normal[i]) rows = (Eigen::Matrix3d::Identity() - (*normal[i]) * normal[i]->transpose()) * rows;
+      if (normal[i])
+        rows = (Eigen::Matrix3d::Identity() - (*normal[i]) * normal[i]->transpose()) * rows;
       for (int r = 0; r < 3; ++r)
         for (int c = 0; c < 6; ++c)
           if (rows(r, c) != 0) t.emplace_back(DofLayout::x(i) + r, 6 * b + c, rows(r, c));

@@ -53,6 +53,16 @@ void Hdf5Series::add(double time, double kinetic, double elastic, double externa
   }
 }
 
+void Hdf5Series::set_convergence(const std::vector<int>& newton, const std::vector<int>& krylov,
+                                 const std::vector<double>& residual) {
+  m_newton.assign(1, 0.0);
+  m_krylov.assign(1, 0.0);
+  m_residual.assign(1, 0.0);
+  m_newton.insert(m_newton.end(), newton.begin(), newton.end());
+  m_krylov.insert(m_krylov.end(), krylov.begin(), krylov.end());
+  m_residual.insert(m_residual.end(), residual.begin(), residual.end());
+}
+
 void Hdf5Series::write(const std::filesystem::path& file) const {
   hid_t f = H5Fcreate(file.string().c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
   if (f < 0) throw std::runtime_error(file.string() + ": HDF5 cannot create the file");
@@ -69,6 +79,13 @@ void Hdf5Series::write(const std::filesystem::path& file) const {
       H5Gclose(g);
     }
     H5Gclose(handles);
+    if (!m_newton.empty()) {
+      hid_t g = H5Gcreate2(f, "solver", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+      write_dataset(g, "newton_iterations", m_newton, 1, "1", file);
+      write_dataset(g, "krylov_iterations", m_krylov, 1, "1", file);
+      write_dataset(g, "relative_residual", m_residual, 1, "1", file);
+      H5Gclose(g);
+    }
   } catch (...) {
     H5Fclose(f);
     throw;

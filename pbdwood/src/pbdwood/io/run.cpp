@@ -82,6 +82,10 @@ int run_scene(const RunOptions& options) {
                      solver.time(), scene.end_time_s, 100 * frac, wall, wall * (1 - frac) / frac);
       }
     }
+    const ConvergenceLog& conv = solver.convergence();
+    if (numerics.global())
+      series.set_convergence(conv.newton_iterations, conv.krylov_iterations,
+                             conv.relative_residual);
     pvd.write(out.staging() / "series.pvd");
     series.write(out.staging() / "series.h5");
 
@@ -116,20 +120,45 @@ int run_scene(const RunOptions& options) {
                               {"external_work_J", e.external_work},
                               {"numerics",
                                {{"preset", numerics.preset},
+                                {"solver", numerics.method_name()},
+                                {"mode", numerics.mode_name()},
                                 {"spacing_m", numerics.spacing_m},
                                 {"dt_s", numerics.dt_s},
                                 {"substeps", numerics.substeps},
                                 {"iterations", numerics.iterations},
                                 {"damping", numerics.damping},
-                                {"rest_tolerance", numerics.rest_tolerance}}},
+                                {"rest_tolerance", numerics.rest_tolerance},
+                                {"tolerance", numerics.tolerance}}},
                               {"loads", loads},
                               {"supports", supports}};
+    if (numerics.global()) {
+      // Mean and worst per step, and the steps that stopped short of the tolerance.
+      const double steps = std::max<double>(1, static_cast<double>(conv.steps));
+      long newton = 0, krylov = 0;
+      for (int k : conv.newton_iterations) newton += k;
+      for (int k : conv.krylov_iterations) krylov += k;
+      summary["convergence"] = {
+          {"steps", conv.steps},
+          {"newton_iterations_per_step", newton / steps},
+          {"krylov_iterations_per_step", krylov / steps},
+          {"krylov_iterations_per_newton", newton > 0 ? static_cast<double>(krylov) / newton : 0.0},
+          {"worst_newton_iterations", conv.worst_newton},
+          {"worst_krylov_iterations", conv.worst_krylov},
+          {"worst_relative_residual", conv.worst_residual},
+          {"unconverged_steps", conv.unconverged_steps},
+          {"preconditioner_setups", conv.preconditioner_setups}};
+    }
     {
       std::ofstream s(out.staging() / "summary.json");
       s << summary.dump(2) << "\n";
       if (!s) throw std::runtime_error((options.out / "summary.json").string() + ": cannot write");
     }
     out.commit();
+    if (numerics.global() && conv.unconverged_steps > 0)
+      std::fprintf(stderr,
+                   "pbdwood: warning: %ld of %ld steps stopped short of the tolerance %.1e "
+                   "(worst relative residual %.2e); summary.json \"convergence\" has the figures\n",
+                   conv.unconverged_steps, conv.steps, numerics.tolerance, conv.worst_residual);
     if (options.progress)
       std::fprintf(stderr, "pbdwood: %s done in %.1f s, %ld steps, at rest: %s, output in %s\n",
                    scene.name.c_str(), wall, solver.frame(), solver.at_rest() ? "yes" : "no",

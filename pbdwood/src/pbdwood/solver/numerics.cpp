@@ -12,30 +12,54 @@ double Numerics::damping_rate() const {
 Numerics resolve_numerics(const wood::Scene& scene) {
   Numerics n;
   const wood::PbdSection pbd = scene.pbd.value_or(wood::PbdSection{});
+  if (pbd.solver && *pbd.solver == "gauss-seidel") n.method = Numerics::Method::gauss_seidel;
+  if (pbd.mode && *pbd.mode == "static") {
+    if (!n.global())
+      throw wood::SceneError(scene.file.string() +
+                             ": pbd.mode: \"static\" needs the global solver (pbd.solver "
+                             "\"global\"); Gauss-Seidel substeps only step in time");
+    n.mode = Numerics::Mode::statics;
+  }
   if (pbd.preset) {
     n.preset = *pbd.preset;
-    if (n.preset == "interactive") {
+    if (n.preset != "interactive" && n.preset != "reference")
+      throw wood::SceneError(scene.file.string() + ": pbd.preset: unknown preset '" + n.preset +
+                             "' (known: interactive, reference)");
+    const bool interactive = n.preset == "interactive";
+    if (n.global()) {
+      // Implicit steps are stable for any h, so a preset picks h for the motion it must resolve
+      // and the tolerance for the accuracy it must reach (README "Numerics presets").
+      //  - interactive: one step per 60 Hz frame;
+      //  - reference: 0.1 ms steps, converged in h for the first bending modes of the example
+      //    beams (periods of a few ms), tolerance 1e-6.
+      if (interactive) {
+        n.dt_s = 1.0 / 60.0;
+        n.substeps = 1;
+        n.damping = 0.05;
+        n.tolerance = 1e-4;
+      } else {
+        n.dt_s = 1e-3;
+        n.substeps = 10;
+        n.damping = 0.2;
+        n.tolerance = 1e-6;
+      }
+    } else if (interactive) {
       // 60 frames per second with 0.28 ms substeps: the largest substep found stable under a
       // sudden load on the example beam (0.56 ms blows up), one iteration (two gain energy at
-      // large substeps; README "Stability"). Real time for about 130 particles with today's
-      // kernels, and far softer than converged: README "Numerics presets" gives the figures.
+      // large substeps). Far softer than converged: README "Numerics presets" gives the figures.
       n.dt_s = 1.0 / 60.0;
       n.substeps = 60;
       n.iterations = 1;
       n.damping = 0.05;
-    } else if (n.preset == "reference") {
-      // Converged: 3.3 us substeps keep every shape-matching axis in XPBD's compliant regime
-      // (kappa h^2 < 0.06 for spruce at 1 cm) and rods are solved directly; two iterations bring
-      // the static deflection within 1% of four (README "Numerics presets"). The strong damping
-      // (zeta ~ 0.1 on the first bending mode of the example) only shortens settling; statics do
-      // not depend on it.
+    } else {
+      // 3.3 us substeps keep every shape-matching axis in XPBD's compliant regime (kappa h^2 <
+      // 0.06 for spruce at 1 cm) and rods are solved directly; two iterations bring the static
+      // deflection within 1% of four. The strong damping (zeta ~ 0.1 on the first bending mode
+      // of the example) only shortens settling; statics do not depend on it.
       n.dt_s = 1e-3;
       n.substeps = 300;
       n.iterations = 2;
       n.damping = 0.2;
-    } else {
-      throw wood::SceneError(scene.file.string() + ": pbd.preset: unknown preset '" + n.preset +
-                             "' (known: interactive, reference)");
     }
   }
   if (pbd.spacing_m) n.spacing_m = *pbd.spacing_m;
@@ -45,6 +69,7 @@ Numerics resolve_numerics(const wood::Scene& scene) {
   if (pbd.damping) n.damping = *pbd.damping;
   if (pbd.jitter) n.jitter = *pbd.jitter;
   if (pbd.rest_tolerance) n.rest_tolerance = *pbd.rest_tolerance;
+  if (pbd.tolerance) n.tolerance = *pbd.tolerance;
   return n;
 }
 

@@ -8,11 +8,22 @@ namespace pbdwood {
 
 struct Numerics {
   std::string preset = "custom";
+  /// How a step is solved: the global solver (global/global_solver.hpp: Newton on implicit
+  /// Euler's minimisation, preconditioned CG) or Gauss-Seidel XPBD substeps (the kernels of
+  /// constraints/, `iterations` sweeps per substep).
+  enum class Method { global, gauss_seidel };
+  Method method = Method::global;
+  /// dynamic: implicit (global) or XPBD (Gauss-Seidel) time steps; statics: each frame is one
+  /// load step, the equilibrium under that time's loads (global solver only).
+  enum class Mode { dynamic, statics };
+  Mode mode = Mode::dynamic;
+  double tolerance = 1e-6;  ///< global solver: relative force residual of a converged step
   double spacing_m = 0.01;  ///< lattice spacing [m]
   double dt_s = 1e-3;       ///< frame step; output and damping are defined per frame [s]
-  int substeps =
-      10;  ///< substeps per frame (Macklin et al. 2019, "Small steps in physics simulation")
-  int iterations = 2;  ///< solver iterations per substep
+  /// Steps per frame: implicit steps (global), XPBD substeps (Gauss-Seidel; Macklin et al. 2019,
+  /// "Small steps in physics simulation").
+  int substeps = 10;
+  int iterations = 2;  ///< Gauss-Seidel sweeps per substep
   double damping =
       0.0;  ///< fraction of velocity removed per millisecond (mass-proportional damping)
   double jitter = 0.0;           ///< lattice jitter, fraction of spacing
@@ -23,6 +34,9 @@ struct Numerics {
   RodSolver rod_solver = RodSolver::direct;
 
   double substep_s() const { return dt_s / substeps; }
+  bool global() const { return method == Method::global; }
+  const char* method_name() const { return global() ? "global" : "gauss-seidel"; }
+  const char* mode_name() const { return mode == Mode::statics ? "static" : "dynamic"; }
   /// Mass-proportional (Rayleigh alpha) damping rate c [1/s] with exp(-c * 1 ms) = 1 - damping:
   /// a physical rate, the same whatever dt_s and substeps a preset picks.
   double damping_rate() const;

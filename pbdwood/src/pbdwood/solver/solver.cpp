@@ -32,18 +32,113 @@ Solver::Solver(Model& model, Numerics numerics)
   for (std::size_t k = 0; k < m_model.handles.size(); ++k)
     if (m_model.handles[k].kind == Handle::Kind::displacement)
       for (int g : m_handle_constraints[k].groups) m_read_every_substep[g] = 1;
+  if (m_numerics.global()) {
+    GlobalSettings settings;
+    settings.tolerance = m_numerics.tolerance;
+    m_global = std::make_unique<GlobalSolver>(m_model, settings, m_parallel);
+  }
   const Energies e = energies();
   m_energy_bound = e.kinetic + e.elastic;
 }
 
 void Solver::step() {
   const double h = m_numerics.substep_s();
-  for (int s = 0; s < m_numerics.substeps; ++s) advance(h, s + 1 == m_numerics.substeps);
+  if (m_global) {
+    m_convergence.newton_iterations.push_back(0);
+    m_convergence.krylov_iterations.push_back(0);
+    m_convergence.relative_residual.push_back(0);
+  }
+  if (m_global && m_numerics.mode == Numerics::Mode::statics) {
+    m_time = (m_frame + 1) * m_numerics.dt_s;
+    advance_global(0);
+  } else {
+    for (int s = 0; s < m_numerics.substeps; ++s) {
+      if (m_global)
+        advance_global(h);
+      else
+        advance(h, s + 1 == m_numerics.substeps);
+    }
+  }
   ++m_frame;
   check_state();
 }
 
-void Solver::substep(double h) { advance(h, true); }
+void Solver::substep(double h) {
+  if (m_global)
+    advance_global(h);
+  else
+    advance(h, true);
+}
+
+void Solver::drive_handles(double t) {
+  Particles& p = m_model.particles;
+  for (const Handle& hd : m_model.handles) {
+    if (hd.kind != Handle::Kind::displacement) continue;
+    const Eigen::Vector3d u = hd.ramp_factor(t) * hd.value;
+    for (int i : hd.particles) p.x.col(i) = p.rest_x.col(i) + u;
+  }
+}
+
+void Solver::advance_global(double h) {
+  Particles& p = m_model.particles;
+  const bool statics = h <= 0;
+  const double t_end = statics ? m_time : m_time + h;
+  if (statics && m_static_force.cols() != p.size()) m_static_force.setZero(3, p.size());
+  apply_handles(t_end);
+  // The step starts from x_prev (velocities and work are taken from it); kinematic particles
+  // then move to their end-of-step positions before the solve.
+  p.x_prev = p.x;
+  p.q_prev = p.q;
+  m_model.rods.edges.q_prev = m_model.rods.edges.q;
+  drive_handles(t_end);
+  record(m_global->solve(statics ? 0.0 : h, m_numerics.damping_rate()));
+  if (!statics) {
+    update_velocities(h);
+    m_time = t_end;
+    ++m_substep;
+    return;
+  }
+  // A load step: the body is at rest; the loads' work is integrated by the trapezoid rule over
+  // the step's displacement (exact for loads proportional to the time's ramp in a linear body).
+  double work = 0;
+  for (int i = 0; i < p.size(); ++i) {
+    const Eigen::Vector3d dx = p.x.col(i) - p.x_prev.col(i);
+    if (p.inv_mass[i] > 0)
+      work +=
+          (0.5 * (p.force.col(i) + m_static_force.col(i)) + p.mass[i] * m_model.gravity).dot(dx);
+  }
+  for (int k = 0; k < static_cast<int>(m_model.handles.size()); ++k) {
+    const Handle& hd = m_model.handles[k];
+    if (hd.kind != Handle::Kind::displacement) continue;
+    Eigen::Vector3d du = Eigen::Vector3d::Zero();
+    for (int i : hd.particles) du += p.x.col(i) - p.x_prev.col(i);
+    work += handle_state(k).reaction.dot(du / static_cast<double>(hd.particles.size()));
+  }
+  m_external_work += work;
+  m_static_force = p.force;
+  p.v.setZero();
+  p.omega.setZero();
+  m_model.rods.edges.omega.setZero();
+  ++m_substep;
+}
+
+void Solver::record(const StepStats& s) {
+  ConvergenceLog& c = m_convergence;
+  if (c.newton_iterations.empty()) {  // a substep called on its own, outside step()
+    c.newton_iterations.push_back(0);
+    c.krylov_iterations.push_back(0);
+    c.relative_residual.push_back(0);
+  }
+  c.newton_iterations.back() += s.newton_iterations;
+  c.krylov_iterations.back() += s.krylov_iterations;
+  c.relative_residual.back() = std::max(c.relative_residual.back(), s.relative_residual);
+  c.worst_newton = std::max(c.worst_newton, s.newton_iterations);
+  c.worst_krylov = std::max(c.worst_krylov, s.krylov_iterations);
+  c.worst_residual = std::max(c.worst_residual, s.relative_residual);
+  ++c.steps;
+  if (!s.converged) ++c.unconverged_steps;
+  if (s.preconditioner_rebuilt) ++c.preconditioner_setups;
+}
 
 void Solver::advance(double h, bool keep_multipliers) {
   const double t_end = m_time + h;
@@ -355,6 +450,8 @@ HandleState Solver::handle_state(int k) const {
   s.displacement /= static_cast<double>(hd.particles.size());
   if (hd.kind == Handle::Kind::force) {
     s.reaction = hd.ramp_factor(m_time) * hd.value;
+  } else if (m_global) {
+    s.reaction = m_global->reaction(k);
   } else if (hd.kind == Handle::Kind::roller) {
     const double h = m_numerics.substep_s();
     s.reaction = (m_roller_impulse[k] / (h * h)) * hd.normal;

@@ -4,11 +4,13 @@
 // Gauss-Seidel iterations (colour by colour, each colour in parallel), then update velocities
 // from the positional change (Müller et al. 2007; Macklin et al. 2016 XPBD; Macklin et al. 2019
 // "Small steps in physics simulation").
+#include <memory>
 #include <stdexcept>
 #include <string>
 #include <vector>
 
 #include "pbdwood/constraints/rod_direct_solver.hpp"
+#include "pbdwood/global/global_solver.hpp"
 #include "pbdwood/model/model.hpp"
 #include "pbdwood/solver/numerics.hpp"
 
@@ -37,6 +39,17 @@ struct HandleConstraints {
   std::vector<int> particles;      ///< the handle's particles, sorted
   std::vector<int> stretch_shear;  ///< stretch-shear constraints with an end among them
   std::vector<int> groups;         ///< shape-matching groups with a member among them
+};
+
+/// How converged the global solver's steps were, per frame (summed over the frame's steps; the
+/// residual is the frame's worst), and over the run.
+struct ConvergenceLog {
+  std::vector<int> newton_iterations, krylov_iterations;
+  std::vector<double> relative_residual;
+  int worst_newton = 0, worst_krylov = 0;  ///< of one step
+  double worst_residual = 0;
+  long steps = 0, unconverged_steps = 0;
+  long preconditioner_setups = 0;
 };
 
 /// Finds the constraints acting on the particles of `handle` (one pass over the model).
@@ -70,9 +83,18 @@ class Solver {
   HandleState handle_state(int k) const;
   /// Kinetic energy below rest_tolerance times the elastic energy (or both ~ 0).
   bool at_rest() const;
+  /// The global solver's convergence record (empty for Gauss-Seidel).
+  const ConvergenceLog& convergence() const { return m_convergence; }
+  /// The global solver, or nullptr for Gauss-Seidel.
+  const GlobalSolver* global_solver() const { return m_global.get(); }
 
  private:
   void apply_handles(double t_end);
+  /// Puts the driven handles' particles at their prescribed positions at time t.
+  void drive_handles(double t);
+  /// One implicit step of length h with the global solver (h = 0: the equilibrium at m_time).
+  void advance_global(double h);
+  void record(const StepStats& s);
   void predict(double h);
   /// One substep of length h; keep_multipliers: every group multiplier is written (else only
   /// those that update_velocities reads; the others are stale until the next such substep).
@@ -106,6 +128,9 @@ class Solver {
   std::vector<double> m_roller_impulse;
   bool m_has_rollers = false;
   Eigen::VectorXd m_edge_boost;  ///< stabilise_edges() scratch, one per rod edge (no allocation)
+  std::unique_ptr<GlobalSolver> m_global;
+  ConvergenceLog m_convergence;
+  Eigen::Matrix3Xd m_static_force;  ///< loads of the last load step (static work, trapezoid rule)
 };
 
 /// Per-particle constraint forces (3xN) implied by the last substep's multipliers,
