@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "cantilever_fixture.hpp"
 #include "pbdwood/build/lattice_builder.hpp"
 #include "pbdwood/solver/solver.hpp"
 #include "wood/beam_theory.hpp"
@@ -15,41 +16,12 @@
 namespace pbdwood {
 namespace {
 
+using test::Beam;
+using test::scene;
+using test::timoshenko;
+
 /// Measured softness of the interactive preset at 1 cm (README, "Numerics presets"), with margin.
 constexpr double kInteractiveSoftnessBound = 20.0;
-
-struct Beam {
-  double length = 0.5, depth = 0.05, width = 0.05;  // [m], load along -z (the T direction)
-  double force = 50;                                // [N]
-  double clamp = 0.01, load = 0.01;                 // thickness of the clamp and load regions [m]
-  double ramp = 0.02;                               // load ramp [s]
-};
-
-/// The example scene with the given beam and numerics (ramp 0.02 s, then settling).
-wood::Scene scene(const Beam& b, const std::string& pbd, double end_time) {
-  std::ostringstream s;
-  s << R"({"name": "cantilever", "geometry": {"type": "box", "size": [)" << b.length << ", "
-    << b.width << ", " << b.depth
-    << R"(]}, "fibers": {"type": "uniform", "L": [1, 0, 0], "R": [0, 1, 0]},
-      "material": {"preset": "sitka-spruce"},
-      "supports": [{"name": "root", "type": "clamp", "box": [[-1, -1, -1], [)"
-    << b.clamp << R"(, 1, 1]]}],
-      "loads": [{"name": "tip", "type": "force", "box": [[)"
-    << b.length - b.load << R"(, -1, -1], [2, 1, 1]], "value": [0, 0, )" << -b.force
-    << R"(], "ramp_s": )" << b.ramp << R"(}], "end_time_s": )" << end_time << R"(, "pbd": )" << pbd
-    << "}";
-  return wood::parse_scene(s.str(), "cantilever.json");
-}
-
-/// Timoshenko deflection of the continuum problem the scene states: the material in the clamp
-/// box is held, the load is spread over the material in the load box (mean over it), E_L and
-/// G_LT (load along T), shear factor 5/6 (wood/beam_theory.hpp).
-double timoshenko(const Beam& b) {
-  const wood::Material m = wood::material_preset("sitka-spruce");
-  return wood::timoshenko_distributed_load_deflection(b.force, b.clamp, b.length - b.load, b.length,
-                                                      m.elastic.E_L, m.elastic.G_LT,
-                                                      {b.width, b.depth});
-}
 
 struct Result {
   double deflection = 0;  ///< mean tip-region displacement along -z [m]
@@ -83,12 +55,12 @@ void report(const char* what, const Beam& b, const Result& r) {
 
 /// The reference run is shared by the tests that need it (it takes a minute or two).
 const Result& reference_run() {
-  static const Result r =
-      simulate(scene(Beam{}, R"({"preset": "reference", "spacing_m": 0.01})", 0.08));
+  static const Result r = simulate(scene(
+      Beam{}, R"({"solver": "gauss-seidel", "preset": "reference", "spacing_m": 0.01})", 0.08));
   return r;
 }
 
-TEST(Cantilever, ReferencePresetMatchesTimoshenko) {
+TEST(GaussSeidelCantilever, ReferencePresetMatchesTimoshenko) {
   const Beam b;
   const Result& r = reference_run();
   report("reference", b, r);
@@ -99,18 +71,20 @@ TEST(Cantilever, ReferencePresetMatchesTimoshenko) {
   EXPECT_NEAR(r.reaction, b.force, 1e-3 * b.force);
 }
 
-TEST(Cantilever, ReferencePresetIsConvergedInIterations) {
+TEST(GaussSeidelCantilever, ReferencePresetIsConvergedInIterations) {
   const Beam b;
   const Result& once = reference_run();
-  const Result twice = simulate(scene(b, R"({"preset": "reference", "spacing_m": 0.01})", 0.08), 2);
+  const Result twice = simulate(
+      scene(b, R"({"solver": "gauss-seidel", "preset": "reference", "spacing_m": 0.01})", 0.08), 2);
   report("reference, iterations x2", b, twice);
   // Issue 2: doubling the iterations changes the static deflection by less than 1%.
   EXPECT_NEAR(twice.deflection, once.deflection, 0.01 * once.deflection);
 }
 
-TEST(Cantilever, InteractivePresetErrorIsBounded) {
+TEST(GaussSeidelCantilever, InteractivePresetErrorIsBounded) {
   const Beam b;
-  const Result r = simulate(scene(b, R"({"preset": "interactive", "spacing_m": 0.01})", 0.5));
+  const Result r = simulate(
+      scene(b, R"({"solver": "gauss-seidel", "preset": "interactive", "spacing_m": 0.01})", 0.5));
   report("interactive", b, r);
   // The interactive preset trades accuracy for speed; its measured error (README, "Numerics
   // presets") is held here so that a regression shows: stiffer than beam theory never, softer by
@@ -119,12 +93,13 @@ TEST(Cantilever, InteractivePresetErrorIsBounded) {
   EXPECT_LT(r.deflection, kInteractiveSoftnessBound * timoshenko(b));
 }
 
-TEST(Cantilever, InteractivePresetSurvivesASuddenLoad) {
+TEST(GaussSeidelCantilever, InteractivePresetSurvivesASuddenLoad) {
   // The full load in the first substep: the interactive preset's substep was chosen as the
   // largest stable one under this (0.56 ms blows up in the first frame, README "Stability").
   Beam b;
   b.ramp = 0;
-  const wood::Scene s = scene(b, R"({"preset": "interactive", "spacing_m": 0.01})", 0.3);
+  const wood::Scene s =
+      scene(b, R"({"solver": "gauss-seidel", "preset": "interactive", "spacing_m": 0.01})", 0.3);
   Result r;
   EXPECT_NO_THROW(r = simulate(s));
   EXPECT_TRUE(r.at_rest);
@@ -135,7 +110,7 @@ TEST(Cantilever, InteractivePresetSurvivesASuddenLoad) {
 
 std::string reference_numerics(double spacing, int substeps = 0) {
   std::ostringstream o;
-  o << R"({"preset": "reference", "spacing_m": )" << spacing;
+  o << R"({"solver": "gauss-seidel", "preset": "reference", "spacing_m": )" << spacing;
   if (substeps > 0) o << R"(, "substeps": )" << substeps;
   o << "}";
   return o.str();
@@ -144,7 +119,7 @@ std::string reference_numerics(double spacing, int substeps = 0) {
 /// |a - b| / b
 double relative_change(double a, double b) { return std::abs(a - b) / std::abs(b); }
 
-TEST(CantileverSweep, SelfConvergesInSpacing) {
+TEST(GaussSeidelCantileverSweep, SelfConvergesInSpacing) {
   // 0.48 x 0.06 x 0.06 m: spacings 0.02, 0.015, 0.01, 0.0075 m tile it exactly (3 to 8 particles
   // through the depth), and clamp x <= 0.03, load x >= 0.45 are whole particle layers at each
   // spacing, so every run states the same continuum problem and only the discretisation changes.
@@ -171,7 +146,7 @@ TEST(CantileverSweep, SelfConvergesInSpacing) {
   EXPECT_NEAR(w.back(), timoshenko(b), 0.15 * timoshenko(b));
 }
 
-TEST(CantileverSweep, SelfConvergesInTheSubstep) {
+TEST(GaussSeidelCantileverSweep, SelfConvergesInTheSubstep) {
   // The example beam at 1 cm, the reference preset's 2 iterations, substeps of 1/75 to 1/600 ms:
   // the XPBD answer converges to the spacing's static answer as the substep shrinks.
   const Beam b;
@@ -190,7 +165,7 @@ TEST(CantileverSweep, SelfConvergesInTheSubstep) {
   EXPECT_LT(relative_change(w[3], w[2]), 0.01);
 }
 
-TEST(CantileverSweep, ScalesWithLengthAndDepthAsBeamTheory) {
+TEST(GaussSeidelCantileverSweep, ScalesWithLengthAndDepthAsBeamTheory) {
   // Beam theory's dependence on the lever arm m (m^3 bending plus m shear) and on the depth
   // (h^-3 bending plus h^-1 shear): the measured deflections must follow the exponents
   // d ln w / d ln m and d ln w / d ln h of the Timoshenko formula between neighbouring beams.

@@ -36,8 +36,9 @@ wood::Scene scene(const std::string& pbd) {
   return wood::parse_scene(s.str(), "three-point.json");
 }
 
-TEST(ThreePointBending, ReferencePresetMatchesTimoshenkoAndBalancesTheLoad) {
-  const wood::Scene s = scene(R"({"preset": "reference", "spacing_m": 0.01})");
+TEST(GaussSeidelThreePointBending, ReferencePresetMatchesTimoshenkoAndBalancesTheLoad) {
+  const wood::Scene s =
+      scene(R"({"solver": "gauss-seidel", "preset": "reference", "spacing_m": 0.01})");
   const Numerics n = resolve_numerics(s);
   Model m = build_lattice_model(s, n);
   Solver solver(m, n);

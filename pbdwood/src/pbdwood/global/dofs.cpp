@@ -40,6 +40,17 @@ void FreeDofs::project(Eigen::VectorXd& v) const {
   }
 }
 
+std::vector<Eigen::Matrix3d> FreeDofs::position_projections() const {
+  std::vector<Eigen::Matrix3d> P(position.size(), Eigen::Matrix3d::Identity());
+  for (std::size_t i = 0; i < position.size(); ++i)
+    if (!position[i]) P[i].setZero();
+  for (std::size_t k = 0; k < sliding.size(); ++k)
+    P[sliding[k]] =
+        (Eigen::Matrix3d::Identity() - sliding_normal[k] * sliding_normal[k].transpose()) *
+        P[sliding[k]];
+  return P;
+}
+
 Eigen::Quaterniond exp_rotation(const Eigen::Vector3d& theta) {
   const double angle = theta.norm();
   if (angle < 1e-12) {

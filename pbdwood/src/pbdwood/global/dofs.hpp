@@ -38,6 +38,10 @@ struct FreeDofs {
   /// From the model's inverse masses and fixed frames, plus the roller supports' particles.
   explicit FreeDofs(const Model& m);
   void project(Eigen::VectorXd& v) const;
+  /// Per particle, the 3x3 projection that project() applies to its position: 0 if fixed, the
+  /// product of (1 - n n^T) over its sliding normals (orthogonal ones, as supports have, give the
+  /// projection onto their common tangent space), else 1.
+  std::vector<Eigen::Matrix3d> position_projections() const;
 };
 
 /// Moves the model by the increment d (layout above): x += d_x, q <- exp(d_theta) q with the

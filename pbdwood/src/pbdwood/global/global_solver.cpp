@@ -256,13 +256,15 @@ StepStats GlobalSolver::solve(double h, double damping_rate) {
     scale = residual_norm(f) + residual_norm(el) + residual_norm(g - el + f);
   }
   // Below the force that strains a cell by 1e-12 the residual is round-off: a body at rest
-  // without loads (scale ~ 0) is converged there rather than iterated to no end.
+  // without loads (scale ~ 0) is converged there rather than iterated to no end. The scale is
+  // raised to keep tolerance x scale above that floor.
   const double floor = 1e-12 * m_model.material.elastic.E_L * m_length_scale * m_length_scale *
                        std::sqrt(static_cast<double>(p.size()));
+  scale = std::max(scale, floor / m_settings.tolerance);
   double r = residual_norm(g);
   for (;;) {
-    stats.relative_residual = scale > 0 ? r / scale : 0.0;
-    if (r <= m_settings.tolerance * scale + floor) {
+    stats.relative_residual = r / scale;
+    if (r <= m_settings.tolerance * scale) {
       stats.converged = true;
       break;
     }
@@ -278,7 +280,7 @@ StepStats GlobalSolver::solve(double h, double damping_rate) {
     }
     // Inexact Newton: the linear solve needs only to reach the Newton tolerance (with a margin)
     // if the problem is linear, and less while the residual is far above it.
-    const double rtol = std::clamp(0.5 * (m_settings.tolerance * scale + floor) / r, 1e-12, 0.1);
+    const double rtol = std::clamp(0.5 * m_settings.tolerance * scale / r, 1e-12, 0.1);
     const int k = conjugate_gradient(h, -g, d, rtol);
     stats.krylov_iterations += k;
     if (m_reference_krylov == 0)

@@ -22,13 +22,10 @@ Preconditioner& Preconditioner::operator=(Preconditioner&&) noexcept = default;
 
 namespace {
 
-/// The orthogonal projection onto a particle's free (x, theta) directions, 6x6.
-Matrix6d particle_projection(const FreeDofs& free, int i, const Eigen::Vector3d* normal) {
+/// The projection onto a particle's free (x, theta) directions, 6x6.
+Matrix6d particle_projection(const FreeDofs& free, int i, const Eigen::Matrix3d& position) {
   Matrix6d P = Matrix6d::Zero();
-  if (free.position[i])
-    P.topLeftCorner<3, 3>() =
-        normal ? Eigen::Matrix3d(Eigen::Matrix3d::Identity() - (*normal) * normal->transpose())
-               : Eigen::Matrix3d::Identity();
+  P.topLeftCorner<3, 3>() = position;
   if (free.rotation[i]) P.bottomRightCorner<3, 3>().setIdentity();
   return P;
 }
@@ -52,15 +49,13 @@ void Preconditioner::setup(const Model& m, const GroupLinearisation& lin, double
   std::vector<Matrix6d> blocks(p.size(), Matrix6d::Zero());
   std::vector<Eigen::Matrix3d> edge_blocks(edges.size(), Eigen::Matrix3d::Zero());
   add_elastic_diagonal_blocks(m, lin, blocks, edge_blocks);
-  std::vector<const Eigen::Vector3d*> normal(p.size(), nullptr);
-  for (std::size_t k = 0; k < free.sliding.size(); ++k)
-    normal[free.sliding[k]] = &free.sliding_normal[k];
+  const std::vector<Eigen::Matrix3d> slide = free.position_projections();
   m_particle_inv.resize(p.size());
   for (int i = 0; i < p.size(); ++i) {
     const double inertia = 0.4 * p.mass[i] * p.radius[i] * p.radius[i];
     blocks[i].topLeftCorner<3, 3>().diagonal().array() += inertia_scale * p.mass[i];
     blocks[i].bottomRightCorner<3, 3>().diagonal().array() += inertia_scale * inertia;
-    m_particle_inv[i] = projected_inverse<6>(blocks[i], particle_projection(free, i, normal[i]));
+    m_particle_inv[i] = projected_inverse<6>(blocks[i], particle_projection(free, i, slide[i]));
   }
   m_edge_inv.resize(edges.size());
   for (int e = 0; e < edges.size(); ++e) {
@@ -139,9 +134,7 @@ void Preconditioner::setup_coarse(const Model& m, const FreeDofs& free, const He
     block_mass[particle_block[i]] += p.mass[i];
   }
   for (int b = 0; b < nb; ++b) centroid[b] /= block_mass[b];
-  std::vector<const Eigen::Vector3d*> normal(n, nullptr);
-  for (std::size_t k = 0; k < free.sliding.size(); ++k)
-    normal[free.sliding[k]] = &free.sliding_normal[k];
+  const std::vector<Eigen::Matrix3d> slide = free.position_projections();
   std::vector<Eigen::Triplet<double>> t;
   t.reserve(static_cast<std::size_t>(n) * 21 + ne * 3);
   for (int i = 0; i < n; ++i) {
@@ -152,8 +145,7 @@ void Preconditioner::setup_coarse(const Model& m, const FreeDofs& free, const He
       const Eigen::Vector3d y = p.x.col(i) - centroid[b];
       rows.leftCols<3>().setIdentity();
       rows.rightCols<3>() << 0, y.z(), -y.y(), -y.z(), 0, y.x(), y.y(), -y.x(), 0;
-      if (normal[i])
-        rows = (Eigen::Matrix3d::Identity() - (*normal[i]) * normal[i]->transpose()) * rows;
+      rows = slide[i] * rows;
       for (int r = 0; r < 3; ++r)
         for (int c = 0; c < 6; ++c)
           if (rows(r, c) != 0) t.emplace_back(DofLayout::x(i) + r, 6 * b + c, rows(r, c));
