@@ -193,65 +193,92 @@ double group_energy(const Model& m, int g) {
 }
 
 void group_gradient(const Model& m, const GroupLinearisation& lin, int g, Eigen::VectorXd& out) {
-  const GroupTerm t(m, lin, g);
+  const ShapeMatchingGroups& G = m.groups;
   const Particles& p = m.particles;
-  Vector3d gx[kMaxGroupMembers], gth[kMaxGroupMembers];
+  const int first = G.offsets[g], n = G.offsets[g + 1] - first;
+  const GroupLinearisation::Frame& f = lin.frames[g];
+  const Vector3d c = lin.centroid.col(g), c0 = G.rest_centroid.col(g);
+  const Quaterniond& rotation = G.rotation[g];
+  int index[kMaxGroupMembers];
+  Vector3d gx[kMaxGroupMembers], gth[kMaxGroupMembers], Rr[kMaxGroupMembers];
+  Quaterniond D[kMaxGroupMembers];
   Vector3d gc = Vector3d::Zero(), gw = Vector3d::Zero();
-  for (int j = 0; j < t.n; ++j) {
-    const Vector3d C = t.Q.transpose() * (t.y[j] - t.R * t.r[j]);
-    const Vector3d Qz = t.Q * (t.mass[j] * t.kappa.cwiseProduct(C));
+  for (int j = 0; j < n; ++j) {
+    const int i = index[j] = G.members[first + j];
+    const Vector3d y = p.x.col(i) - c;
+    Rr[j] = f.R * (p.rest_x.col(i) - c0);
+    // Q diag(m kappa) C with C = Q^T (y - R r): m K (y - R r).
+    const Vector3d Qz = p.mass[i] * (f.K * (y - Rr[j]));
     gx[j] = Qz;
     gc -= Qz;
-    gw += Qz.cross(t.y[j]);
-    const Quaterniond D = t.rotation * p.q[t.index[j]].conjugate();
-    const Vector3d zq = (t.inertia[j] * t.kappa_q) * twice_im(D);
-    gth[j] = right_jacobian(D).transpose() * zq;
-    gw += left_jacobian(D).transpose() * zq;
+    gw += Qz.cross(y);
+    // D = R conj(q_j), on its w >= 0 representative; theta = 2 Im D. The Jacobians' transposes
+    // (left_jacobian, right_jacobian) applied to zq: s (D_w zq + D_v x zq) to the group's turn,
+    // -s (D_w zq - D_v x zq) to the member's.
+    D[j] = rotation * p.q[i].conjugate();
+    if (D[j].w() < 0) D[j].coeffs() = -D[j].coeffs();
+    const Vector3d zq = (2 * lin.inertia[i] * f.kappa_q) * D[j].vec();
+    const Vector3d dz = D[j].vec().cross(zq);
+    gth[j] = dz - D[j].w() * zq;
+    gw += D[j].w() * zq + dz;
   }
-  // Through the centroid (dc = sum m dx / M) and the polar rotation (see the header).
-  const Vector3d gomega = t.t_inv * (t.R.transpose() * gw);
-  for (int j = 0; j < t.n; ++j) {
-    gx[j] += (t.mass[j] / t.total_mass) * gc + t.mass[j] * (t.R * gomega.cross(t.r[j]));
-    const Matrix3d N = t.R.transpose() * p.q[t.index[j]].toRotationMatrix();
-    const Matrix3d Gj = N.trace() * Matrix3d::Identity() - N;
-    gth[j] += (0.5 * t.inertia[j]) * (t.R * (Gj.transpose() * gomega));
-    out.segment<3>(DofLayout::x(t.index[j])) += gx[j];
-    out.segment<3>(DofLayout::theta(t.index[j])) += gth[j];
+  // Through the centroid (dc = sum m dx / M) and the polar rotation (see the header). The
+  // orientation term's dA turns R through G_j = tr(N) 1 - N, N = R^T R(q_j): with v = R gomega,
+  // R G_j^T gomega = tr(N) v - R R(q_j)^T v, tr(N) = 4 D_w^2 - 1 and R R(q_j)^T = R(D).
+  const Vector3d v = f.t_inv_world * gw;
+  gc *= f.inv_mass;
+  for (int j = 0; j < n; ++j) {
+    const int i = index[j];
+    gx[j] += p.mass[i] * (gc + v.cross(Rr[j]));
+    const double trN = 4 * D[j].w() * D[j].w() - 1;
+    gth[j] += (0.5 * lin.inertia[i]) * (trN * v - D[j] * v);
+    out.segment<3>(DofLayout::x(i)) += gx[j];
+    out.segment<3>(DofLayout::theta(i)) += gth[j];
   }
 }
 
 void group_hessian_product(const Model& m, const GroupLinearisation& lin, int g,
                            const Eigen::VectorXd& v, Eigen::VectorXd& out) {
-  const GroupTerm t(m, lin, g);
-  Vector3d dx[kMaxGroupMembers], dth[kMaxGroupMembers];
+  // The Jacobian of the header in world axes, with the group's constant matrices folded:
+  // K = Q diag(kappa) Q^T, T^-1 in world axes R T^-1 R^T, so that per member
+  //   dw = T^-1 sum (m (R r) x dx + I dtheta),   Q z = m K (dx - dc + y x dw),
+  // and the transpose gives back through the same matrices (r x R^T dx = R^T ((R r) x dx)).
+  const ShapeMatchingGroups& G = m.groups;
+  const Particles& p = m.particles;
+  const int first = G.offsets[g], n = G.offsets[g + 1] - first;
+  const GroupLinearisation::Frame& f = lin.frames[g];
+  const Vector3d c = lin.centroid.col(g), c0 = G.rest_centroid.col(g);
+  int index[kMaxGroupMembers];
+  Vector3d dx[kMaxGroupMembers], dth[kMaxGroupMembers], Rr[kMaxGroupMembers];
   Vector3d dc = Vector3d::Zero(), b = Vector3d::Zero();
-  for (int j = 0; j < t.n; ++j) {
-    dx[j] = v.segment<3>(DofLayout::x(t.index[j]));
-    dth[j] = v.segment<3>(DofLayout::theta(t.index[j]));
-    dc += t.mass[j] * dx[j];
-    // vee(R^T dA - dA^T R): m r x (R^T dx) per position, 2 (m a^2 / 5) R^T dtheta = I R^T dtheta
-    // per orientation (member and group frames taken as aligned in the Hessian).
-    b += t.mass[j] * t.r[j].cross(t.R.transpose() * dx[j]) +
-         t.inertia[j] * (t.R.transpose() * dth[j]);
+  for (int j = 0; j < n; ++j) {
+    const int i = index[j] = G.members[first + j];
+    dx[j] = v.segment<3>(DofLayout::x(i));
+    dth[j] = v.segment<3>(DofLayout::theta(i));
+    Rr[j] = f.R * (p.rest_x.col(i) - c0);
+    dc += p.mass[i] * dx[j];
+    b += p.mass[i] * Rr[j].cross(dx[j]) + lin.inertia[i] * dth[j];
   }
-  dc /= t.total_mass;
-  const Vector3d dw = t.R * (t.t_inv * b);
+  dc *= f.inv_mass;
+  const Vector3d dw = f.t_inv_world * b;
   Vector3d gc = Vector3d::Zero(), gw = Vector3d::Zero();
-  for (int j = 0; j < t.n; ++j) {
-    const Vector3d dC = t.Q.transpose() * (dx[j] - dc + t.y[j].cross(dw));
-    const Vector3d Qz = t.Q * (t.mass[j] * t.kappa.cwiseProduct(dC));
+  for (int j = 0; j < n; ++j) {
+    const int i = index[j];
+    const Vector3d y = p.x.col(i) - c;
+    const Vector3d Qz = p.mass[i] * (f.K * (dx[j] - dc + y.cross(dw)));
     dx[j] = Qz;  // reused as the output
     gc -= Qz;
-    gw += Qz.cross(t.y[j]);
-    const Vector3d zq = (t.inertia[j] * t.kappa_q) * (dw - dth[j]);
+    gw += Qz.cross(y);
+    const Vector3d zq = (lin.inertia[i] * f.kappa_q) * (dw - dth[j]);
     dth[j] = -zq;
     gw += zq;
   }
-  const Vector3d gomega = t.R * (t.t_inv * (t.R.transpose() * gw));
-  for (int j = 0; j < t.n; ++j) {
-    out.segment<3>(DofLayout::x(t.index[j])) +=
-        dx[j] + (t.mass[j] / t.total_mass) * gc + t.mass[j] * gomega.cross(t.R * t.r[j]);
-    out.segment<3>(DofLayout::theta(t.index[j])) += dth[j] + t.inertia[j] * gomega;
+  const Vector3d gomega = f.t_inv_world * gw;
+  gc *= f.inv_mass;
+  for (int j = 0; j < n; ++j) {
+    const int i = index[j];
+    out.segment<3>(DofLayout::x(i)) += dx[j] + p.mass[i] * (gc + gomega.cross(Rr[j]));
+    out.segment<3>(DofLayout::theta(i)) += dth[j] + lin.inertia[i] * gomega;
   }
 }
 
@@ -298,10 +325,26 @@ void group_diagonal_blocks(const Model& m, const GroupLinearisation& lin, int g,
 
 void linearise_groups(Model& m, GroupLinearisation& lin, bool parallel) {
   const int ng = m.groups.size();
+  const Particles& p = m.particles;
   lin.centroid.resize(3, ng);
   lin.t_inv.resize(ng);
+  lin.frames.resize(ng);
+  if (lin.inertia.size() != p.size())
+    lin.inertia = 0.4 * p.mass.array() * p.radius.array().square();
 #pragma omp parallel for schedule(static) if (parallel)
-  for (int g = 0; g < ng; ++g) lin.centroid.col(g) = linearise_group(m, g, lin.t_inv[g]);
+  for (int g = 0; g < ng; ++g) {
+    lin.centroid.col(g) = linearise_group(m, g, lin.t_inv[g]);
+    const ShapeMatchingGroups& G = m.groups;
+    GroupLinearisation::Frame& f = lin.frames[g];
+    f.R = G.rotation[g].toRotationMatrix();
+    const Matrix3d Q = (G.rotation[g] * G.rest_frame[g]).toRotationMatrix();
+    f.K = Q * G.kappa.col(g).asDiagonal() * Q.transpose();
+    f.t_inv_world = f.R * lin.t_inv[g] * f.R.transpose();
+    f.kappa_q = G.kappa.col(g).mean();
+    double M = 0;
+    for (int k = G.offsets[g]; k < G.offsets[g + 1]; ++k) M += p.mass[G.members[k]];
+    f.inv_mass = 1.0 / M;
+  }
 }
 
 double elastic_energy(const Model& m, bool parallel) {
@@ -441,6 +484,43 @@ void add_elastic_diagonal_blocks(const Model& m, const GroupLinearisation& lin,
     edge_blocks[c.edge] += t.Je.transpose() * t.Je / c.compliance;
   }
   for (int g = 0; g < m.groups.size(); ++g) group_diagonal_blocks(m, lin, g, particle_blocks);
+}
+
+namespace {
+
+void add_block(std::vector<Eigen::Triplet<double>>& t, int row, int col, const Matrix3d& B) {
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 3; ++c) {
+      t.emplace_back(row + r, col + c, B(r, c));
+      t.emplace_back(col + c, row + r, B(r, c));
+    }
+}
+
+}  // namespace
+
+void add_rod_off_diagonal_blocks(const Model& m, std::vector<Eigen::Triplet<double>>& triplets) {
+  const RodSet& rods = m.rods;
+  const DofLayout dofs(m);
+  for (const StretchShearConstraint& s : rods.stretch_shear) {
+    // J = [-R^T / l, R^T / l, R^T [d]x] on (x0, x1, theta_e).
+    const StretchShearTerm t(m, s);
+    const Matrix3d W = s.compliance.cwiseInverse().asDiagonal();
+    const Matrix3d J0 = -t.inv_length * t.R.transpose(), J1 = -J0;
+    const Matrix3d Je = t.R.transpose() * cross_matrix(t.d);
+    add_block(triplets, DofLayout::x(s.p0), DofLayout::x(s.p1), J0.transpose() * W * J1);
+    add_block(triplets, DofLayout::x(s.p0), dofs.edge(s.edge), J0.transpose() * W * Je);
+    add_block(triplets, DofLayout::x(s.p1), dofs.edge(s.edge), J1.transpose() * W * Je);
+  }
+  for (const BendTwistConstraint& b : rods.bend_twist) {
+    const BendTwistTerm t(m, b);
+    add_block(triplets, dofs.edge(b.e0), dofs.edge(b.e1),
+              -(t.B.transpose() * b.compliance.cwiseInverse().asDiagonal() * t.B));
+  }
+  for (const CouplingConstraint& c : rods.coupling) {
+    const CouplingTerm t(m, c);
+    add_block(triplets, DofLayout::theta(c.particle), dofs.edge(c.edge),
+              t.Jp.transpose() * t.Je / c.compliance);
+  }
 }
 
 }  // namespace pbdwood

@@ -20,6 +20,7 @@
 // small in the shape-matching Jacobian (also second order); it is symmetric positive
 // semidefinite, so CG applies. Newton's answer depends only on the gradient.
 #include <Eigen/Core>
+#include <Eigen/SparseCore>
 #include <vector>
 
 #include "pbdwood/model/model.hpp"
@@ -32,6 +33,16 @@ using Matrix6d = Eigen::Matrix<double, 6, 6>;
 struct GroupLinearisation {
   Eigen::Matrix3Xd centroid;           ///< 3xG current mass centre c [m]
   std::vector<Eigen::Matrix3d> t_inv;  ///< G: (tr(S) 1 - S)^-1, S = R^T A [1/(kg m^2)]
+  /// What the Hessian product folds per group, in world axes.
+  struct Frame {
+    Eigen::Matrix3d R;            ///< the group's rotation
+    Eigen::Matrix3d K;            ///< Q diag(kappa) Q^T [1/s^2]
+    Eigen::Matrix3d t_inv_world;  ///< R t_inv R^T
+    double kappa_q = 0;           ///< orientation goal stiffness, mean(kappa) [1/s^2]
+    double inv_mass = 0;          ///< 1 / sum of the members' masses [1/kg]
+  };
+  std::vector<Frame> frames;  ///< G
+  Eigen::VectorXd inertia;    ///< N: particle moments of inertia 2/5 m a^2 [kg m^2]
 };
 
 /// Sets every groups.rotation[g] to the polar rotation of its moment matrix (warm-started
@@ -53,5 +64,11 @@ void add_elastic_hessian_product(const Model& m, const GroupLinearisation& lin,
 void add_elastic_diagonal_blocks(const Model& m, const GroupLinearisation& lin,
                                  std::vector<Matrix6d>& particle_blocks,
                                  std::vector<Eigen::Matrix3d>& edge_blocks);
+
+/// The rods' off-diagonal blocks of the same H (between the positions of a segment's two
+/// particles and its edge frame, consecutive edge frames, and a coupling's particle and edge),
+/// as triplets in the DoF layout, both (a, b) and (b, a): with the diagonal blocks, the exact
+/// Hessian of the rod terms, banded along each rod.
+void add_rod_off_diagonal_blocks(const Model& m, std::vector<Eigen::Triplet<double>>& triplets);
 
 }  // namespace pbdwood

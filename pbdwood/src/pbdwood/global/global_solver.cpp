@@ -26,7 +26,7 @@ GlobalSolver::GlobalSolver(Model& model, GlobalSettings settings, bool parallel)
       m_parallel(parallel),
       m_dofs(model),
       m_free(model),
-      m_precond(settings.preconditioner, settings.block_cells) {
+      m_precond(settings.preconditioner, settings.block_cells, settings.affine_blocks) {
   m_roller_count = m_free.sliding.size();
   // The rollers' sliding entries, handle by handle, in FreeDofs' order.
   m_roller_range.assign(model.handles.size(), {0, 0});
@@ -84,12 +84,17 @@ double GlobalSolver::objective(double h) const {
   return phi;
 }
 
-void GlobalSolver::gradient(double h, Eigen::VectorXd& g) {
+void GlobalSolver::gradient(double h, Eigen::VectorXd& g, double* scale) {
   const Particles& p = m_model.particles;
   const RodEdges& edges = m_model.rods.edges;
   g.setZero(m_dofs.size());
   add_elastic_gradient(m_model, m_lin, g, m_parallel);
   for (int i = 0; i < p.size(); ++i) m_handle_force.col(i) = g.segment<3>(DofLayout::x(i));
+  Eigen::VectorXd elastic;
+  if (scale) {
+    elastic = g;
+    m_free.project(elastic);
+  }
   const double inv_h2 = h > 0 ? 1.0 / (h * h) : 0.0;
   for (int i = 0; i < p.size(); ++i) {
     if (m_free.position[i]) {
@@ -120,6 +125,14 @@ void GlobalSolver::gradient(double h, Eigen::VectorXd& g) {
     m_sliding_force[k] =
         m_free.sliding_normal[k].dot(g.segment<3>(DofLayout::x(m_free.sliding[k])));
   m_free.project(g);
+  if (scale) {
+    Eigen::VectorXd f = Eigen::VectorXd::Zero(m_dofs.size());
+    for (int i = 0; i < p.size(); ++i)
+      f.segment<3>(DofLayout::x(i)) = p.force.col(i) + p.mass[i] * m_model.gravity;
+    m_free.project(f);
+    // The rest of g is inertial: g = U' - f + inertia.
+    *scale = residual_norm(f) + residual_norm(elastic) + residual_norm(g - elastic + f);
+  }
 }
 
 void GlobalSolver::hessian_product(double h, const Eigen::VectorXd& v, Eigen::VectorXd& out) const {
@@ -155,9 +168,12 @@ double GlobalSolver::residual_norm(const Eigen::VectorXd& g) const {
 int GlobalSolver::conjugate_gradient(double h, const Eigen::VectorXd& b, Eigen::VectorXd& x,
                                      double rtol) {
   x.setZero(b.size());
-  Eigen::VectorXd r = b, z, q, Ap;
+  // Workspace kept between calls: at 100 k particles each vector is 5 MB, and fresh ones cost
+  // page faults on every iteration.
+  Eigen::VectorXd &r = m_cg_r, &z = m_cg_z, &d = m_cg_d, &Ap = m_cg_Ap;
+  r = b;
   m_precond.apply(r, z, m_free);
-  Eigen::VectorXd d = z;
+  d = z;
   double rz = r.dot(z);
   const double target = rtol * residual_norm(b);
   int k = 0;
@@ -241,20 +257,11 @@ StepStats GlobalSolver::solve(double h, double damping_rate) {
   add_ground_contacts();
 
   linearise_groups(m_model, m_lin, m_parallel);
-  Eigen::VectorXd g, d;
-  gradient(h, g);
+  Eigen::VectorXd& g = m_g;
+  Eigen::VectorXd& d = m_step;
   // The step's force scale: loads, elastic forces and inertial forces at the prediction.
   double scale = 0;
-  {
-    Eigen::VectorXd f = Eigen::VectorXd::Zero(m_dofs.size());
-    Eigen::VectorXd el = Eigen::VectorXd::Zero(m_dofs.size());
-    add_elastic_gradient(m_model, m_lin, el, m_parallel);
-    for (int i = 0; i < p.size(); ++i)
-      f.segment<3>(DofLayout::x(i)) = p.force.col(i) + p.mass[i] * m_model.gravity;
-    m_free.project(f);
-    m_free.project(el);
-    scale = residual_norm(f) + residual_norm(el) + residual_norm(g - el + f);
-  }
+  gradient(h, g, &scale);
   // Below the force that strains a cell by 1e-12 the residual is round-off: a body at rest
   // without loads (scale ~ 0) is converged there rather than iterated to no end. The scale is
   // raised to keep tolerance x scale above that floor.
@@ -309,6 +316,7 @@ StepStats GlobalSolver::solve(double h, double damping_rate) {
     gradient(h, g);
     r = residual_norm(g);
   }
+  m_solved = true;
   return stats;
 }
 

@@ -38,8 +38,9 @@ struct GlobalSettings {
   double tolerance = 1e-6;  ///< Newton: relative residual at which a step is converged
   int max_newton_iterations = 30;
   int max_krylov_iterations = 400;  ///< per Newton iteration
-  Preconditioner::Kind preconditioner = Preconditioner::Kind::two_level;
-  int block_cells = 3;  ///< coarse blocks of block_cells^3 lattice cells
+  Preconditioner::Kind preconditioner = Preconditioner::Kind::rod_lines;
+  int block_cells = 3;         ///< coarse blocks of block_cells^3 lattice cells
+  bool affine_blocks = false;  ///< coarse blocks also deform homogeneously (12 DoF, not 6)
   /// The preconditioner is rebuilt when a step's CG iterations exceed this factor times those of
   /// the step right after the last set-up (its factor ages as the body rotates), and always after
   /// a change of h or of topology.
@@ -76,12 +77,15 @@ class GlobalSolver {
   const std::vector<double>& sliding_force() const { return m_sliding_force; }
   const FreeDofs& free_dofs() const { return m_free; }
   const Preconditioner& preconditioner() const { return m_precond; }
+  /// Whether solve() has run (the groups' rotations are then the polar ones of the state).
+  bool solved() const { return m_solved; }
   /// Marks the preconditioner stale (call after a change of topology).
   void invalidate() { m_rebuild = true; }
 
  private:
   double objective(double h) const;  ///< of the current state (groups linearised)
-  void gradient(double h, Eigen::VectorXd& g);
+  /// g = the objective's gradient on the free DoFs; with `scale`, also the step's force scale.
+  void gradient(double h, Eigen::VectorXd& g, double* scale = nullptr);
   void hessian_product(double h, const Eigen::VectorXd& v, Eigen::VectorXd& out) const;
   double residual_norm(const Eigen::VectorXd& g) const;
   int conjugate_gradient(double h, const Eigen::VectorXd& b, Eigen::VectorXd& x, double rtol);
@@ -99,6 +103,7 @@ class GlobalSolver {
   GroupLinearisation m_lin;
   Preconditioner m_precond;
   bool m_rebuild = true;
+  bool m_solved = false;
   double m_setup_h = -1;
   int m_reference_krylov = 0;
   // The step's prediction: x~, q~ per particle and edge.
@@ -108,6 +113,7 @@ class GlobalSolver {
   // Saved state for the line search.
   Eigen::Matrix3Xd m_x_saved;
   std::vector<Eigen::Quaterniond> m_q_saved, m_edge_saved, m_rot_saved;
+  Eigen::VectorXd m_g, m_step, m_cg_r, m_cg_z, m_cg_d, m_cg_Ap;  ///< workspace
   Eigen::Matrix3Xd m_handle_force;
   std::vector<double> m_sliding_force;
 };

@@ -12,10 +12,13 @@ namespace pbdwood {
 
 struct Preconditioner::Factor {
   Eigen::CholmodDecomposition<Eigen::SparseMatrix<double>, Eigen::Lower> cholmod;
+  /// The line smoother: the diagonal blocks plus the rods' banded couplings, factored.
+  Eigen::CholmodDecomposition<Eigen::SparseMatrix<double>, Eigen::Lower> lines;
+  bool has_lines = false;
 };
 
-Preconditioner::Preconditioner(Kind kind, int block_cells)
-    : m_kind(kind), m_block_cells(std::max(1, block_cells)) {}
+Preconditioner::Preconditioner(Kind kind, int block_cells, bool affine)
+    : m_kind(kind), m_block_cells(std::max(1, block_cells)), m_modes(affine ? 12 : 6) {}
 Preconditioner::~Preconditioner() = default;
 Preconditioner::Preconditioner(Preconditioner&&) noexcept = default;
 Preconditioner& Preconditioner::operator=(Preconditioner&&) noexcept = default;
@@ -67,7 +70,54 @@ void Preconditioner::setup(const Model& m, const GroupLinearisation& lin, double
     m_edge_inv[e] = edge_blocks[e].inverse();
   }
   m_setup_products = 0;
-  if (m_kind == Kind::two_level) setup_coarse(m, free, H);
+  if (m_kind == Kind::rod_lines) {
+    if (!m_factor) m_factor = std::make_unique<Factor>();
+    // Diagonal blocks and rod couplings, then every fixed or constrained direction projected out
+    // (Pi A Pi + 1 - Pi).
+    const DofLayout dofs(m);
+    std::vector<Eigen::Triplet<double>> t;
+    add_rod_off_diagonal_blocks(m, t);
+    for (int i = 0; i < p.size(); ++i)
+      for (int r = 0; r < 6; ++r)
+        for (int c = 0; c < 6; ++c) t.emplace_back(6 * i + r, 6 * i + c, blocks[i](r, c));
+    for (int e = 0; e < edges.size(); ++e)
+      for (int r = 0; r < 3; ++r)
+        for (int c = 0; c < 3; ++c)
+          t.emplace_back(dofs.edge(e) + r, dofs.edge(e) + c, edge_blocks[e](r, c));
+    Eigen::SparseMatrix<double> A(dofs.size(), dofs.size());
+    A.setFromTriplets(t.begin(), t.end());
+    std::vector<Eigen::Triplet<double>> pt;
+    for (int i = 0; i < p.size(); ++i) {
+      const Matrix6d Pi = particle_projection(free, i, slide[i]);
+      for (int r = 0; r < 6; ++r)
+        for (int c = 0; c < 6; ++c)
+          if (Pi(r, c) != 0) pt.emplace_back(6 * i + r, 6 * i + c, Pi(r, c));
+    }
+    for (int e = 0; e < edges.size(); ++e)
+      if (free.edge[e])
+        for (int r = 0; r < 3; ++r) pt.emplace_back(dofs.edge(e) + r, dofs.edge(e) + r, 1.0);
+    Eigen::SparseMatrix<double> Pi(dofs.size(), dofs.size()), I(dofs.size(), dofs.size());
+    Pi.setFromTriplets(pt.begin(), pt.end());
+    I.setIdentity();
+    const Eigen::SparseMatrix<double> B = Pi * A * Pi + (I - Pi);
+    m_factor->lines.compute(B);
+    if (m_factor->lines.info() != Eigen::Success)
+      throw std::runtime_error("global solver: the rod-line smoother is not positive definite");
+    m_factor->has_lines = true;
+  }
+  if (m_kind != Kind::block_jacobi) setup_coarse(m, free, H);
+}
+
+void Preconditioner::jacobi(const Eigen::VectorXd& r, Eigen::VectorXd& z,
+                            const FreeDofs& free) const {
+  const int n = static_cast<int>(m_particle_inv.size());
+  z.resize(r.size());
+  for (int i = 0; i < n; ++i) z.segment<6>(6 * i) = m_particle_inv[i] * r.segment<6>(6 * i);
+  for (std::size_t e = 0; e < m_edge_inv.size(); ++e) {
+    const int o = 6 * n + 3 * static_cast<int>(e);
+    z.segment<3>(o) = m_edge_inv[e] * r.segment<3>(o);
+  }
+  free.project(z);
 }
 
 void Preconditioner::setup_coarse(const Model& m, const FreeDofs& free, const HessianOperator& H) {
@@ -81,6 +131,7 @@ void Preconditioner::setup_coarse(const Model& m, const FreeDofs& free, const He
   Eigen::Vector3d smin = Eigen::Vector3d::Constant(1e300);
   for (int i = 0; i < n; ++i) smin = smin.cwiseMin(F.transpose() * p.rest_x.col(i));
   const Eigen::Vector3d size = m_block_cells * m.cell_size;
+  const int M = m_modes;  // coarse DoFs per block
   using Key = std::tuple<int, int, int>;
   std::map<Key, int> block_id;
   std::vector<Eigen::Vector3i> block_coord;
@@ -141,22 +192,30 @@ void Preconditioner::setup_coarse(const Model& m, const FreeDofs& free, const He
     const int b = particle_block[i];
     if (free.position[i]) {
       // x_i = t + w x (x_i - c) = t - [x_i - c]x w, then the roller's projection.
-      Eigen::Matrix<double, 3, 6> rows;
+      // With affine blocks also x_i += S (x_i - c), S symmetric (6 strain modes).
+      Eigen::Matrix<double, 3, 12> rows = Eigen::Matrix<double, 3, 12>::Zero();
       const Eigen::Vector3d y = p.x.col(i) - centroid[b];
       rows.leftCols<3>().setIdentity();
-      rows.rightCols<3>() << 0, y.z(), -y.y(), -y.z(), 0, y.x(), y.y(), -y.x(), 0;
+      rows.middleCols<3>(3) << 0, y.z(), -y.y(), -y.z(), 0, y.x(), y.y(), -y.x(), 0;
+      if (M == 12) {
+        // S = [[s0, s5, s4], [s5, s1, s3], [s4, s3, s2]].
+        rows(0, 6) = y.x(), rows(1, 7) = y.y(), rows(2, 8) = y.z();
+        rows(1, 9) = y.z(), rows(2, 9) = y.y();
+        rows(0, 10) = y.z(), rows(2, 10) = y.x();
+        rows(0, 11) = y.y(), rows(1, 11) = y.x();
+      }
       rows = slide[i] * rows;
       for (int r = 0; r < 3; ++r)
-        for (int c = 0; c < 6; ++c)
-          if (rows(r, c) != 0) t.emplace_back(DofLayout::x(i) + r, 6 * b + c, rows(r, c));
+        for (int c = 0; c < M; ++c)
+          if (rows(r, c) != 0) t.emplace_back(DofLayout::x(i) + r, M * b + c, rows(r, c));
     }
     if (free.rotation[i])
-      for (int r = 0; r < 3; ++r) t.emplace_back(DofLayout::theta(i) + r, 6 * b + 3 + r, 1.0);
+      for (int r = 0; r < 3; ++r) t.emplace_back(DofLayout::theta(i) + r, M * b + 3 + r, 1.0);
   }
   for (int e = 0; e < ne; ++e)
     if (free.edge[e] && edge_block[e] >= 0)
-      for (int r = 0; r < 3; ++r) t.emplace_back(dofs.edge(e) + r, 6 * edge_block[e] + 3 + r, 1.0);
-  m_coarse_size = 6 * nb;
+      for (int r = 0; r < 3; ++r) t.emplace_back(dofs.edge(e) + r, M * edge_block[e] + 3 + r, 1.0);
+  m_coarse_size = M * nb;
   m_P.resize(dofs.size(), m_coarse_size);
   m_P.setFromTriplets(t.begin(), t.end());
   m_P.makeCompressed();
@@ -177,9 +236,9 @@ void Preconditioner::setup_coarse(const Model& m, const FreeDofs& free, const He
   Eigen::VectorXd e(m_coarse_size);
   m_setup_products = 0;
   for (const auto& [key, members] : classes) {
-    for (int k = 0; k < 6; ++k) {
+    for (int k = 0; k < M; ++k) {
       e.setZero();
-      for (int b : members) e[6 * b + k] = 1.0;
+      for (int b : members) e[M * b + k] = 1.0;
       v = m_P * e;
       u.setZero();
       H(v, u);
@@ -193,8 +252,8 @@ void Preconditioner::setup_coarse(const Model& m, const FreeDofs& free, const He
               auto it = block_id.find(Key{cb.x() + dx, cb.y() + dy, cb.z() + dz});
               if (it == block_id.end()) continue;
               const int b2 = it->second;
-              for (int k2 = 0; k2 < 6; ++k2)
-                if (w[6 * b2 + k2] != 0) hc.emplace_back(6 * b2 + k2, 6 * b + k, w[6 * b2 + k2]);
+              for (int k2 = 0; k2 < M; ++k2)
+                if (w[M * b2 + k2] != 0) hc.emplace_back(M * b2 + k2, M * b + k, w[M * b2 + k2]);
             }
       }
     }
@@ -221,14 +280,15 @@ void Preconditioner::setup_coarse(const Model& m, const FreeDofs& free, const He
 
 void Preconditioner::apply(const Eigen::VectorXd& r, Eigen::VectorXd& z,
                            const FreeDofs& free) const {
-  const int n = static_cast<int>(m_particle_inv.size());
   z.resize(r.size());
-  for (int i = 0; i < n; ++i) z.segment<6>(6 * i) = m_particle_inv[i] * r.segment<6>(6 * i);
-  for (std::size_t e = 0; e < m_edge_inv.size(); ++e) {
-    const int o = 6 * n + 3 * static_cast<int>(e);
-    z.segment<3>(o) = m_edge_inv[e] * r.segment<3>(o);
+  if (m_kind == Kind::rod_lines) {
+    m_work = r;
+    free.project(m_work);
+    z = m_factor->lines.solve(m_work);
+  } else {
+    jacobi(r, z, free);
   }
-  if (m_kind == Kind::two_level) {
+  if (m_kind == Kind::two_level || m_kind == Kind::rod_lines) {
     const Eigen::VectorXd rc = m_P.transpose() * r;
     const Eigen::VectorXd zc = m_factor->cholmod.solve(rc);
     z += m_P * zc;
@@ -240,7 +300,9 @@ std::size_t Preconditioner::memory_bytes() const {
   std::size_t bytes = m_particle_inv.size() * sizeof(Matrix6d) +
                       m_edge_inv.size() * sizeof(Eigen::Matrix3d) +
                       static_cast<std::size_t>(m_P.nonZeros()) * (sizeof(double) + sizeof(int));
-  if (m_factor) bytes += m_factor->cholmod.cholmod().memory_inuse;
+  // Both factors share nothing; each CHOLMOD workspace counts what it holds.
+  if (m_factor)
+    bytes += m_factor->cholmod.cholmod().memory_inuse + m_factor->lines.cholmod().memory_inuse;
   return bytes;
 }
 

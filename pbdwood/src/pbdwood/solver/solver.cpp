@@ -9,6 +9,7 @@
 #include "pbdwood/constraints/kernel_dispatch.hpp"
 #include "pbdwood/constraints/rod_direct_solver.hpp"
 #include "pbdwood/constraints/shape_matching.hpp"
+#include "pbdwood/global/elastic_terms.hpp"
 #include "pbdwood/model/quaternion.hpp"
 #include "pbdwood/solver/colour_sweep.hpp"
 
@@ -35,7 +36,8 @@ Solver::Solver(Model& model, Numerics numerics)
   if (m_numerics.global()) {
     GlobalSettings settings;
     settings.tolerance = m_numerics.tolerance;
-    m_global = std::make_unique<GlobalSolver>(m_model, settings, m_parallel);
+    m_global = std::make_unique<GlobalSolver>(m_model, settings,
+                                              m_model.particles.size() >= kGlobalParallelThreshold);
   }
   const Energies e = energies();
   m_energy_bound = e.kinetic + e.elastic;
@@ -423,7 +425,13 @@ Energies Solver::energies() const {
   const RodSet& rods = m_model.rods;
   const ShapeMatchingGroups& groups = m_model.groups;
   Energies e;
-  const double kin = kinetic_energy();
+  e.kinetic = kinetic_energy();
+  e.external_work = m_external_work;
+  if (m_global && m_global->solved()) {
+    // The global solver leaves every group at the polar rotation of the state it returned.
+    e.elastic = elastic_energy(m_model, m_parallel);
+    return e;
+  }
   double el = 0;
   for (const auto& s : rods.stretch_shear)
     el += stretch_shear_energy(p.x.col(s.p0), p.x.col(s.p1), rods.edges.q[s.edge], s.rest_length,
@@ -436,9 +444,7 @@ Energies Solver::energies() const {
   const int ng = groups.size();
 #pragma omp parallel for reduction(+ : el) if (m_parallel)
   for (int g = 0; g < ng; ++g) el += shape_matching_energy(groups, g, p);
-  e.kinetic = kin;
   e.elastic = el;
-  e.external_work = m_external_work;
   return e;
 }
 

@@ -61,6 +61,10 @@ class Solver {
   /// microseconds of work, less than an OpenMP barrier costs, and spinning threads stall badly
   /// when the machine is shared (PositionBasedDynamics issue #172). Measured in the README.
   static constexpr int kParallelThreshold = 4000;
+  /// The global solver's sweeps do more work per colour (a Hessian product per CG iteration),
+  /// so two threads pay from fewer particles: the 1250-particle example ran its interactive
+  /// preset 1.3 times faster on 2 threads than on 1 (benchmarks/bench_pbdwood.cpp).
+  static constexpr int kGlobalParallelThreshold = 1000;
 
   Solver(Model& model, Numerics numerics);
 
