@@ -2,7 +2,8 @@
 //   group projections/s (shape matching with the orientation term),
 //   rod segment projections/s (stretch-shear + bend-twist, direct and Gauss-Seidel),
 //   time per substep (all constraints, one iteration) against particle count,
-//   bytes per particle of the whole model.
+//   bytes per particle of the whole model;
+//   the global solver's interactive frame and static solve against particle count.
 #include <benchmark/benchmark.h>
 #include <omp.h>
 
@@ -52,6 +53,8 @@ Model lattice_body(int n, Numerics& numerics, Body body = Body::beam) {
           "end_time_s": 1})";
   const wood::Scene scene = wood::parse_scene(text.str(), "bench.json");
   numerics.spacing_m = h;
+  // The kernel and substep benchmarks time the Gauss-Seidel solver; BM_Global* set their own.
+  numerics.method = Numerics::Method::gauss_seidel;
   numerics.dt_s = 1e-3;
   numerics.substeps = 30;
   numerics.iterations = 1;
@@ -286,6 +289,74 @@ void BM_Frame(benchmark::State& state) {
   state.counters["substeps"] = n.substeps;
 }
 
+/// The global solver's interactive preset (one implicit step per 60 Hz frame, tolerance 1e-3)
+/// on the beam swinging under gravity that reverses every 0.5 s (30 frames), so that every frame
+/// is a dynamic one: mean wall time per frame after the first (which sets the preconditioner
+/// up), with the Newton and Krylov iterations it took, and
+/// the bytes per particle of the model, the solver's workspace and its preconditioner.
+void BM_GlobalFrame(benchmark::State& state) {
+  set_threads(state);
+  Numerics n;
+  Model m = lattice_body(static_cast<int>(state.range(0)), n);
+  m.particles.x = m.particles.rest_x;
+  n.method = Numerics::Method::global;
+  n.dt_s = 1.0 / 60.0;
+  n.substeps = 1;
+  n.damping = 0.05;
+  n.tolerance = 1e-3;
+  m.gravity = Eigen::Vector3d(0, 0, -9.81);
+  Solver solver(m, n);
+  solver.step();  // the preconditioner's set-up (BM_GlobalStatic includes it)
+  long frames = 1;
+  for (auto _ : state) {
+    if (frames > 0 && frames % 30 == 0) m.gravity = -m.gravity;
+    solver.step();
+    ++frames;
+  }
+  const ConvergenceLog& c = solver.convergence();
+  long newton = 0, krylov = 0;
+  for (int k : c.newton_iterations) newton += k;
+  for (int k : c.krylov_iterations) krylov += k;
+  state.counters["particles"] = m.particles.size();
+  state.counters["newton_per_frame"] = static_cast<double>(newton) / std::max(1L, frames);
+  state.counters["krylov_per_newton"] = static_cast<double>(krylov) / std::max(1L, newton);
+  state.counters["bytes_per_particle"] =
+      (model_bytes(m) + double(solver.global_solver()->memory_bytes())) / m.particles.size();
+  state.counters["solver_bytes_per_particle"] =
+      double(solver.global_solver()->memory_bytes()) / m.particles.size();
+  state.counters["preconditioner_bytes_per_particle"] =
+      double(solver.global_solver()->preconditioner().memory_bytes()) / m.particles.size();
+}
+
+/// The global solver's static mode: one load step of the beam's own weight from rest, set-up of
+/// the preconditioner included (what a static run pays).
+void BM_GlobalStatic(benchmark::State& state) {
+  set_threads(state);
+  Numerics n;
+  Model m = lattice_body(static_cast<int>(state.range(0)), n);
+  n.method = Numerics::Method::global;
+  n.mode = Numerics::Mode::statics;
+  n.dt_s = 1;
+  n.tolerance = 1e-6;
+  m.gravity = Eigen::Vector3d(0, 0, -9.81);
+  for (auto _ : state) {
+    state.PauseTiming();
+    m.particles.x = m.particles.rest_x;
+    std::fill(m.particles.q.begin(), m.particles.q.end(), Eigen::Quaterniond::Identity());
+    m.rods.edges.q = m.rods.edges.rest_q;
+    Solver solver(m, n);
+    state.ResumeTiming();
+    solver.step();
+  }
+  state.counters["particles"] = m.particles.size();
+}
+
+void global_sizes(benchmark::internal::Benchmark* b) {
+  for (int n : {1000, 10000, 100000})
+    for (int threads : {1, 2}) b->Args({n, threads});
+  b->UseRealTime()->Unit(benchmark::kMillisecond);
+}
+
 void sizes(benchmark::internal::Benchmark* b) {
   for (int threads : {1, 2}) b->Args({10000, threads});
   b->UseRealTime()->Unit(benchmark::kMillisecond);
@@ -330,6 +401,8 @@ BENCHMARK(BM_RodSegmentsGaussSeidel)->Apply(sizes);
 BENCHMARK(BM_RodSegmentsGaussSeidelBatched)->Apply(sizes);
 BENCHMARK(BM_Substep)->Apply(substep_sizes);
 BENCHMARK(BM_Frame)->Apply(sizes);
+BENCHMARK(BM_GlobalFrame)->Apply(global_sizes);
+BENCHMARK(BM_GlobalStatic)->Apply(global_sizes)->Iterations(2);
 
 }  // namespace
 

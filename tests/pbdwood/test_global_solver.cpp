@@ -215,3 +215,57 @@ TEST(Cantilever, NewtonAndKrylovIterationsDoNotGrowWithResolution) {
 
 }  // namespace
 }  // namespace pbdwood
+
+namespace pbdwood {
+namespace {
+
+TEST(GlobalSolver, PreconditionersReachTheSameAnswerInFewerIterationsWithCoarseSpaceAndLines) {
+  // The static example beam solved with each preconditioner: the answer is the Newton solution
+  // whatever preconditions CG (to the tolerance, 1e-6 of the force scale), and the iterations
+  // show what each level of the design contributes: a coarse space of rigid blocks for the low
+  // modes, a line smoother along the rods for the stiff fibre direction.
+  const wood::Scene s = test::scene(Beam{}, pbd("static"), 1);
+  const Numerics n = resolve_numerics(s);
+  struct Variant {
+    const char* name;
+    Preconditioner::Kind kind;
+    bool affine;
+  };
+  const Variant variants[] = {{"block Jacobi", Preconditioner::Kind::block_jacobi, false},
+                              {"two-level, rigid blocks", Preconditioner::Kind::two_level, false},
+                              {"two-level, affine blocks", Preconditioner::Kind::two_level, true},
+                              {"rod lines + rigid blocks", Preconditioner::Kind::rod_lines, false}};
+  std::vector<double> tip, krylov;
+  for (const Variant& v : variants) {
+    Model m = build_lattice_model(s, n);
+    GlobalSettings settings;
+    settings.preconditioner = v.kind;
+    settings.affine_blocks = v.affine;
+    settings.max_krylov_iterations = 5000;
+    GlobalSolver solver(m, settings, false);
+    for (const Handle& hd : m.handles)
+      if (hd.kind == Handle::Kind::force)
+        for (int i : hd.particles)
+          m.particles.force.col(i) += hd.value / static_cast<double>(hd.particles.size());
+    m.particles.x_prev = m.particles.x;
+    m.particles.q_prev = m.particles.q;
+    m.rods.edges.q_prev = m.rods.edges.q;
+    const StepStats st = solver.solve(0, 0);
+    EXPECT_TRUE(st.converged) << v.name;
+    double w = 0;
+    for (int i : m.handles[1].particles) w -= m.particles.x(2, i) - m.particles.rest_x(2, i);
+    tip.push_back(w / static_cast<double>(m.handles[1].particles.size()));
+    krylov.push_back(static_cast<double>(st.krylov_iterations) / st.newton_iterations);
+    std::printf(
+        "[ figure ] preconditioner %s: newton %d, krylov per newton %.1f, coarse DoF %d, "
+        "tip %.7e m\n",
+        v.name, st.newton_iterations, krylov.back(), solver.preconditioner().coarse_size(),
+        tip.back());
+  }
+  for (std::size_t k = 1; k < tip.size(); ++k) EXPECT_NEAR(tip[k], tip[0], 1e-5 * tip[0]);
+  EXPECT_LT(krylov[1], 0.5 * krylov[0]);  // the coarse space
+  EXPECT_LT(krylov[3], 0.7 * krylov[1]);  // the rod lines
+}
+
+}  // namespace
+}  // namespace pbdwood

@@ -1,6 +1,9 @@
 #include "pbdwood/global/elastic_terms.hpp"
 
+#include <omp.h>
+
 #include <Eigen/LU>
+#include <algorithm>
 #include <cassert>
 
 #include "pbdwood/constraints/rotation_extraction.hpp"
@@ -321,6 +324,32 @@ void group_diagonal_blocks(const Model& m, const GroupLinearisation& lin, int g,
   }
 }
 
+/// Calls term(g, out) for every group in spatial order (lin.order), inside a parallel region:
+/// thread t takes the t-th contiguous share, the first writing into `out`, the others into their
+/// own buffers, summed into `out` at the end. The groups' colouring would avoid the buffers, but
+/// a colour spans the whole body, so every colour would stream the whole model through the cache
+/// (the 80 k beam's Hessian product took twice as long per particle as the 10 k one's).
+template <class Term>
+void sweep_groups(const GroupLinearisation& lin, Eigen::VectorXd& out, Term&& term) {
+#pragma omp barrier
+  const int threads = omp_get_num_threads(), t = omp_get_thread_num();
+#pragma omp single
+  lin.thread_out.resize(threads - 1);
+  Eigen::VectorXd& mine = t == 0 ? out : lin.thread_out[t - 1];
+  if (t > 0) mine.setZero(out.size());
+  const int ng = static_cast<int>(lin.order.size());
+  const int first = static_cast<int>(static_cast<long>(ng) * t / threads);
+  const int last = static_cast<int>(static_cast<long>(ng) * (t + 1) / threads);
+  for (int k = first; k < last; ++k) term(lin.order[k], mine);
+#pragma omp barrier
+  if (threads > 1) {
+    const int n = static_cast<int>(out.size());
+#pragma omp for schedule(static)
+    for (int i = 0; i < n; ++i)
+      for (int u = 0; u < threads - 1; ++u) out[i] += lin.thread_out[u][i];
+  }
+}
+
 }  // namespace
 
 void linearise_groups(Model& m, GroupLinearisation& lin, bool parallel) {
@@ -331,6 +360,13 @@ void linearise_groups(Model& m, GroupLinearisation& lin, bool parallel) {
   lin.frames.resize(ng);
   if (lin.inertia.size() != p.size())
     lin.inertia = 0.4 * p.mass.array() * p.radius.array().square();
+  if (static_cast<int>(lin.order.size()) != ng) {
+    // By the particle each group is built around: the lattice order, so neighbours are near.
+    lin.order.resize(ng);
+    for (int g = 0; g < ng; ++g) lin.order[g] = g;
+    std::sort(lin.order.begin(), lin.order.end(),
+              [&](int a, int b) { return m.groups.centre[a] < m.groups.centre[b]; });
+  }
 #pragma omp parallel for schedule(static) if (parallel)
   for (int g = 0; g < ng; ++g) {
     lin.centroid.col(g) = linearise_group(m, g, lin.t_inv[g]);
@@ -411,9 +447,7 @@ void add_elastic_gradient(const Model& m, const GroupLinearisation& lin, Eigen::
         g.segment<3>(dofs.edge(c.edge)) += t.Je.transpose() * z;
       }
     });
-    sweep_colours(m.groups.colour_offsets, kChunk / 4, [&](int first, int last) {
-      for (int k = first; k < last; ++k) group_gradient(m, lin, k, g);
-    });
+    sweep_groups(lin, g, [&](int k, Eigen::VectorXd& o) { group_gradient(m, lin, k, o); });
   }
 }
 
@@ -453,9 +487,8 @@ void add_elastic_hessian_product(const Model& m, const GroupLinearisation& lin,
         out.segment<3>(te) += t.Je.transpose() * z;
       }
     });
-    sweep_colours(m.groups.colour_offsets, kChunk / 4, [&](int first, int last) {
-      for (int k = first; k < last; ++k) group_hessian_product(m, lin, k, v, out);
-    });
+    sweep_groups(lin, out,
+                 [&](int k, Eigen::VectorXd& o) { group_hessian_product(m, lin, k, v, o); });
   }
 }
 
@@ -498,7 +531,8 @@ void add_block(std::vector<Eigen::Triplet<double>>& t, int row, int col, const M
 
 }  // namespace
 
-void add_rod_off_diagonal_blocks(const Model& m, std::vector<Eigen::Triplet<double>>& triplets) {
+void add_rod_off_diagonal_blocks(const Model& m, std::vector<Eigen::Triplet<double>>& triplets,
+                                 bool couplings) {
   const RodSet& rods = m.rods;
   const DofLayout dofs(m);
   for (const StretchShearConstraint& s : rods.stretch_shear) {
@@ -517,6 +551,7 @@ void add_rod_off_diagonal_blocks(const Model& m, std::vector<Eigen::Triplet<doub
               -(t.B.transpose() * b.compliance.cwiseInverse().asDiagonal() * t.B));
   }
   for (const CouplingConstraint& c : rods.coupling) {
+    if (!couplings) break;
     const CouplingTerm t(m, c);
     add_block(triplets, DofLayout::theta(c.particle), dofs.edge(c.edge),
               t.Jp.transpose() * t.Je / c.compliance);

@@ -43,6 +43,9 @@ struct GroupLinearisation {
   };
   std::vector<Frame> frames;  ///< G
   Eigen::VectorXd inertia;    ///< N: particle moments of inertia 2/5 m a^2 [kg m^2]
+  std::vector<int> order;     ///< the groups in spatial order, for the sweeps
+  /// Per-thread outputs of the group sweeps beyond the first thread's (scratch).
+  mutable std::vector<Eigen::VectorXd> thread_out;
 };
 
 /// Sets every groups.rotation[g] to the polar rotation of its moment matrix (warm-started
@@ -68,7 +71,9 @@ void add_elastic_diagonal_blocks(const Model& m, const GroupLinearisation& lin,
 /// The rods' off-diagonal blocks of the same H (between the positions of a segment's two
 /// particles and its edge frame, consecutive edge frames, and a coupling's particle and edge),
 /// as triplets in the DoF layout, both (a, b) and (b, a): with the diagonal blocks, the exact
-/// Hessian of the rod terms, banded along each rod.
-void add_rod_off_diagonal_blocks(const Model& m, std::vector<Eigen::Triplet<double>>& triplets);
+/// Hessian of the rod terms, banded along each rod. couplings = false leaves out the
+/// particle-edge coupling blocks (the particles' orientations then stay out of the band).
+void add_rod_off_diagonal_blocks(const Model& m, std::vector<Eigen::Triplet<double>>& triplets,
+                                 bool couplings = true);
 
 }  // namespace pbdwood

@@ -213,6 +213,22 @@ void GlobalSolver::add_ground_contacts() {
   }
 }
 
+std::size_t GlobalSolver::memory_bytes() const {
+  std::size_t doubles = 0;
+  for (const Eigen::VectorXd* v : {&m_g, &m_step, &m_cg_r, &m_cg_z, &m_cg_d, &m_cg_Ap})
+    doubles += static_cast<std::size_t>(v->size());
+  doubles += static_cast<std::size_t>(m_x_pred.size() + m_x_saved.size() + m_handle_force.size() +
+                                      m_lin.centroid.size() + m_lin.inertia.size());
+  std::size_t bytes = doubles * sizeof(double);
+  bytes += (m_q_pred.size() + m_edge_pred.size() + m_q_saved.size() + m_edge_saved.size() +
+            m_rot_saved.size()) *
+           sizeof(Eigen::Quaterniond);
+  bytes += m_lin.t_inv.size() * sizeof(Eigen::Matrix3d) +
+           m_lin.frames.size() * sizeof(GroupLinearisation::Frame);
+  bytes += m_free.position.size() * 2 + m_free.edge.size();
+  return bytes + m_precond.memory_bytes();
+}
+
 Eigen::Vector3d GlobalSolver::reaction(int k) const {
   const Handle& hd = m_model.handles[k];
   Eigen::Vector3d r = Eigen::Vector3d::Zero();
@@ -283,15 +299,19 @@ StepStats GlobalSolver::solve(double h, double damping_rate) {
       m_rebuild = false;
       m_setup_h = h;
       m_reference_krylov = 0;
+      m_solves_since_setup = 0;
       stats.preconditioner_rebuilt = true;
     }
     // Inexact Newton: the linear solve needs only to reach the Newton tolerance (with a margin)
     // if the problem is linear, and less while the residual is far above it.
     const double rtol = std::clamp(0.5 * m_settings.tolerance * scale / r, 1e-12, 0.1);
     const int k = conjugate_gradient(h, -g, d, rtol);
+    ++m_solves_since_setup;
     stats.krylov_iterations += k;
-    if (m_reference_krylov == 0)
-      m_reference_krylov = std::max(k, 5);
+    // The reference is the largest of the first solves after a set-up (their counts vary with
+    // the residual's content); a later solve far above it means the factor has aged.
+    if (m_solves_since_setup < 5)
+      m_reference_krylov = std::max({m_reference_krylov, k, 10});
     else if (k > m_settings.rebuild_factor * m_reference_krylov)
       m_rebuild = true;
     ++stats.newton_iterations;

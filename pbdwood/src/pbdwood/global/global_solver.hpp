@@ -41,10 +41,10 @@ struct GlobalSettings {
   Preconditioner::Kind preconditioner = Preconditioner::Kind::rod_lines;
   int block_cells = 3;         ///< coarse blocks of block_cells^3 lattice cells
   bool affine_blocks = false;  ///< coarse blocks also deform homogeneously (12 DoF, not 6)
-  /// The preconditioner is rebuilt when a step's CG iterations exceed this factor times those of
-  /// the step right after the last set-up (its factor ages as the body rotates), and always after
-  /// a change of h or of topology.
-  double rebuild_factor = 2.0;
+  /// The preconditioner is rebuilt when a CG solve takes more than this factor times the most
+  /// iterations of the first five solves after the last set-up (its factor ages as the body
+  /// rotates), and always after a change of h or of topology.
+  double rebuild_factor = 3.0;
 };
 
 struct StepStats {
@@ -77,6 +77,8 @@ class GlobalSolver {
   const std::vector<double>& sliding_force() const { return m_sliding_force; }
   const FreeDofs& free_dofs() const { return m_free; }
   const Preconditioner& preconditioner() const { return m_precond; }
+  /// Bytes the solver holds beyond the model: workspace vectors, linearisation, preconditioner.
+  std::size_t memory_bytes() const;
   /// Whether solve() has run (the groups' rotations are then the polar ones of the state).
   bool solved() const { return m_solved; }
   /// Marks the preconditioner stale (call after a change of topology).
@@ -106,6 +108,7 @@ class GlobalSolver {
   bool m_solved = false;
   double m_setup_h = -1;
   int m_reference_krylov = 0;
+  int m_solves_since_setup = 0;
   // The step's prediction: x~, q~ per particle and edge.
   Eigen::Matrix3Xd m_x_pred;
   std::vector<Eigen::Quaterniond> m_q_pred, m_edge_pred;

@@ -1,4 +1,5 @@
 #include <algorithm>
+#include <stdexcept>
 
 #include "pbdwood/model/quaternion.hpp"
 #include "pbdwood/solver/solver.hpp"
@@ -6,6 +7,8 @@
 namespace pbdwood {
 
 Eigen::Matrix3Xd constraint_forces(const Model& model, double h) {
+  if (model.groups.lambda.empty() && model.groups.size() > 0)
+    throw std::logic_error("constraint_forces: the model has no multipliers (global solver)");
   const Particles& p = model.particles;
   const RodSet& rods = model.rods;
   const ShapeMatchingGroups& G = model.groups;
@@ -66,6 +69,8 @@ HandleConstraints handle_constraints(const Model& model, const Handle& handle) {
 }
 
 Eigen::Vector3d constraint_force_sum(const Model& model, double h, const HandleConstraints& on) {
+  if (model.groups.lambda.empty() && model.groups.size() > 0)
+    throw std::logic_error("constraint_force_sum: the model has no multipliers (global solver)");
   // The same terms as constraint_forces above, restricted to the particles of `on`.
   const Particles& p = model.particles;
   const RodSet& rods = model.rods;

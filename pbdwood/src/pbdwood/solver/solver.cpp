@@ -36,6 +36,12 @@ Solver::Solver(Model& model, Numerics numerics)
   if (m_numerics.global()) {
     GlobalSettings settings;
     settings.tolerance = m_numerics.tolerance;
+    // The global solver has no multipliers: the Gauss-Seidel ones (about 0.9 KB per particle)
+    // are released; constraint_forces() refuses such a model.
+    m_model.groups.lambda = {};
+    m_model.rods.lambda_ss.resize(3, 0);
+    m_model.rods.lambda_bt.resize(3, 0);
+    m_model.rods.lambda_c.resize(3, 0);
     m_global = std::make_unique<GlobalSolver>(m_model, settings,
                                               m_model.particles.size() >= kGlobalParallelThreshold);
   }

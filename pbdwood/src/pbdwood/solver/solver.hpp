@@ -137,7 +137,8 @@ class Solver {
   Eigen::Matrix3Xd m_static_force;  ///< loads of the last load step (static work, trapezoid rule)
 };
 
-/// Per-particle constraint forces (3xN) implied by the last substep's multipliers,
+/// Per-particle constraint forces (3xN) implied by the last Gauss-Seidel substep's multipliers
+/// (throws std::logic_error for a model stepped by the global solver, which has none),
 /// f = sum_j grad C_j lambda_j / h^2 (Macklin et al. 2016, sec. 4), with the shape-matching
 /// centroid term so that every constraint's forces sum to zero.
 Eigen::Matrix3Xd constraint_forces(const Model& model, double h);
