@@ -104,6 +104,11 @@ TEST(Cli, RejectsEachKindOfBadScene) {
       "preset.json",
       replace(kGood, "\"spacing_m\": 0.01,", "\"preset\": \"fastest\", \"spacing_m\": 0.01,"),
       "pbd.preset");
+  expect_rejected(
+      "static_gauss_seidel.json",
+      replace(kGood, "\"spacing_m\": 0.01,",
+              "\"solver\": \"gauss-seidel\", \"mode\": \"static\", \"spacing_m\": 0.01,"),
+      "pbd.mode");
   expect_rejected("empty_region.json",
                   replace(kGood, "[[0.05, -1, -1], [1, 1, 1]]", "[[2, 2, 2], [3, 3, 3]]"),
                   "loads[0].box");
@@ -141,6 +146,16 @@ TEST(Cli, GoodRunWritesTheWholeContract) {
   EXPECT_EQ(s["method"], "pbd");
   EXPECT_EQ(s["steps"], 5);
   EXPECT_EQ(s["numerics"]["substeps"], 5);
+  // The global solver (the default) reports how converged the run was.
+  EXPECT_EQ(s["numerics"]["solver"], "global");
+  ASSERT_TRUE(s.contains("convergence"));
+  for (const char* key : {"steps", "newton_iterations_per_step", "krylov_iterations_per_newton",
+                          "worst_relative_residual", "unconverged_steps"})
+    EXPECT_TRUE(s["convergence"].contains(key)) << key;
+  EXPECT_EQ(s["convergence"]["steps"], 25);
+  EXPECT_EQ(s["convergence"]["unconverged_steps"], 0);
+  EXPECT_LE(s["convergence"]["worst_relative_residual"].get<double>(),
+            s["numerics"]["tolerance"].get<double>());
   ASSERT_EQ(s["loads"].size(), 1u);
   EXPECT_EQ(s["loads"][0]["name"], "tip");
   EXPECT_DOUBLE_EQ(s["loads"][0]["reaction_force_N"][2].get<double>(), -1.0);

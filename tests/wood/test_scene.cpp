@@ -86,6 +86,17 @@ TEST(Scene, ValidSceneParses) {
   EXPECT_EQ(s.loads.at(0).ramp_s, 0.1);
 }
 
+TEST(Scene, PbdSolverKeysAreRead) {
+  json j = valid_scene();
+  j["pbd"]["solver"] = "gauss-seidel";
+  j["pbd"]["mode"] = "static";
+  j["pbd"]["tolerance"] = 1e-5;
+  const wood::Scene s = wood::parse_scene(j.dump(), k_file);
+  EXPECT_EQ(s.pbd->solver, "gauss-seidel");
+  EXPECT_EQ(s.pbd->mode, "static");
+  EXPECT_EQ(s.pbd->tolerance, 1e-5);
+}
+
 TEST(Scene, FemSolverKeysAreRead) {
   json j = valid_scene();
   j["fem"]["linear_solver"] = "matrix_free";
@@ -121,13 +132,10 @@ TEST(Scene, ExampleCantileverHasTheRightValues) {
   EXPECT_EQ(s.gravity, Eigen::Vector3d::Zero());
   EXPECT_EQ(s.end_time_s, 2.0);
   ASSERT_TRUE(s.pbd.has_value());
-  EXPECT_FALSE(s.pbd->preset.has_value());
+  EXPECT_EQ(s.pbd->preset, "interactive");
   EXPECT_EQ(s.pbd->spacing_m, 0.01);
-  EXPECT_EQ(s.pbd->dt_s, 0.001);
-  EXPECT_EQ(s.pbd->substeps, 10);
-  EXPECT_EQ(s.pbd->iterations, 2);
-  EXPECT_EQ(s.pbd->damping, 0.05);
-  EXPECT_FALSE(s.pbd->jitter.has_value());
+  EXPECT_FALSE(s.pbd->dt_s || s.pbd->substeps || s.pbd->iterations || s.pbd->damping);
+  EXPECT_FALSE(s.pbd->jitter || s.pbd->solver || s.pbd->mode || s.pbd->tolerance);
   EXPECT_FALSE(s.fem.has_value());
 }
 
@@ -313,6 +321,9 @@ const Case k_cases[] = {
   {"unknown_support", [](json& j) { j["supports"][0]["value"] = 1; }, "supports[0].value", "unknown key"},
   {"unknown_load", [](json& j) { j["loads"][0]["ramp"] = 1; }, "loads[0].ramp", "unknown key"},
   {"unknown_pbd", [](json& j) { j["pbd"]["dt"] = 1; }, "pbd.dt", "unknown key"},
+  {"pbd_solver_unknown", [](json& j) { j["pbd"]["solver"] = "jacobi"; }, "pbd.solver", "must be \"global\" or \"gauss-seidel\""},
+  {"pbd_mode_unknown", [](json& j) { j["pbd"]["mode"] = "quasi"; }, "pbd.mode", "must be \"dynamic\" or \"static\""},
+  {"pbd_tolerance_one", [](json& j) { j["pbd"]["tolerance"] = 1; }, "pbd.tolerance", "in (0, 1)"},
   {"unknown_fem", [](json& j) { j["fem"]["order"] = 1; }, "fem.order", "unknown key"},
   // missing required keys
   {"missing_name", [](json& j) { j.erase("name"); }, "name", "missing required key"},
