@@ -8,9 +8,11 @@
 #include <cstdio>
 #include <sstream>
 #include <string>
+#include <vector>
 
 #include "cantilever_fixture.hpp"
 #include "pbdwood/build/lattice_builder.hpp"
+#include "pbdwood/model/quaternion.hpp"
 #include "pbdwood/solver/solver.hpp"
 #include "wood/beam_theory.hpp"
 
@@ -265,6 +267,95 @@ TEST(GlobalSolver, PreconditionersReachTheSameAnswerInFewerIterationsWithCoarseS
   for (std::size_t k = 1; k < tip.size(); ++k) EXPECT_NEAR(tip[k], tip[0], 1e-5 * tip[0]);
   EXPECT_LT(krylov[1], 0.5 * krylov[0]);  // the coarse space
   EXPECT_LT(krylov[3], 0.7 * krylov[1]);  // the rod lines
+}
+
+}  // namespace
+}  // namespace pbdwood
+
+namespace pbdwood {
+namespace {
+
+/// Releases the example cantilever from its static deflection under the tip load and steps it
+/// with the global solver at h, no damping; returns the tip's z displacement after every step.
+std::vector<double> free_vibration(double h, int steps) {
+  const wood::Scene s = test::scene(Beam{}, pbd("static"), 1);
+  Model m = build_lattice_model(s, resolve_numerics(s));
+  GlobalSettings settings;
+  settings.tolerance = 1e-8;
+  GlobalSolver solver(m, settings, false);
+  Particles& p = m.particles;
+  RodEdges& edges = m.rods.edges;
+  auto start_step = [&]() {
+    p.x_prev = p.x;
+    p.q_prev = p.q;
+    edges.q_prev = edges.q;
+  };
+  const Handle& tip = m.handles[1];
+  for (int i : tip.particles)
+    p.force.col(i) = tip.value / static_cast<double>(tip.particles.size());
+  start_step();
+  solver.solve(0, 0);
+  p.force.setZero();
+  std::vector<double> w;
+  for (int k = 0; k < steps; ++k) {
+    start_step();
+    solver.solve(h, 0);
+    for (int i = 0; i < p.size(); ++i) {
+      p.v.col(i) = (p.x.col(i) - p.x_prev.col(i)) / h;
+      p.omega.col(i) = rotation_difference(p.q[i], p.q_prev[i]) / h;
+    }
+    for (int e = 0; e < edges.size(); ++e)
+      edges.omega.col(e) = rotation_difference(edges.q[e], edges.q_prev[e]) / h;
+    double z = 0;
+    for (int i : tip.particles) z += p.x(2, i) - p.rest_x(2, i);
+    w.push_back(z / static_cast<double>(tip.particles.size()));
+  }
+  return w;
+}
+
+TEST(GlobalSolver, ImplicitEulerDampsTheFirstBendingModeAsItsAmplificationFactor) {
+  // Implicit Euler on an undamped oscillator multiplies the amplitude by 1 / sqrt(1 + (omega h)^2)
+  // per step and advances the phase by atan(omega h). Released from its static deflection, the
+  // cantilever's tip swings in its first bending mode; with no damping in the model, the decay
+  // between successive minima is the integrator's alone. The frequency is set against
+  // Euler-Bernoulli's first mode, omega = 1.875^2 sqrt(E_L I / (rho A)) / L^2 over the free
+  // length, lowered by the model's static stiffness relative to beam theory (the frequency
+  // follows sqrt(k)) and by shear (Timoshenko's correction for L / h = 10 is a few per cent).
+  const wood::Material mat = wood::material_preset("sitka-spruce");
+  const double L = 0.49, d = 0.05;  // free length from the clamp region's edge, depth
+  const double omega_eb =
+      1.875 * 1.875 * std::sqrt(mat.elastic.E_L * d * d / 12.0 / mat.density) / (L * L);
+  for (double h : {1e-4, 4e-4}) {
+    const int steps = static_cast<int>(std::round(0.02 / h));
+    const std::vector<double> w = free_vibration(h, steps);
+    // Successive local minima of the tip (it starts at its lowest point), each refined by the
+    // parabola through its three samples (a period is only 15 steps at the larger h).
+    std::vector<double> at, depth;
+    for (int k = 1; k + 1 < steps; ++k)
+      if (w[k] < w[k - 1] && w[k] <= w[k + 1]) {
+        const double a = w[k - 1], b = w[k], c = w[k + 1];
+        const double delta = 0.5 * (a - c) / (a - 2 * b + c);
+        at.push_back(k + delta);
+        depth.push_back(b - 0.25 * (a - c) * delta);
+      }
+    ASSERT_GE(at.size(), 2u) << "h " << h;
+    const double span = at.back() - at.front();
+    const double period_steps = span / static_cast<double>(at.size() - 1);
+    // Implicit Euler's discrete oscillation: phase atan(omega h) per step.
+    const double omega = std::tan(2 * M_PI / period_steps) / h;
+    const double decay = std::pow(depth.back() / depth.front(), 1.0 / span);
+    const double predicted = 1.0 / std::sqrt(1.0 + omega * omega * h * h);
+    std::printf(
+        "[ figure ] free vibration h=%.1e s: omega=%.1f rad/s (Euler-Bernoulli %.1f), "
+        "amplitude per step %.6f, implicit Euler's 1/sqrt(1+(omega h)^2) %.6f, "
+        "per period %.4f\n",
+        h, omega, omega_eb, decay, predicted, std::pow(decay, period_steps));
+    // The decay is the integrator's: per step within 2e-4 of the formula (the mode is not
+    // purely one oscillator; higher modes decay faster and are gone after the first period).
+    EXPECT_NEAR(decay, predicted, 2e-4) << "h " << h;
+    // The frequency: below Euler-Bernoulli by the shear and the lattice's stiffness, within 10 %.
+    EXPECT_NEAR(omega, omega_eb, 0.1 * omega_eb) << "h " << h;
+  }
 }
 
 }  // namespace
