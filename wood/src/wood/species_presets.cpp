@@ -41,19 +41,20 @@ constexpr double density_at_12pct(double specific_gravity) {
 }
 
 /// Rolling shear as a fraction of shear parallel to the grain: mid value of the 18%-28% range of
-/// the Wood Handbook, FPL-GTR-282 ch. 5 "Rolling shear strength". [unchecked in this session]
+/// the Wood Handbook, FPL-GTR-282 ch. 5 "Rolling shear strength". [assumption: the range is not
+/// checked against the handbook]
 constexpr double k_rolling_shear_ratio = 0.23;
 
 /// Mode I fracture energy along the grain (TL/RL), softwood: Larsen & Gustafsson (1990), "The
 /// fracture energy of wood in tension perpendicular to the grain", CIB-W18 paper 23-19-2
 /// (joint testing project, mostly Picea abies): about 300 J/m^2. Used for all three presets for
-/// want of species-specific data. [literature value as recalled, NOT re-verified in this session]
+/// want of species-specific data. [assumption: literature value not checked against the paper]
 constexpr double k_G_f90_softwood = 300.0;
 
 /// Fracture energy across the grain (fibres breaking): work of fracture of the order of
 /// 1e4 J/m^2, roughly two orders above splitting (Gordon & Jeronimidis 1980, Phil. Trans. R.
 /// Soc. A 294:545; Ashby et al. 1985, Proc. R. Soc. A 398:261). 2e4 J/m^2 is taken.
-/// [order-of-magnitude literature value, NOT re-verified in this session]
+/// [assumption: order-of-magnitude literature value, not checked against the papers]
 constexpr double k_G_f0 = 2.0e4;
 
 struct Ratios {

@@ -71,7 +71,7 @@ void build_groups(Model& model, const Eigen::Matrix3Xi& index) {
   // size, where this gives 30-36 with a tail of small ones; they were tried and dropped: with them
   // the Gauss-Seidel sweep converges more slowly (interactive preset 15.8 instead of 14.3 times
   // the Timoshenko deflection; reference preset 0.28 % instead of 0.10 % from its doubled-
-  // iterations value), for about 10 % on the 106 k substep on 2 threads (README, session 5).
+  // iterations value), for about 10 % on the 106 k substep on 2 threads.
   const auto colours = greedy_colouring(n, n, [&](int g, std::vector<int>& out) {
     out.insert(out.end(), member_lists[g].begin(), member_lists[g].end());
   });
