@@ -21,6 +21,8 @@ import subprocess
 import sys
 import tempfile
 
+from pbd_convergence import handle_displacement
+
 MODULI = ["E_L", "E_R", "E_T", "G_LR", "G_LT", "G_RT"]
 
 
@@ -37,13 +39,6 @@ def run(pbdwood, scene, workdir, name):
         sys.exit(f"{path}: pbdwood failed ({p.returncode}): {p.stderr.strip()}")
     with open(os.path.join(out, "summary.json")) as f:
         return json.load(f)
-
-
-def load_displacement(summary, handle):
-    for entry in summary["loads"]:
-        if entry["name"] == handle:
-            return entry["displacement_m"]
-    sys.exit(f"{handle}: no load of that name")
 
 
 def main():
@@ -83,7 +78,7 @@ def main():
             static = json.loads(json.dumps(scene))
             static["pbd"] = {"spacing_m": spacing, "mode": "static", "dt_s": args.end_time}
             ref = run(args.pbdwood, static, work, f"static{fi}")
-            w_ref = load_displacement(ref, args.handle)[2]
+            w_ref = handle_displacement(ref, args.handle)[2]
             cells = []
             for si, step in enumerate(steps):
                 s = json.loads(json.dumps(scene))
@@ -97,7 +92,7 @@ def main():
                 if summary is None:
                     cells.append("blow-up")
                     continue
-                ratio = load_displacement(summary, args.handle)[2] / w_ref
+                ratio = handle_displacement(summary, args.handle)[2] / w_ref
                 conv = summary.get("convergence", {})
                 extra = (f", residual {conv['worst_relative_residual']:.0e}" if conv else "")
                 cells.append(f"{ratio:.4f}{extra}" + ("" if summary["at_rest"] else " (moving)"))

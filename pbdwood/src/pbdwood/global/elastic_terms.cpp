@@ -8,6 +8,7 @@
 
 #include "pbdwood/constraints/rotation_extraction.hpp"
 #include "pbdwood/global/dofs.hpp"
+#include "pbdwood/model/quaternion.hpp"
 #include "pbdwood/solver/colour_sweep.hpp"
 
 namespace pbdwood {
@@ -26,20 +27,6 @@ Matrix3d cross_matrix(const Vector3d& v) {
   m << 0, -v.z(), v.y(), v.z(), 0, -v.x(), -v.y(), v.x(), 0;
   return m;
 }
-
-/// For theta = 2 Im(D) on the w >= 0 representative of a unit quaternion D: the Jacobian with
-/// respect to a left increment D <- exp(a) D is s (D_w 1 - [D_v]x), and with respect to a right
-/// one D <- D exp(-b) it is -s (D_w 1 + [D_v]x), s the sign that picks the representative
-/// (first order in a, b; from (a/2, 0) D and D (b/2, 0)).
-Matrix3d left_jacobian(const Quaterniond& D) {
-  const double s = D.w() >= 0 ? 1.0 : -1.0;
-  return s * (D.w() * Matrix3d::Identity() - cross_matrix(D.vec()));
-}
-Matrix3d right_jacobian(const Quaterniond& D) {
-  const double s = D.w() >= 0 ? 1.0 : -1.0;
-  return -s * (D.w() * Matrix3d::Identity() + cross_matrix(D.vec()));
-}
-Vector3d twice_im(const Quaterniond& D) { return (D.w() >= 0 ? 2.0 : -2.0) * D.vec(); }
 
 // --- Rods ------------------------------------------------------------------------------------
 
@@ -86,9 +73,9 @@ struct CouplingTerm {
   CouplingTerm(const Model& m, const CouplingConstraint& c) {
     const Quaterniond D =
         m.particles.q[c.particle] * c.rest_relative * m.rods.edges.q[c.edge].conjugate();
-    theta = twice_im(D);
-    Jp = left_jacobian(D);
-    Je = right_jacobian(D);
+    theta = (D.w() >= 0 ? 2.0 : -2.0) * D.vec();  // rotation_difference(q_p r0, q_e)
+    Jp = rotation_difference_jacobian_a(D);
+    Je = rotation_difference_jacobian_b(D);
   }
 };
 
@@ -190,7 +177,7 @@ double group_energy(const Model& m, int g) {
     const Vector3d C = Q.transpose() * (p.x.col(i) - c - R * G.rest_offset(p.rest_x, g, k));
     e += 0.5 * p.mass[i] * kappa.dot(C.cwiseAbs2());
     const double inertia = 0.4 * p.mass[i] * p.radius[i] * p.radius[i];
-    e += 0.5 * inertia * kappa_q * twice_im(rot * p.q[i].conjugate()).squaredNorm();
+    e += 0.5 * inertia * kappa_q * rotation_difference(rot, p.q[i]).squaredNorm();
   }
   return e;
 }
@@ -216,8 +203,8 @@ void group_gradient(const Model& m, const GroupLinearisation& lin, int g, Eigen:
     gc -= Qz;
     gw += Qz.cross(y);
     // D = R conj(q_j), on its w >= 0 representative; theta = 2 Im D. The Jacobians' transposes
-    // (left_jacobian, right_jacobian) applied to zq: s (D_w zq + D_v x zq) to the group's turn,
-    // -s (D_w zq - D_v x zq) to the member's.
+    // (rotation_difference_jacobian_a, _b) applied to zq: s (D_w zq + D_v x zq) to the group's
+    // turn, -s (D_w zq - D_v x zq) to the member's.
     D[j] = rotation * p.q[i].conjugate();
     if (D[j].w() < 0) D[j].coeffs() = -D[j].coeffs();
     const Vector3d zq = (2 * lin.inertia[i] * f.kappa_q) * D[j].vec();
@@ -405,9 +392,9 @@ double elastic_energy(const Model& m, bool parallel) {
 #pragma omp for schedule(static) reduction(+ : e) nowait
     for (int k = 0; k < nc; ++k) {
       const CouplingConstraint& c = rods.coupling[k];
-      const Quaterniond D =
-          m.particles.q[c.particle] * c.rest_relative * m.rods.edges.q[c.edge].conjugate();
-      e += 0.5 * twice_im(D).squaredNorm() / c.compliance;
+      const Vector3d theta =
+          rotation_difference(m.particles.q[c.particle] * c.rest_relative, m.rods.edges.q[c.edge]);
+      e += 0.5 * theta.squaredNorm() / c.compliance;
     }
 #pragma omp for schedule(static) reduction(+ : e)
     for (int g = 0; g < ng; ++g) e += group_energy(m, g);

@@ -3,22 +3,9 @@
 #include <algorithm>
 #include <cmath>
 
+#include "pbdwood/model/quaternion.hpp"
+
 namespace pbdwood {
-
-namespace {
-
-Eigen::Vector3d twice_im(const Eigen::Quaterniond& D) {
-  return (D.w() >= 0 ? 2.0 : -2.0) * D.vec();
-}
-/// d(2 Im D) / da for D <- exp(a) D (see elastic_terms.cpp).
-Eigen::Matrix3d left_jacobian(const Eigen::Quaterniond& D) {
-  const double s = D.w() >= 0 ? 1.0 : -1.0;
-  Eigen::Matrix3d X;
-  X << 0, -D.z(), D.y(), D.z(), 0, -D.x(), -D.y(), D.x(), 0;
-  return s * (D.w() * Eigen::Matrix3d::Identity() - X);
-}
-
-}  // namespace
 
 GlobalSolver::GlobalSolver(Model& model, GlobalSettings settings, bool parallel)
     : m_model(model),
@@ -68,16 +55,16 @@ double GlobalSolver::objective(double h) const {
       phi -= (p.force.col(i) + p.mass[i] * m_model.gravity).dot(p.x.col(i));
     }
     if (m_free.rotation[i] && inv_h2 > 0) {
-      const double inertia = 0.4 * p.mass[i] * p.radius[i] * p.radius[i];
-      phi += 0.5 * inv_h2 * inertia * twice_im(p.q[i] * m_q_pred[i].conjugate()).squaredNorm();
+      phi +=
+          0.5 * inv_h2 * m_lin.inertia[i] * rotation_difference(p.q[i], m_q_pred[i]).squaredNorm();
     }
   }
   for (int e = 0; e < edges.size(); ++e) {
     if (!m_free.edge[e]) continue;
-    const Eigen::Vector3d theta = twice_im(edges.q[e] * edges.q_prev[e].conjugate());
+    const Eigen::Vector3d theta = rotation_difference(edges.q[e], edges.q_prev[e]);
     if (inv_h2 > 0) {
       phi += 0.5 * inv_h2 * edges.inertia[e] *
-             twice_im(edges.q[e] * m_edge_pred[e].conjugate()).squaredNorm();
+             rotation_difference(edges.q[e], m_edge_pred[e]).squaredNorm();
     }
     phi -= edges.torque.col(e).dot(theta);
   }
@@ -103,20 +90,22 @@ void GlobalSolver::gradient(double h, Eigen::VectorXd& g, double* scale) {
         g.segment<3>(DofLayout::x(i)) += inv_h2 * p.mass[i] * (p.x.col(i) - m_x_pred.col(i));
     }
     if (m_free.rotation[i] && inv_h2 > 0) {
-      const double inertia = 0.4 * p.mass[i] * p.radius[i] * p.radius[i];
       const Eigen::Quaterniond D = p.q[i] * m_q_pred[i].conjugate();
       g.segment<3>(DofLayout::theta(i)) +=
-          (inv_h2 * inertia) * (left_jacobian(D).transpose() * twice_im(D));
+          (inv_h2 * m_lin.inertia[i]) * (rotation_difference_jacobian_a(D).transpose() *
+                                         rotation_difference(p.q[i], m_q_pred[i]));
     }
   }
   for (int e = 0; e < edges.size(); ++e) {
     if (!m_free.edge[e]) continue;
     const Eigen::Quaterniond D0 = edges.q[e] * edges.q_prev[e].conjugate();
-    g.segment<3>(m_dofs.edge(e)) -= left_jacobian(D0).transpose() * edges.torque.col(e);
+    g.segment<3>(m_dofs.edge(e)) -=
+        rotation_difference_jacobian_a(D0).transpose() * edges.torque.col(e);
     if (inv_h2 > 0) {
       const Eigen::Quaterniond D = edges.q[e] * m_edge_pred[e].conjugate();
       g.segment<3>(m_dofs.edge(e)) +=
-          (inv_h2 * edges.inertia[e]) * (left_jacobian(D).transpose() * twice_im(D));
+          (inv_h2 * edges.inertia[e]) * (rotation_difference_jacobian_a(D).transpose() *
+                                         rotation_difference(edges.q[e], m_edge_pred[e]));
     }
   }
   // The constrained components of the residual are the supports' reactions.
@@ -143,9 +132,9 @@ void GlobalSolver::hessian_product(double h, const Eigen::VectorXd& v, Eigen::Ve
   if (h > 0) {
     const double inv_h2 = 1.0 / (h * h);
     for (int i = 0; i < p.size(); ++i) {
-      const double inertia = 0.4 * p.mass[i] * p.radius[i] * p.radius[i];
       out.segment<3>(DofLayout::x(i)) += (inv_h2 * p.mass[i]) * v.segment<3>(DofLayout::x(i));
-      out.segment<3>(DofLayout::theta(i)) += (inv_h2 * inertia) * v.segment<3>(DofLayout::theta(i));
+      out.segment<3>(DofLayout::theta(i)) +=
+          (inv_h2 * m_lin.inertia[i]) * v.segment<3>(DofLayout::theta(i));
     }
     for (int e = 0; e < edges.size(); ++e)
       out.segment<3>(m_dofs.edge(e)) += (inv_h2 * edges.inertia[e]) * v.segment<3>(m_dofs.edge(e));

@@ -28,4 +28,18 @@ inline Vector3d rotation_difference(const Quaterniond& a, const Quaterniond& b) 
   return 2.0 * d.vec();
 }
 
+/// Jacobians of rotation_difference(a, b) = 2 Im(D), D = a conj(b) taken with w >= 0 (sign s),
+/// for world-frame increments a <- exp(t) a and b <- exp(t) b: from (t/2, 0) D and D (-t/2, 0),
+///   d/dt_a = s (D_w 1 - [D_v]x),   d/dt_b = -s (D_w 1 + [D_v]x)   (first order in t).
+inline Eigen::Matrix3d rotation_difference_jacobian_a(const Quaterniond& D) {
+  Eigen::Matrix3d X;
+  X << 0, -D.z(), D.y(), D.z(), 0, -D.x(), -D.y(), D.x(), 0;
+  return (D.w() >= 0 ? 1.0 : -1.0) * (D.w() * Eigen::Matrix3d::Identity() - X);
+}
+inline Eigen::Matrix3d rotation_difference_jacobian_b(const Quaterniond& D) {
+  Eigen::Matrix3d X;
+  X << 0, -D.z(), D.y(), D.z(), 0, -D.x(), -D.y(), D.x(), 0;
+  return (D.w() >= 0 ? -1.0 : 1.0) * (D.w() * Eigen::Matrix3d::Identity() + X);
+}
+
 }  // namespace pbdwood
