@@ -68,6 +68,11 @@ pbdwood_fem_test(fem_damage_tests test_damage.cpp)
 add_test(NAME fem.damage COMMAND fem_damage_tests --gtest_filter=Damage.*)
 set_tests_properties(fem.damage PROPERTIES LABELS "fem;physics" TIMEOUT 120)
 
+# Compression plasticity: one-element laws along L, R, T, load-unload, the consistent tangent.
+pbdwood_fem_test(fem_compression_tests test_compression.cpp)
+add_test(NAME fem.compression COMMAND fem_compression_tests --gtest_filter=Compression.*)
+set_tests_properties(fem.compression PROPERTIES LABELS "fem;physics" TIMEOUT 120)
+
 # Saint-Venant torsion of the orthotropic rectangular bar (spruce preset) against the series.
 pbdwood_fem_test(fem_torsion_tests test_torsion.cpp)
 add_test(NAME fem.torsion COMMAND fem_torsion_tests --gtest_filter=Torsion.*)
@@ -152,3 +157,12 @@ set_tests_properties(fem.matrix_free PROPERTIES LABELS "fem;physics" TIMEOUT 120
 add_test(NAME fem.matrix_free_mpi
   COMMAND ${PBDWOOD_FEM_MPIEXEC} $<TARGET_FILE:fem_matrix_free_tests>)
 set_tests_properties(fem.matrix_free_mpi PROPERTIES LABELS "fem;mpi;physics" TIMEOUT 120)
+
+# ASTM D143 static bending against the Wood Handbook's MOR and MOE (experiments/), 2 ranks,
+# label handbook (not in the default suite: `ctest -L handbook`).
+pbdwood_fem_test(fem_handbook_tests test_handbook_bending.cpp)
+target_compile_definitions(fem_handbook_tests PRIVATE
+  PBDWOOD_EXPERIMENTS_DIR="${CMAKE_CURRENT_SOURCE_DIR}/../../experiments")
+add_test(NAME fem.handbook_bending
+  COMMAND ${PBDWOOD_FEM_MPIEXEC} $<TARGET_FILE:fem_handbook_tests> --gtest_filter=HandbookBending.*)
+set_tests_properties(fem.handbook_bending PROPERTIES LABELS "fem;handbook;mpi" TIMEOUT 3600)

@@ -161,6 +161,7 @@ PointSetup point_setup(const Eigen::Matrix3d& frame) {
   p.model.E_L = m.elastic.E_L;
   p.model.E_R = m.elastic.E_R;
   p.model.E_T = m.elastic.E_T;
+  p.model.compression = compression_laws(m);
   p.committed.Q = frame_to_tensor(frame);
   p.committed.C_world = rotate_to_world(stiffness_from_voigt(p.model.C0), p.committed.Q);
   p.committed.width = {{0.01, 0.01, 0.01}};
@@ -260,31 +261,6 @@ TEST(Damage, ViscousRegularisationOvershootIsFirstOrderInEta) {
   EXPECT_LT(std::abs(d0), m.elastic.E_R * 1.05 * ef / 420 / f);
   EXPECT_GT(d2, 0);
   EXPECT_NEAR(d1 / d2, 2.0, 0.2);
-}
-
-// Compression along the grain: after the strength, the stress stays at f_c0 over the plateau
-// (up to plateau_ratio x eps_0) before it softens.
-TEST(Damage, OneElementCompressionAlongTheGrainShowsThePlateau) {
-  const wood::Material m = wood::material_preset("sitka-spruce");
-  const double E = m.elastic.E_L, f = m.strength.f_c0, e0 = f / E;
-  const double plateau = DamageModel{}.plateau_ratio;
-  const Uniaxial r = uniaxial(true, -(plateau + 1) * e0, 50);
-  ASSERT_FALSE(r.run.stopped) << r.run.stop_message;
-  unsigned int on_plateau = 0;
-  for (const auto& st : r.run.steps) {
-    const double eps = -st.stats.mean_strain[0][0], sigma = -st.stats.mean_stress[0][0];
-    if (eps > 1.05 * e0 && eps < 0.98 * plateau * e0) {
-      ++on_plateau;
-      EXPECT_NEAR(sigma / f, 1.0, 1e-6) << "eps/eps0 = " << eps / e0;
-    }
-    if (eps > 0 && eps < e0) {
-      EXPECT_NEAR(sigma / (E * eps), 1.0, 1e-6);
-    }
-    if (eps > 1.02 * plateau * e0) {
-      EXPECT_LT(sigma, f);  // softening has begun
-    }
-  }
-  EXPECT_GT(on_plateau, 20u);
 }
 
 // The consistent tangent is not symmetric positive definite in softening: CG + AMG is refused with

@@ -148,7 +148,8 @@ def check_pbd(scene, out):
 def fem_arrays():
     names = {"displacement": 3}
     for n in ["sigma_LL", "sigma_RR", "sigma_TT", "sigma_RT", "sigma_LT", "sigma_LR",
-              "d_ft", "d_fc", "d_mt", "d_mc", "failed_mode", "subdomain"]:
+              "d_ft", "d_mt", "d_ms", "eps_p_L", "eps_p_R", "eps_p_T", "failed_mode",
+              "subdomain"]:
         names[n] = 1
     return names
 

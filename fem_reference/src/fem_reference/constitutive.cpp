@@ -3,6 +3,7 @@
 #include <Eigen/LU>
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "fem_reference/voigt.hpp"
 #include "wood/failure_criterion.hpp"
@@ -14,17 +15,107 @@ double crack_band_ratio(const double G, const double E, const double f, const do
   return 2 * G * E / (f * f * h);
 }
 
-double damage_of_kappa(const double kappa, const double ratio, const double plateau_ratio,
-                       const bool compression) {
+double damage_of_kappa(const double kappa, const double ratio) {
   if (kappa <= 1) return 0;
-  double g;  // sigma / f on the envelope, see constitutive.hpp item 4
-  if (!compression) {
-    g = kappa >= ratio ? 0.0 : (ratio - kappa) / (ratio - 1);
-  } else {
-    const double r_s = plateau_ratio + ratio;
-    g = kappa <= plateau_ratio ? 1.0 : (kappa >= r_s ? 0.0 : (r_s - kappa) / ratio);
-  }
+  // sigma / f on the envelope, see constitutive.hpp item 4
+  const double g = kappa >= ratio ? 0.0 : (ratio - kappa) / (ratio - 1);
   return 1 - g / kappa;  // secant: sigma = (1 - d) E eps
+}
+
+std::array<CompressionHardening, 3> compression_laws(const wood::Material& material) {
+  // Cell-wall density rho_s = 1500 kg/m^3 and the densification strain alpha_D = 1 - 1.4 rho /
+  // rho_s of Gibson & Ashby (Cellular Solids, 1997; constitutive.hpp A, as recalled).
+  constexpr double rho_s = 1500.0;
+  const double alpha_D = std::max(0.0, 1 - 1.4 * material.density / rho_s);
+  std::array<CompressionHardening, 3> laws;
+  laws[0] = {material.strength.f_c0, 0.0, 1.0, 0.0};  // L: plateau, no densification
+  laws[0].densification_strain = std::numeric_limits<double>::infinity();
+  laws[1] = {material.strength.f_c90, 0.0, alpha_D, material.elastic.E_R};  // H_d [assumption]
+  laws[2] = {material.strength.f_c90, 0.0, alpha_D, material.elastic.E_T};
+  return laws;
+}
+
+PlasticUpdate compression_return_mapping(const DamageModel& model, const wood::Vector6d& gamma,
+                                         std::array<double, 3>& plastic_strain) {
+  // Closest-point projection onto the per-axis surfaces phi_a = -s_a - k_a(alpha_a) <= 0
+  // (constitutive.hpp A; Simo & Hughes 1998 sec. 5.2). Notation: s = s_tr + C0 P dgamma, where
+  // s_tr = C0 (gamma - eps_p,n) and P dgamma = sum_a dgamma_a e_a (the plastic strain moves by
+  // -dgamma_a along axis a, so the stress gets less compressive).
+  const std::array<double, 3> eps_p_n = plastic_strain;
+  wood::Vector6d elastic = gamma;
+  for (int a = 0; a < 3; ++a) elastic[a] -= eps_p_n[static_cast<std::size_t>(a)];
+  const wood::Vector6d s_trial = model.C0 * elastic;
+  PlasticUpdate u;
+  u.stress = s_trial;
+  u.tangent = model.C0;
+  const auto alpha_n = [&](int a) { return -eps_p_n[static_cast<std::size_t>(a)]; };
+  const auto& law = model.compression;
+  std::array<bool, 3> active{};
+  bool any = false;
+  for (int a = 0; a < 3; ++a) {
+    active[static_cast<std::size_t>(a)] =
+        -s_trial[a] - law[static_cast<std::size_t>(a)].stress(alpha_n(a)) > 0;
+    any = any || active[static_cast<std::size_t>(a)];
+  }
+  if (!any) return u;
+  Eigen::Vector3d dgamma = Eigen::Vector3d::Zero();
+  Eigen::Matrix3d J;  // C0_AA + diag(k'_A), identity rows for inactive axes
+  // Active-set iteration: solve on the set, drop an axis whose dgamma came out negative, add one
+  // that the solution violates. At most 2^3 distinct sets, so 16 passes always suffice.
+  for (int pass = 0; pass < 16; ++pass) {
+    // Local Newton on R_a = -s_a - k_a(alpha_n,a + dgamma_a) = 0 over the active axes; k is
+    // piecewise linear, so it ends as soon as no axis crosses its kink.
+    for (int it = 0; it < 20; ++it) {
+      Eigen::Vector3d R = Eigen::Vector3d::Zero();
+      J.setIdentity();
+      const wood::Vector6d s = s_trial + model.C0.leftCols<3>() * dgamma;
+      for (int a = 0; a < 3; ++a) {
+        if (!active[static_cast<std::size_t>(a)]) continue;
+        const auto& k = law[static_cast<std::size_t>(a)];
+        R[a] = -s[a] - k.stress(alpha_n(a) + dgamma[a]);
+        for (int b = 0; b < 3; ++b)
+          if (active[static_cast<std::size_t>(b)]) J(a, b) = model.C0(a, b);
+        J(a, a) += k.slope(alpha_n(a) + dgamma[a]);
+      }
+      const Eigen::Vector3d step = J.partialPivLu().solve(R);
+      dgamma += step;
+      if (step.norm() <= 1e-15 * (1 + dgamma.norm())) break;
+    }
+    bool changed = false;
+    for (int a = 0; a < 3; ++a)
+      if (active[static_cast<std::size_t>(a)] && dgamma[a] < 0) {
+        active[static_cast<std::size_t>(a)] = false;
+        dgamma[a] = 0;
+        changed = true;
+      }
+    if (!changed) {
+      const wood::Vector6d s = s_trial + model.C0.leftCols<3>() * dgamma;
+      for (int a = 0; a < 3; ++a)
+        if (!active[static_cast<std::size_t>(a)] &&
+            -s[a] - law[static_cast<std::size_t>(a)].stress(alpha_n(a)) > 1e-12 * law[0].yield) {
+          active[static_cast<std::size_t>(a)] = true;
+          changed = true;
+        }
+    }
+    if (!changed) break;
+  }
+  u.stress = s_trial + model.C0.leftCols<3>() * dgamma;
+  for (int a = 0; a < 3; ++a) plastic_strain[static_cast<std::size_t>(a)] -= dgamma[a];
+  // Consistent tangent C_ep = C0 - C0 P_A (C0_AA + diag k'_A)^-1 P_A^T C0 (Simo & Hughes eq.
+  // 5.2.25 for linear surfaces): with J as assembled above, J^-1 restricted to A.
+  Eigen::Matrix<double, 6, 3> CP = Eigen::Matrix<double, 6, 3>::Zero();
+  for (int a = 0; a < 3; ++a)
+    if (active[static_cast<std::size_t>(a)]) CP.col(a) = model.C0.col(a);
+  J.setIdentity();
+  for (int a = 0; a < 3; ++a) {
+    if (!active[static_cast<std::size_t>(a)]) continue;
+    u.yielding = true;
+    for (int b = 0; b < 3; ++b)
+      if (active[static_cast<std::size_t>(b)]) J(a, b) = model.C0(a, b);
+    J(a, a) += law[static_cast<std::size_t>(a)].slope(alpha_n(a) + dgamma[a]);
+  }
+  u.tangent = model.C0 - CP * J.inverse() * CP.transpose();
+  return u;
 }
 
 namespace {
@@ -39,7 +130,24 @@ dealii::SymmetricTensor<2, 3> to_world(const dealii::SymmetricTensor<2, 3>& t_ma
 
 namespace {
 
-/// Stress and secant stiffness of the damage law at `strain` (constitutive.hpp items 1-6).
+/// Matrix-shear index on the compression side (constitutive.hpp B2): Hashin's matrix-compression
+/// index without the normal-stress terms, q_RT + a.
+double matrix_shear_index(const wood::Vector6d& s, const wood::Strengths& f) {
+  const auto sq = [](double x) { return x * x; };
+  return sq(s[wood::vLR] / f.f_vLR) + sq(s[wood::vLT] / f.f_vLT) +
+         (sq(s[wood::vRT]) - s[wood::vR] * s[wood::vT]) / sq(f.f_vRT);
+}
+
+/// The mode indices of B2 at the effective stress s~.
+std::array<double, n_modes> mode_indices(const wood::Vector6d& s, const wood::Strengths& f) {
+  const wood::FailureIndices F = wood::failure_indices(s, f);
+  const bool transverse_compression = s[wood::vR] + s[wood::vT] < 0;
+  return {
+      {F.fibre_tension, F.matrix_tension, transverse_compression ? matrix_shear_index(s, f) : 0.0}};
+}
+
+/// Stress and tangent (C_ep, or the secant C(d) where damaged) of the law at `strain`
+/// (constitutive.hpp A, B1-6).
 ConstitutiveResponse secant_response(const DamageModel& model,
                                      const dealii::SymmetricTensor<2, 3>& strain,
                                      const PointHistory& committed, PointHistory& trial,
@@ -49,22 +157,38 @@ ConstitutiveResponse secant_response(const DamageModel& model,
   if (!model.damage || !committed.damageable) {
     r.tangent = committed.C_world;
     r.stress = committed.C_world * strain;
+    r.stored_energy = 0.5 * (r.stress * strain);
     trial.stress = r.stress;
     return r;
   }
-  const wood::Vector6d gamma = strain_to_voigt(to_material_frame(strain, committed.Q));
+  // A. Plastic return mapping in the effective stress space; gamma below is the elastic strain.
+  const wood::Vector6d gamma_total = strain_to_voigt(to_material_frame(strain, committed.Q));
+  const PlasticUpdate plastic =
+      compression_return_mapping(model, gamma_total, trial.plastic_strain);
+  wood::Vector6d gamma = gamma_total;
+  for (int a = 0; a < 3; ++a) gamma[a] -= trial.plastic_strain[static_cast<std::size_t>(a)];
+  const auto elastic_response = [&]() {
+    r.stress = to_world(stress_from_voigt(plastic.stress), committed.Q);
+    r.tangent = plastic.yielding
+                    ? rotate_to_world(stiffness_from_voigt(plastic.tangent), committed.Q)
+                    : committed.C_world;
+    r.stored_energy = 0.5 * plastic.stress.dot(gamma);
+    trial.stress = r.stress;
+    return r;
+  };
   const double eta = model.viscosity_s;
   // Stress of the damaged material for damage d: MLT compliance (item 6), C(d) = S(d)^-1.
   struct Degraded {
     wood::Matrix6d C;
     wood::Vector6d stress, effective;
   };
-  const auto degrade = [&](const std::array<double, 4>& d, bool fibre_tension_side,
+  const auto degrade = [&](const std::array<double, n_modes>& d, bool fibre_tension_side,
                            bool matrix_tension_side) {
-    const double d_f = fibre_tension_side ? d[fibre_tension] : d[fibre_compression];
-    const double d_m = matrix_tension_side ? d[matrix_tension] : d[matrix_compression];
-    const double d_s = 1 - (1 - d[0]) * (1 - d[1]) * (1 - d[2]) * (1 - d[3]);
-    const double m[6] = {1 - d_f, 1 - d_m, 1 - d_m, 1 - d_m, 1 - d_s, 1 - d_s};
+    const double d_f = fibre_tension_side ? d[fibre_tension] : 0.0;
+    const double d_m = matrix_tension_side ? d[matrix_tension] : 0.0;
+    const double d_q = 1 - (1 - d[matrix_tension]) * (1 - d[matrix_shear]);
+    const double d_s = 1 - (1 - d[0]) * (1 - d[1]) * (1 - d[2]);
+    const double m[6] = {1 - d_f, 1 - d_m, 1 - d_m, 1 - d_q, 1 - d_s, 1 - d_s};
     wood::Matrix6d S = model.S0;
     for (int i = 0; i < 6; ++i) S(i, i) /= m[i];
     Degraded g;
@@ -77,55 +201,45 @@ ConstitutiveResponse secant_response(const DamageModel& model,
   };
   // Local fixed point d -> s~(d) -> kappa -> d, started from the committed damage. The criterion
   // and the thresholds are evaluated on the effective stress of the damage being solved for.
-  std::array<double, 4> d = committed.d;
-  wood::Vector6d s0 = model.C0 * gamma;
+  std::array<double, n_modes> d = committed.d;
+  const wood::Vector6d& s0 = plastic.stress;  // = C0 gamma
   bool ft_side = s0[wood::vL] >= 0, mt_side = s0[wood::vR] + s0[wood::vT] >= 0;
   if (!committed.damaged()) {
-    // Undamaged so far: s~ = C0 eps exactly; stay elastic while every index is below 1.
-    const wood::FailureIndices F = wood::failure_indices(s0, model.strength);
-    const double index[4] = {F.fibre_tension, F.fibre_compression, F.matrix_tension,
-                             F.matrix_compression};
-    if (index[0] < 1 && index[1] < 1 && index[2] < 1 && index[3] < 1) {
-      for (int m = 0; m < 4; ++m)
+    // Undamaged so far: s~ = C0 eps_e exactly; stay undamaged while every index is below 1.
+    const std::array<double, n_modes> index = mode_indices(s0, model.strength);
+    if (index[0] < 1 && index[1] < 1 && index[2] < 1) {
+      for (int m = 0; m < n_modes; ++m)
         trial.kappa[m] = std::max(committed.kappa[m], std::sqrt(std::max(index[m], 0.0)));
-      r.tangent = committed.C_world;
-      r.stress = committed.C_world * strain;
-      trial.stress = r.stress;
-      return r;
+      return elastic_response();
     }
   }
   Degraded g = degrade(d, ft_side, mt_side);
   for (int iteration = 0; iteration < 50; ++iteration) {
     ft_side = g.stress[wood::vL] >= 0;
     mt_side = g.stress[wood::vR] + g.stress[wood::vT] >= 0;
-    // 2-3. Mode indices (shared criterion) and equivalent stretches.
-    const wood::FailureIndices F = wood::failure_indices(g.effective, model.strength);
-    const std::array<double, 4> index{
-        {F.fibre_tension, F.fibre_compression, F.matrix_tension, F.matrix_compression}};
-    if (trial.matrix_axis == 0 && (index[matrix_tension] >= 1 || index[matrix_compression] >= 1))
+    // 2-3. Mode indices and equivalent stretches.
+    const std::array<double, n_modes> index = mode_indices(g.effective, model.strength);
+    if (trial.matrix_axis == 0 && (index[matrix_tension] >= 1 || index[matrix_shear] >= 1))
       trial.matrix_axis =
           std::abs(g.effective[wood::vR]) >= std::abs(g.effective[wood::vT]) ? 1 : 2;
-    std::array<double, 4> d_new = committed.d;
-    for (int m = 0; m < 4; ++m) {
+    std::array<double, n_modes> d_new = committed.d;
+    for (int m = 0; m < n_modes; ++m) {
       trial.kappa[m] = std::max(committed.kappa[m], std::sqrt(std::max(index[m], 0.0)));
       if (trial.kappa[m] <= 1) continue;
-      const bool fibre = m == fibre_tension || m == fibre_compression;
-      const bool compression = m == fibre_compression || m == matrix_compression;
-      const double f = fibre ? (compression ? model.strength.f_c0 : model.strength.f_t0)
-                             : (compression ? model.strength.f_c90 : model.strength.f_t90);
+      const bool fibre = m == fibre_tension;
+      const double f = fibre ? model.strength.f_t0 : model.strength.f_t90;
       const double G = fibre ? model.energy.G_f0 : model.energy.G_f90;
       const int axis = fibre ? 0 : trial.matrix_axis;
       const double E = fibre ? model.E_L : (axis == 1 ? model.E_R : model.E_T);
       const double h = committed.width[static_cast<std::size_t>(axis)];
-      const double d_rate_free = damage_of_kappa(trial.kappa[m], crack_band_ratio(G, E, f, h),
-                                                 model.plateau_ratio, compression);
+      const double d_rate_free = damage_of_kappa(trial.kappa[m], crack_band_ratio(G, E, f, h));
       // 5. Duvaut-Lions (Lapczyk & Hurtado 2007, eq. 22), backward Euler over the step.
       const double d_v =
           eta > 0 && dt > 0 ? (dt * d_rate_free + eta * committed.d[m]) / (dt + eta) : d_rate_free;
       d_new[m] = std::min(std::max(d_v, committed.d[m]), model.d_max);
     }
     double change = 0;
-    for (int m = 0; m < 4; ++m) change = std::max(change, std::abs(d_new[m] - d[m]));
+    for (int m = 0; m < n_modes; ++m) change = std::max(change, std::abs(d_new[m] - d[m]));
     d = d_new;
     if (change == 0 && iteration > 0) break;
     g = degrade(d, ft_side, mt_side);
@@ -134,20 +248,16 @@ ConstitutiveResponse secant_response(const DamageModel& model,
   trial.d = d;
   trial.failed_mode = -1;
   double largest = 0;
-  for (int m = 0; m < 4; ++m)
+  for (int m = 0; m < n_modes; ++m)
     if (d[m] > largest) {
       largest = d[m];
       trial.failed_mode = m;
     }
-  if (!trial.damaged()) {
-    r.tangent = committed.C_world;
-    r.stress = committed.C_world * strain;
-    trial.stress = r.stress;
-    return r;
-  }
+  if (!trial.damaged()) return elastic_response();
   r.stress = to_world(stress_from_voigt(g.stress), committed.Q);
   // Secant tangent: C(d) with d frozen at this iterate.
   r.tangent = rotate_to_world(stiffness_from_voigt(g.C), committed.Q);
+  r.stored_energy = 0.5 * g.stress.dot(gamma);
   trial.stress = r.stress;
   return r;
 }
@@ -158,6 +268,7 @@ ConstitutiveResponse evaluate(const DamageModel& model, const dealii::SymmetricT
                               const PointHistory& committed, PointHistory& trial, const double dt,
                               const bool need_tangent) {
   ConstitutiveResponse r = secant_response(model, strain, committed, trial, dt);
+  // Undamaged points have their exact tangent already (C0 or C_ep, constitutive.hpp A).
   if (!need_tangent || !model.consistent_tangent || !trial.damaged()) return r;
   // Algorithmic tangent d sigma / d eps of the discrete (backward Euler) update by forward
   // differences of the whole update, history fixed at `committed` (Miehe 1996, "Numerical

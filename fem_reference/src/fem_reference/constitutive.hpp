@@ -9,46 +9,79 @@
 //
 // Two laws:
 //  - linear orthotropic elasticity (model.damage == false): sigma = C0 : eps;
-//  - orthotropic continuum damage (model.damage == true), in the spirit of Gharib et al. (2017),
-//    "Three-dimensional constitutive modelling of arbitrarily orientated timber based on
-//    continuum damage mechanics", Finite Elem. Anal. Des. 135. The paper's text was not
-//    available here; the model is built from the standard pieces it combines, each cited below:
+//  - orthotropic plasticity in compression with continuum damage in tension and shear
+//    (model.damage == true). Wood crushes and it cracks, and the two leave different traces:
+//    a crushed specimen unloads at its intact modulus and keeps a permanent set (kink bands along
+//    the grain, collapsed cell walls across it), a cracked one loses stiffness and returns to the
+//    origin. Gharib et al. (2017), "Three-dimensional constitutive modelling of arbitrarily
+//    orientated timber based on continuum damage mechanics", Finite Elem. Anal. Des. 135, treat
+//    compression as damage too; here compression is plasticity, as in the elasto-plastic wood
+//    laws of Oudjene & Khelifa (2009, Constr. Build. Mater. 23:3359, compression with
+//    densification hardening) and Schmidt & Kaliske (2009, Eng. Struct. 31:571, plasticity for
+//    compression, damage for tension), and the cellular-solid picture of Gibson & Ashby
+//    (Cellular Solids, 2nd ed. 1997, ch. 10: a plateau after the yield of the cell walls, then
+//    densification). The update is an operator split: the plastic return mapping in the
+//    effective (undamaged) stress space first, then damage on the elastic strain, the
+//    strain-based coupling of Simo & Ju (1987, IJSS 23:821) and Ju (1989, IJSS 25:803).
+//    A. Compression plasticity, one yield surface per material axis a = L, R, T (a multisurface
+//       model, Simo & Hughes 1998, Computational Inelasticity, sec. 5.2, with Koiter's
+//       associative flow rule):
+//         phi_a = -s~_a - k_a(alpha_a) <= 0,   d eps_p = -sum_a dgamma_a e_a (x) e_a,
+//       s~ = C0 (eps - eps_p) the effective stress in the material frame, alpha_a = -eps_p,a >= 0
+//       the crushing strain of axis a. Only the normal compressive stress of its own axis
+//       yields an axis; tension and shear stay elastic up to their damage. This is the Hill
+//       surface restricted to compression with its shear and cross terms dropped (Hill 1948),
+//       chosen because the handbook tabulates only the three uniaxial compressive strengths.
+//       Hardening k_a = f_a + H_p,a alpha + H_d,a <alpha - alpha_D,a> (CompressionHardening):
+//         L: f_c0, plateau H_p = 0 (kink bands; no softening: no test here says how much),
+//            no densification in the small-strain range;
+//         R, T: f_c90 (proportional limit), plateau H_p = 0 to the densification strain
+//            alpha_D = 1 - 1.4 rho / rho_s (Gibson & Ashby ch. 5, the densification strain of
+//            cellular solids, as recalled and discussed by Li, Magkiriadis & Harrigan 2006, J.
+//            Cell. Plast. 42:371; not checked against the book), rho_s = 1500 kg/m^3 the
+//            cell-wall density (Gibson & Ashby ch. 10, as recalled), then a steep hardening
+//            H_d = E of that axis [assumption]. No scene here reaches alpha_D (~50 %, far outside
+//            small strain); both set only the far end of the law.
+//       Return mapping (closest point, backward Euler): with the trial s_tr = C0 (eps -
+//       eps_p,n), the active set A solves (C0_AA + diag k'_A) dgamma_A = -s_tr,A - k_A by a
+//       local Newton iteration (exact in one step on a linear branch of k), and A is updated
+//       until every dgamma >= 0 and every phi <= 0. Consistent tangent (Simo & Hughes eq.
+//       5.2.25, per-axis form): C_ep = C0 - C0 P_A (C0_AA + diag k'_A)^-1 P_A^T C0,
+//       symmetric, so CG + AMG still applies.
+//    B. Damage in tension and shear on the elastic strain eps_e = eps - eps_p:
 //    1. Effective stress s~ = M(d)^-1 sigma (MLT 1995; M = diag(1 - d) per Voigt slot, see 6), in
 //       the material frame (L, R, T), solved with d by a local fixed point. Departure from the
 //       common s~ = C0 eps: that one grows transverse effective stresses through the Poisson
 //       coupling while the fibres soften, and initiates spurious matrix damage.
-//    2. Mode indices F_m(s~) of wood::failure_indices (Hashin 1980, 4 modes: fibre tension ft,
-//       fibre compression fc, matrix tension mt, matrix compression mc), written once in the
-//       shared material component.
+//    2. Mode indices F_m(s~), from wood::failure_indices (Hashin 1980): fibre tension ft and
+//       matrix tension mt as there; matrix shear ms on the compression side (s~_R + s~_T < 0):
+//       Hashin's matrix-compression index without its normal-stress terms, which A now
+//       carries: F_ms = q_RT + a (wood/failure_criterion.hpp for q_RT and a).
 //    3. Equivalent stretch of each mode r_m = sqrt(max(F_m, 0)) (= eps / eps_0 in the uniaxial
 //       case, eps_0 = f / E), threshold kappa_m = max over the history of r_m (irreversible).
 //    4. Uniaxial law per mode in terms of kappa, g = sigma / f, with the crack band model
 //       (Bazant & Oh 1983, Materiaux et Constructions 16:155-177): the energy per unit volume
 //       after the peak is G / h, h = the cell's width along the mode's crack normal
-//       (PointHistory::width):
-//         tension (ft, mt), linear softening: g = (r_f - r) / (r_f - 1) for 1 <= r <= r_f,
-//            r_f = eps_f / eps_0 = 2 G E / (f^2 h): with damage, unloading returns to the
-//            origin, so the energy dissipated to complete failure is the whole area under the
-//            curve, f eps_f / 2, set equal to G / h.
-//         compression (fc, mc), plateau then linear softening: g = 1 for 1 <= r <= r_p,
-//            g = (r_s - r) / (r_s - r_p) for r_p < r <= r_s, r_s = r_p + 2 G E / (f^2 h):
-//            the softening branch alone spans the crack-band strain 2 G / (f h); the plateau
-//            (crushing, r_p = plateau_ratio) dissipates f eps_0 (r_p - 1) per volume on top.
-//         G = G_f0 for the fibre modes, G_f90 for the matrix modes (assumption for compression:
-//         wood::FractureEnergies has no crushing energy). E = E_L and h = width along L for the
-//         fibre modes; E_R or E_T and h = width along R or T (the dominant transverse stress at
-//         initiation) for the matrix modes.
+//       (PointHistory::width), linear softening: g = (r_f - r) / (r_f - 1) for 1 <= r <= r_f,
+//       r_f = eps_f / eps_0 = 2 G E / (f^2 h): with damage, unloading returns to the origin, so
+//       the energy dissipated to complete failure is the whole area under the curve,
+//       f eps_f / 2, set equal to G / h. G = G_f0, E = E_L, f = f_t0 and h = width along L for
+//       ft; G_f90, E_R or E_T, f_t90 and h = width along R or T (the dominant transverse stress
+//       at initiation) for mt and ms (the matrix constants, as mt uses for its shear terms).
 //       Damage from the secant: d = 1 - g(kappa) / kappa (so sigma = (1 - d) E eps in 1D).
 //    5. Viscous regularisation of Duvaut-Lions type (Lapczyk & Hurtado 2007, Composites A 38,
 //       eq. 22; Abaqus "viscous regularization"): d_v = (dt d + eta d_v,old) / (dt + eta).
 //    6. Stiffness degradation of Matzenmiller, Lubliner & Taylor (1995, Mech. Mater. 20:125-152):
 //       the damaged compliance divides the diagonal entries by (1 - d): S_LL by (1 - d_f),
-//       S_RR, S_TT, S_RT,RT by (1 - d_m), S_LT,LT, S_LR,LR by (1 - d_s), off-diagonals kept;
-//       C(d) = S(d)^-1. d_f = d_ft if s~_L >= 0 else d_fc (crack closure in compression),
-//       d_m = d_mt if s~_R + s~_T >= 0 else d_mc, d_s = 1 - (1-d_ft)(1-d_fc)(1-d_mt)(1-d_mc).
-//    Tangent: SECANT by default, C(d) at the current iterate's damage; with
-//    DamageModel::consistent_tangent the algorithmic tangent d sigma / d eps of the update, by
-//    forward differences at the damaged points (Miehe 1996; see evaluate()).
+//       S_RR, S_TT by (1 - d_m), S_RT,RT by (1 - d_q), S_LT,LT, S_LR,LR by (1 - d_s),
+//       off-diagonals kept; C(d) = S(d)^-1. d_f = d_ft if s~_L >= 0 else 0 and d_m = d_mt if
+//       s~_R + s~_T >= 0 else 0 (cracks close in compression), d_q = 1 - (1-d_mt)(1-d_ms),
+//       d_s = 1 - (1-d_ft)(1-d_mt)(1-d_ms).
+//    Tangent at an undamaged point: C_ep of A (exact). At a damaged point: SECANT by default,
+//    C(d) at the current iterate's damage (the plastic flow of a point both damaged and crushed
+//    is then left out of the tangent); with DamageModel::consistent_tangent the algorithmic
+//    tangent d sigma / d eps of the whole update, by forward differences (Miehe 1996; see
+//    evaluate()).
 #include <deal.II/base/symmetric_tensor.h>
 #include <deal.II/base/tensor.h>
 
@@ -58,14 +91,35 @@
 
 namespace fem_reference {
 
-/// The four failure modes, in the order of the damage arrays.
-enum Mode : int {
-  fibre_tension = 0,
-  fibre_compression = 1,
-  matrix_tension = 2,
-  matrix_compression = 3
+/// The three damage modes, in the order of the damage arrays (compression is plastic).
+enum Mode : int { fibre_tension = 0, matrix_tension = 1, matrix_shear = 2 };
+inline constexpr int n_modes = 3;
+inline constexpr const char* mode_names[n_modes] = {"d_ft", "d_mt", "d_ms"};
+/// Plastic strain per material axis in the ParaView output.
+inline constexpr const char* plastic_strain_names[3] = {"eps_p_L", "eps_p_R", "eps_p_T"};
+
+/// Yield stress in compression of one material axis as a function of its crushing strain alpha
+/// = -eps_p >= 0 (constitutive.hpp, A): k(alpha) = f + H_p alpha + H_d <alpha - alpha_D>.
+struct CompressionHardening {
+  double yield = 0;                  ///< f, compressive strength magnitude [Pa]
+  double plateau_modulus = 0;        ///< H_p [Pa]
+  double densification_strain = 1;   ///< alpha_D [-]
+  double densification_modulus = 0;  ///< H_d [Pa]
+  double stress(double alpha) const {
+    return yield + plateau_modulus * alpha +
+           (alpha > densification_strain ? densification_modulus * (alpha - densification_strain)
+                                         : 0.0);
+  }
+  /// dk/dalpha; at the kink alpha = alpha_D the plateau slope (left derivative).
+  double slope(double alpha) const {
+    return plateau_modulus + (alpha > densification_strain ? densification_modulus : 0.0);
+  }
 };
-inline constexpr const char* mode_names[4] = {"d_ft", "d_fc", "d_mt", "d_mc"};
+
+/// The compression laws of the three axes L, R, T from the strengths, elasticity and density
+/// (constants and sources in constitutive.hpp, A): L a plateau at f_c0; R and T the plateau at
+/// f_c90 to alpha_D = 1 - 1.4 rho / rho_s, then H_d = E_R or E_T.
+std::array<CompressionHardening, 3> compression_laws(const wood::Material& material);
 
 /// Constants of the damage model shared by every point.
 struct DamageModel {
@@ -75,10 +129,8 @@ struct DamageModel {
   wood::Matrix6d S0 = wood::Matrix6d::Zero();  ///< undamaged compliance, material frame
   wood::Matrix6d C0 = wood::Matrix6d::Zero();  ///< undamaged stiffness, material frame
   double E_L = 0, E_R = 0, E_T = 0;
-  /// End of the compression plateau as a multiple of the strain at the strength. Assumption (no
-  /// value available from the paper here): 4, i.e. crushing strains of ~1.5 % along the grain for
-  /// spruce (f_c0/E_L ~ 0.4 %), the order of the plateaus in clear-wood compression tests.
-  double plateau_ratio = 4.0;
+  /// Compression plasticity of the axes L, R, T (compression_laws).
+  std::array<CompressionHardening, 3> compression{};
   /// Duvaut-Lions viscosity eta [s of pseudo time], scene fem.viscosity_s.
   double viscosity_s = 0;
   /// Cap on damage, so that C(d) = S(d)^-1 stays finite: the residual stiffness 1e-6 of the
@@ -89,9 +141,8 @@ struct DamageModel {
   bool consistent_tangent = false;
 };
 
-/// Ultimate stretch ratio r_f (tension) or softening length r_s - r_p (compression) of the crack
-/// band law: 2 G E / (f^2 h). Tension needs r_f > 1 (no snap-back of the local law): h < 2 G E /
-/// f^2.
+/// Ultimate stretch ratio r_f of the crack band law: 2 G E / (f^2 h). It needs r_f > 1 (no
+/// snap-back of the local law): h < 2 G E / f^2.
 double crack_band_ratio(double G, double E, double f, double h);
 
 /// What is stored at each quadrature point (in CellDataStorage, as in deal.II step-44).
@@ -112,15 +163,20 @@ struct PointHistory {
 
   /// false: the point stays linear elastic whatever its stress (scene fem.elastic_regions).
   bool damageable = true;
-  std::array<double, 4> kappa{{0, 0, 0, 0}};  ///< max equivalent stretch per mode [-]
-  std::array<double, 4> d{{0, 0, 0, 0}};      ///< damage per mode (after viscous regularisation)
+  std::array<double, n_modes> kappa{{0, 0, 0}};  ///< max equivalent stretch per mode [-]
+  std::array<double, n_modes> d{{0, 0, 0}};      ///< damage per mode (after viscous regularisation)
+  /// Plastic (crushing) strain along L, R, T, material frame, <= 0 [-].
+  std::array<double, 3> plastic_strain{{0, 0, 0}};
   /// Material axis of the matrix modes (1 = R, 2 = T), fixed at initiation from the dominant
   /// transverse stress; it selects their modulus (E_R or E_T) and their crack band width (width
   /// along R or T). 0 until then.
   int matrix_axis = 0;
   /// Mode with the largest index >= 1 at the last evaluation, -1 = none.
   int failed_mode = -1;
-  bool damaged() const { return d[0] > 0 || d[1] > 0 || d[2] > 0 || d[3] > 0; }
+  bool damaged() const { return d[0] > 0 || d[1] > 0 || d[2] > 0; }
+  bool crushed() const {
+    return plastic_strain[0] < 0 || plastic_strain[1] < 0 || plastic_strain[2] < 0;
+  }
 };
 
 struct ConstitutiveResponse {
@@ -128,7 +184,21 @@ struct ConstitutiveResponse {
   /// Secant or consistent stiffness (DamageModel::consistent_tangent), world frame [Pa]. Only
   /// minor symmetries are assumed: the consistent tangent lacks the major one.
   dealii::SymmetricTensor<4, 3> tangent;
+  /// Elastic (recoverable) energy density 1/2 sigma : (eps - eps_p) [J/m^3].
+  double stored_energy = 0;
 };
+
+/// Plastic return mapping of A alone (constitutive.hpp), material frame, Voigt [L, R, T, RT, LT,
+/// LR] with engineering shear: the effective stress s~ = C0 (gamma - eps_p), the updated plastic
+/// strain and the consistent tangent C_ep (6x6). `plastic_strain` holds eps_p,n on entry and
+/// eps_p,n+1 on return.
+struct PlasticUpdate {
+  wood::Vector6d stress;
+  wood::Matrix6d tangent;
+  bool yielding = false;  ///< some axis is active
+};
+PlasticUpdate compression_return_mapping(const DamageModel& model, const wood::Vector6d& gamma,
+                                         std::array<double, 3>& plastic_strain);
 
 /// dt: pseudo-time increment of the load step (viscous regularisation). need_tangent = false
 /// skips the finite differences of the consistent tangent (residual-only evaluations; the
@@ -137,8 +207,8 @@ ConstitutiveResponse evaluate(const DamageModel& model, const dealii::SymmetricT
                               const PointHistory& committed, PointHistory& trial, double dt,
                               bool need_tangent = true);
 
-/// Damage of one mode as a function of its threshold kappa (rate-independent part), for the
-/// tests: tension law if `compression` is false, plateau law otherwise.
-double damage_of_kappa(double kappa, double ratio, double plateau_ratio, bool compression);
+/// Damage of one mode as a function of its threshold kappa (rate-independent part, linear
+/// softening to kappa = ratio).
+double damage_of_kappa(double kappa, double ratio);
 
 }  // namespace fem_reference

@@ -5,10 +5,12 @@
 namespace fem_reference {
 
 LoadStepControl::LoadStepControl(const unsigned int load_steps, const double min_step_fraction,
-                                 const unsigned int easy_newton_iterations)
+                                 const unsigned int easy_newton_iterations,
+                                 const unsigned int hard_newton_iterations)
     : m_nominal(1.0 / load_steps),
       m_min_fraction(min_step_fraction),
       m_easy(easy_newton_iterations),
+      m_hard(hard_newton_iterations),
       m_dlambda(m_nominal) {}
 
 double LoadStepControl::next() {
@@ -19,7 +21,10 @@ double LoadStepControl::next() {
 
 void LoadStepControl::accept(const unsigned int newton_iterations) {
   m_lambda = m_target;
-  if (newton_iterations <= m_easy) m_dlambda = std::min(2 * m_dlambda, m_nominal);
+  if (newton_iterations <= m_easy)
+    m_dlambda = std::min(2 * m_dlambda, m_nominal);
+  else if (newton_iterations > m_hard)
+    m_dlambda = std::max(0.5 * m_dlambda, m_min_fraction * m_nominal);
 }
 
 bool LoadStepControl::cut_back() {

@@ -46,15 +46,41 @@ bool NewtonIteration::solve_step(EquilibriumSystem& system, const double time,
     system.update_ghosts();
     return false;
   };
+  Vector du_last(m_locally_owned, m_comm);  // the last increment, if it may be backtracked
+  bool may_backtrack = false;
+  double previous_norm = 0;
   for (unsigned int it = 0;; ++it) {
     dealii::Timer assembly_timer(m_comm, true);
     system.make_constraints(time, load_factor, it == 0);
     if (it == 0 && !has_matrix) move_jump_into_iterate(system, time, load_factor);
     // The first iteration always needs the tangent; later ones first check the residual.
     system.assemble(time, load_factor, it == 0 && has_matrix);
+    double norm = system.residual().l2_norm();
+    // Line search (header): u = u_prev + s du, s = 1, 1/2, ...; the iterate ends at the best s.
+    if (may_backtrack && std::isfinite(previous_norm) && !(norm < previous_norm)) {
+      double s = 1, best_s = 1, best_norm = std::isfinite(norm) ? norm : HUGE_VAL;
+      for (unsigned int k = 0; k < m_settings.line_search_halvings && !(norm < previous_norm);
+           ++k) {
+        system.solution().add(-0.5 * s, du_last);  // from u_prev + s du to u_prev + s/2 du
+        s *= 0.5;
+        system.update_ghosts();
+        system.assemble(time, load_factor, false);
+        norm = system.residual().l2_norm();
+        if (norm < best_norm) {
+          best_norm = norm;
+          best_s = s;
+        }
+      }
+      if (best_s != s) {
+        system.solution().add(best_s - s, du_last);
+        system.update_ghosts();
+        system.assemble(time, load_factor, false);
+        norm = system.residual().l2_norm();
+      }
+      ++record.line_searches;
+    }
     totals.assembly_s += assembly_timer.wall_time();
     const Vector& rhs = system.residual();
-    const double norm = rhs.l2_norm();
     if (it == 0) reference = norm;
     relative = reference > 0 ? norm / reference : 0.0;
     // A step that adds no load (loads past the end of their ramp) is in equilibrium already:
@@ -94,6 +120,10 @@ bool NewtonIteration::solve_step(EquilibriumSystem& system, const double time,
     system.constraints().distribute(du);
     system.solution() += du;
     system.update_ghosts();
+    // The first increment carries the jump of the prescribed values: it is never scaled.
+    may_backtrack = it > 0 && m_settings.line_search_halvings > 0;
+    if (may_backtrack) du_last = du;
+    previous_norm = norm;
     ++record.newton_iterations;
     record.linear_iterations += info.iterations;
   }

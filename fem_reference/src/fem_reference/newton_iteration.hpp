@@ -2,7 +2,11 @@
 // Newton's method for one load step of the quasi-static problem, on the increment du: in the
 // first iteration the constrained DoFs jump from their current values to the targets of the step
 // (inhomogeneous constraints on du); after that du vanishes there. The iteration stops when
-// ||free residual|| <= tolerance * ||first residual of the step||. A failed step (too many
+// ||free residual|| <= tolerance * ||first residual of the step||. From the second increment on
+// (du = 0 at the constrained DoFs), an increment that raises the residual norm is backtracked:
+// du is halved until ||r(u + s du)|| < ||r(u)||, at most line_search_halvings times, and the best
+// s tried is kept (residual-based backtracking line search, Nocedal & Wright 2006, Numerical
+// Optimization, sec. 3.1 and 11.5, with the merit function ||r||). A failed step (too many
 // iterations, divergence, CG failure) restores the start of the step, so it can be retried
 // smaller: the committed quadrature-point history is never touched here.
 #include <deal.II/base/conditional_ostream.h>
@@ -40,6 +44,7 @@ struct NewtonSettings {
   double tolerance = 1e-8;
   unsigned int max_iterations = 200;            ///< secant tangent
   unsigned int max_iterations_consistent = 25;  ///< consistent tangent
+  unsigned int line_search_halvings = 4;        ///< 0 = full Newton steps only
 };
 
 class NewtonIteration {

@@ -220,7 +220,7 @@ void OrthotropicProblem<dim>::setup_quadrature_point_history() {
 template <int dim>
 void OrthotropicProblem<dim>::solve_load_path(const double t_end) {
   LoadStepControl control(m_settings.load_steps, m_settings.min_step_fraction,
-                          m_settings.easy_newton_iterations);
+                          m_settings.easy_newton_iterations, m_settings.hard_newton_iterations);
   unsigned int step = 0;
   while (!control.finished()) {
     const double load_factor = control.next();
@@ -276,6 +276,8 @@ void OrthotropicProblem<dim>::accept_load_step(const unsigned int step, const do
   m_output.write(step, time, m_ghosted, m_qp_data);
   m_pcout << "  step " << step << ": load factor " << load_factor << ", "
           << record.newton_iterations << " Newton its, max damage " << record.max_damage
+          << ", max crushing strain L/R/T " << record.max_crushing_strain[0] << '/'
+          << record.max_crushing_strain[1] << '/' << record.max_crushing_strain[2]
           << ", dissipated " << record.dissipated_energy_J << " J, " << m_wall.wall_time() << " s"
           << std::endl;
 }
@@ -367,7 +369,7 @@ void OrthotropicProblem<dim>::assemble_system(const double time, const double lo
       const ConstitutiveResponse r =
           evaluate(m_model, strains[q], data[q]->committed, data[q]->trial, m_dt, with_matrix);
       if (with_matrix && data[q]->trial.damaged()) any_damage = true;
-      if (internal_only) energy += 0.5 * (r.stress * strains[q]) * fe_values.JxW(q);
+      if (internal_only) energy += r.stored_energy * fe_values.JxW(q);
       Tensor<1, dim> b = gravity;
       if (!loads.body.empty())
         loads.add_body_loads(b, cell->material_id(), to_eigen(fe_values.quadrature_point(q)));
@@ -414,12 +416,20 @@ void OrthotropicProblem<dim>::record_energies(const double time, const double lo
   record.external_work_J = work;
   record.elastic_energy_J = m_energy;
   record.dissipated_energy_J = work - m_energy;
-  double dmax = 0;
+  std::array<double, 3> dmax{{0, 0, 0}}, crush{{0, 0, 0}};
   for (const auto& cell : m_triangulation.active_cell_iterators())
     if (cell->is_locally_owned())
       for (const auto& d : m_qp_data.get_data(cell))
-        for (const double v : d->committed.d) dmax = std::max(dmax, v);
-  record.max_damage = Utilities::MPI::max(dmax, m_comm);
+        for (std::size_t m = 0; m < 3; ++m) {
+          dmax[m] = std::max(dmax[m], d->committed.d[m]);
+          crush[m] = std::max(crush[m], -d->committed.plastic_strain[m]);
+        }
+  for (std::size_t m = 0; m < 3; ++m) {
+    record.max_mode_damage[m] = Utilities::MPI::max(dmax[m], m_comm);
+    record.max_crushing_strain[m] = Utilities::MPI::max(crush[m], m_comm);
+  }
+  record.max_damage =
+      *std::max_element(record.max_mode_damage.begin(), record.max_mode_damage.end());
   if (m_hooks.record_field_statistics) record.stats = field_statistics();
 }
 

@@ -15,15 +15,17 @@ using namespace dealii;
 namespace {
 
 struct CellFields {
-  std::vector<Vector<float>> stress, damage;
+  std::vector<Vector<float>> stress, damage, plastic_strain;
   Vector<float> failed_mode, subdomain;
 };
 
-// Cell averages of the committed stress (material frame) and damage, and the failed mode.
+// Cell averages of the committed stress (material frame), damage and plastic strain (material
+// frame), and the failed mode.
 CellFields cell_fields(const DoFHandler<3>& dof_handler, const PointHistoryStorage& history) {
   const unsigned int n = dof_handler.get_triangulation().n_active_cells();
   CellFields out{std::vector<Vector<float>>(6, Vector<float>(n)),
-                 std::vector<Vector<float>>(4, Vector<float>(n)), Vector<float>(n),
+                 std::vector<Vector<float>>(n_modes, Vector<float>(n)),
+                 std::vector<Vector<float>>(3, Vector<float>(n)), Vector<float>(n),
                  Vector<float>(n)};
   for (const auto& cell : dof_handler.active_cell_iterators()) {
     if (!cell->is_locally_owned()) continue;
@@ -36,7 +38,11 @@ CellFields cell_fields(const DoFHandler<3>& dof_handler, const PointHistoryStora
     double largest = 0;
     int mode = -1;
     for (const auto& d : data)
-      for (int m = 0; m < 4; ++m) {
+      for (unsigned int a = 0; a < 3; ++a)
+        out.plastic_strain[a](c) +=
+            static_cast<float>(d->committed.plastic_strain[a] / static_cast<double>(data.size()));
+    for (const auto& d : data)
+      for (int m = 0; m < n_modes; ++m) {
         out.damage[m](c) +=
             static_cast<float>(d->committed.d[m] / static_cast<double>(data.size()));
         if (d->committed.d[m] > largest) {
@@ -73,8 +79,11 @@ void ParaviewSeries::write(const unsigned int step, const double time,
   const CellFields fields = cell_fields(m_disc.dof_handler, history);
   for (unsigned int k = 0; k < 6; ++k)
     data_out.add_data_vector(fields.stress[k], stress_names[k], DataOut<3>::type_cell_data);
-  for (unsigned int m = 0; m < 4; ++m)
+  for (unsigned int m = 0; m < n_modes; ++m)
     data_out.add_data_vector(fields.damage[m], mode_names[m], DataOut<3>::type_cell_data);
+  for (unsigned int a = 0; a < 3; ++a)
+    data_out.add_data_vector(fields.plastic_strain[a], plastic_strain_names[a],
+                             DataOut<3>::type_cell_data);
   data_out.add_data_vector(fields.failed_mode, "failed_mode", DataOut<3>::type_cell_data);
   data_out.add_data_vector(fields.subdomain, "subdomain", DataOut<3>::type_cell_data);
 

@@ -2,8 +2,9 @@
 // The ParaView series of a run (deal.II's MPI output pattern, step-40): one
 // solution_NNNN.pvtu + .vtu per load step and series.pvd over all of them, in `dir`. Fields: the
 // displacement, the cell means of the stress in the material frame (sigma_LL ... sigma_LR) and
-// of the damage per mode (d_ft ... d_mc), the mode with the largest damage at any point of the
-// cell (failed_mode: 0 ft, 1 fc, 2 mt, 3 mc, -1 none) and the rank owning the cell.
+// of the damage per mode (d_ft, d_mt, d_ms), of the plastic (crushing) strain along the material
+// axes (eps_p_L, eps_p_R, eps_p_T), the mode with the largest damage at any point of the cell
+// (failed_mode: 0 ft, 1 mt, 2 ms, -1 none) and the rank owning the cell.
 #include <deal.II/lac/petsc_vector.h>
 
 #include <filesystem>

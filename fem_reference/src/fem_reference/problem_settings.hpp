@@ -49,6 +49,8 @@ struct ProblemSettings {
   double min_step_fraction = 1.0 / 1024;
   /// Newton iterations at or below which the next step may double again (up to the nominal).
   unsigned int easy_newton_iterations = 6;
+  /// Newton iterations above which the next step is halved (down to min_step_fraction).
+  unsigned int hard_newton_iterations = 12;
   /// Print a line per converged load step, cutbacks and retries (rank 0, stdout).
   bool progress = false;
   std::filesystem::path output_dir;  ///< ParaView series goes here; empty = none

@@ -4,6 +4,7 @@
 #include <deal.II/base/symmetric_tensor.h>
 
 #include <Eigen/Core>
+#include <array>
 #include <string>
 #include <vector>
 
@@ -30,12 +31,18 @@ struct StepRecord {
   double time_s = 0;                   ///< pseudo time of the step (scene time axis)
   unsigned int newton_iterations = 0;  ///< linear solves in this step
   unsigned int linear_iterations = 0;  ///< CG iterations summed over them
+  unsigned int line_searches = 0;      ///< Newton increments that were backtracked
   double residual = 0;                 ///< final relative free residual
   double load_factor = 0;              ///< fraction of the load path reached
   /// Energy balance (energy_balance.hpp): W = work of every external force, Psi = int 1/2
-  /// sigma : eps dV (stored energy of the secant damage model), D = W - Psi.
+  /// sigma : (eps - eps_p) dV (recoverable energy of the damaged, crushed material), D = W - Psi
+  /// (dissipated by damage and by crushing).
   double external_work_J = 0, elastic_energy_J = 0, dissipated_energy_J = 0;
   double max_damage = 0;  ///< largest damage variable at any point
+  /// Largest damage of each mode (d_ft, d_mt, d_ms) at any point.
+  std::array<double, 3> max_mode_damage{{0, 0, 0}};
+  /// Largest crushing strain -eps_p of each material axis L, R, T at any point.
+  std::array<double, 3> max_crushing_strain{{0, 0, 0}};
   FieldStatistics stats;  ///< only with VerificationHooks::record_field_statistics
 };
 

@@ -32,6 +32,7 @@ DamageModel damage_model(const wood::Scene& scene, const ProblemSettings& settin
   model.E_L = mat.elastic.E_L;
   model.E_R = mat.elastic.E_R;
   model.E_T = mat.elastic.E_T;
+  if (model.damage) model.compression = compression_laws(mat);
   model.viscosity_s = settings.viscosity_s;
   model.consistent_tangent = settings.consistent_tangent;
   if (model.damage && model.consistent_tangent && !backend.direct())
