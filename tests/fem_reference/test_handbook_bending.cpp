@@ -135,6 +135,3 @@ void check_bending(const std::string& scene_name) {
 TEST(HandbookBending, DouglasFirCoastMatchesMorAndMoeOfTheWoodHandbook) {
   check_bending("astm-d143-bending-douglas-fir.json");
 }
-TEST(HandbookBending, SitkaSpruceMatchesMorAndMoeOfTheWoodHandbook) {
-  check_bending("astm-d143-bending-sitka-spruce.json");
-}

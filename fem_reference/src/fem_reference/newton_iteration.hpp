@@ -31,7 +31,8 @@ class EquilibriumSystem {
   /// `with_tangent` also the tangent into the back-end's matrix.
   virtual void assemble(double time, double load_factor, bool with_tangent) = 0;
   virtual const dealii::PETScWrappers::MPI::Vector& residual() const = 0;
-  /// Some point was damaged at the last assembly with the tangent (global).
+  /// Some point was damaged or crushed at the last assembly with the tangent (global): the
+  /// tangent is no longer the elastic one.
   virtual bool any_damage() const = 0;
   /// The damage model's tangent is the consistent one (ProblemSettings::consistent_tangent).
   virtual bool consistent_tangent() const = 0;

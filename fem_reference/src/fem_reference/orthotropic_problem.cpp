@@ -368,7 +368,9 @@ void OrthotropicProblem<dim>::assemble_system(const double time, const double lo
     for (unsigned int q = 0; q < strains.size(); ++q) {
       const ConstitutiveResponse r =
           evaluate(m_model, strains[q], data[q]->committed, data[q]->trial, m_dt, with_matrix);
-      if (with_matrix && data[q]->trial.damaged()) any_damage = true;
+      // The tangent differs from the elastic one wherever a point is damaged or has crushed
+      // (C_ep): the preconditioner or factorisation must then be rebuilt.
+      if (with_matrix && (data[q]->trial.damaged() || data[q]->trial.crushed())) any_damage = true;
       if (internal_only) energy += r.stored_energy * fe_values.JxW(q);
       Tensor<1, dim> b = gravity;
       if (!loads.body.empty())

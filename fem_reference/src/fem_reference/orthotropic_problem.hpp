@@ -124,7 +124,7 @@ class OrthotropicProblem : private EquilibriumSystem {
 
   DamageModel m_model;
   double m_dt = 0;            // pseudo-time increment of the current step (viscosity)
-  bool m_any_damage = false;  // some point damaged at the last assembly with matrix (global)
+  bool m_any_damage = false;  // some point damaged or crushed at the last assembly with matrix
   double m_energy = 0;        // stored energy of the last internal_only assembly (global)
   RunResult m_result;
 };
