@@ -1,12 +1,12 @@
 #!/usr/bin/env bash
 # Sets everything up and passes the whole default test suite: the Release build's tests (all
-# labels except `sweep`, `bench` and `handbook`), then the unit tests again under ASan + UBSan, then the scene
+# labels except `sweep` and `bench`), then the unit tests again under ASan + UBSan, then the scene
 # reader's libFuzzer target for 10^6 inputs (label `fuzz`, a Clang build of the reader only).
 set -euo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1
 "$here/scripts/setup.sh" "$here/build"
-ctest --test-dir "$here/build" --output-on-failure -LE 'sweep|bench|handbook' -j 2 --timeout 1800
+ctest --test-dir "$here/build" --output-on-failure -LE 'sweep|bench' -j 2 --timeout 1800
 
 # Sanitizers: the solver and I/O without deal.II (its MPI stack is not ASan-clean), unit tests.
 cmake -S "$here" -B "$here/build-asan" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DPBDWOOD_SANITIZE=ON \

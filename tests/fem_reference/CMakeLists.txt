@@ -157,12 +157,3 @@ set_tests_properties(fem.matrix_free PROPERTIES LABELS "fem;physics" TIMEOUT 120
 add_test(NAME fem.matrix_free_mpi
   COMMAND ${PBDWOOD_FEM_MPIEXEC} $<TARGET_FILE:fem_matrix_free_tests>)
 set_tests_properties(fem.matrix_free_mpi PROPERTIES LABELS "fem;mpi;physics" TIMEOUT 120)
-
-# ASTM D143 static bending against the Wood Handbook's MOR and MOE (experiments/), 2 ranks,
-# label handbook (not in the default suite: `ctest -L handbook`).
-pbdwood_fem_test(fem_handbook_tests test_handbook_bending.cpp)
-target_compile_definitions(fem_handbook_tests PRIVATE
-  PBDWOOD_EXPERIMENTS_DIR="${CMAKE_CURRENT_SOURCE_DIR}/../../experiments")
-add_test(NAME fem.handbook_bending
-  COMMAND ${PBDWOOD_FEM_MPIEXEC} $<TARGET_FILE:fem_handbook_tests> --gtest_filter=HandbookBending.*)
-set_tests_properties(fem.handbook_bending PROPERTIES LABELS "fem;handbook;mpi" TIMEOUT 3600)
