@@ -301,7 +301,7 @@ void BM_GlobalFrame(benchmark::State& state) {
   n.method = Numerics::Method::global;
   n.dt_s = 1.0 / 60.0;
   n.substeps = 1;
-  n.damping = 0.05;
+  n.damping_per_s = 50;
   n.tolerance = 1e-3;
   m.gravity = Eigen::Vector3d(0, 0, -9.81);
   Solver solver(m, n);

@@ -51,7 +51,8 @@ def main():
     ap.add_argument("--factors", default="0.01,0.1,1,10,100")
     ap.add_argument("--steps", default="1/240,1/60,1/15,0.25",
                     help="step sizes [s] (global) or substeps per 1/60 s frame (gauss-seidel)")
-    ap.add_argument("--damping", type=float, default=0.05)
+    ap.add_argument("--damping-per-s", type=float, default=51.29,
+                    help="mass-proportional damping rate [1/s]")
     ap.add_argument("--moduli", default="",
                     help="E_L,E_R,E_T,G_LR,G_LT,G_RT of the scene's material [Pa], if it names "
                          "only a preset (the factors scale these)")
@@ -84,10 +85,11 @@ def main():
                 s = json.loads(json.dumps(scene))
                 if args.solver == "global":
                     s["pbd"] = {"spacing_m": spacing, "dt_s": step, "substeps": 1,
-                                "damping": args.damping, "tolerance": 1e-3}
+                                "damping_per_s": args.damping_per_s, "tolerance": 1e-3}
                 else:
                     s["pbd"] = {"solver": "gauss-seidel", "spacing_m": spacing, "dt_s": 1 / 60,
-                                "substeps": int(step), "iterations": 1, "damping": args.damping}
+                                "substeps": int(step), "iterations": 1,
+                                "damping_per_s": args.damping_per_s}
                 summary = run(args.pbdwood, s, work, f"run{fi}_{si}")
                 if summary is None:
                     cells.append("blow-up")

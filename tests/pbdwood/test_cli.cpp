@@ -65,7 +65,7 @@ const char* kGood = R"({
   "supports": [{"name": "root", "type": "clamp", "box": [[-1, -1, -1], [0.01, 1, 1]]}],
   "loads": [{"name": "tip", "type": "force", "box": [[0.05, -1, -1], [1, 1, 1]], "value": [0, 0, -1], "ramp_s": 0.002}],
   "end_time_s": 0.005,
-  "pbd": {"spacing_m": 0.01, "dt_s": 0.001, "substeps": 5, "iterations": 2, "damping": 0.05}
+  "pbd": {"spacing_m": 0.01, "dt_s": 0.001, "substeps": 5, "iterations": 2, "damping_per_s": 50}
 })";
 
 std::string replace(std::string s, const std::string& from, const std::string& to) {

@@ -1,6 +1,7 @@
 // A free body: rigid motion stays rigid, momentum is conserved, free fall is ballistic.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <limits>
 
 #include "pbdwood/model/quaternion.hpp"
@@ -22,7 +23,7 @@ Numerics free_numerics() {
   n.dt_s = 1e-3;
   n.substeps = 10;
   n.iterations = 2;
-  n.damping = 0;  // damping would remove momentum
+  n.damping_per_s = 0;  // damping would remove momentum
   return n;
 }
 
@@ -136,6 +137,29 @@ TEST_F(FreeBody, FreeFlightConservesMomentumAndStaysRigid) {
   EXPECT_LT(max_strain(model), 1e-5);
 }
 
+TEST_F(FreeBody, DampingRemovesMomentumAtItsRateWhateverTheStep) {
+  // damping_per_s is a rate c in 1/s: a free body's velocities decay as exp(-c t). A rigid
+  // translation carries no elastic force, so each step of length h multiplies the momentum by
+  // exactly exp(-c h) in either solver, and after T it is exp(-c T) to round-off for any h.
+  const double c = 100, T = 0.02;
+  const Vector3d V(0.5, -0.2, 0.3);
+  for (Numerics::Method method : {Numerics::Method::gauss_seidel, Numerics::Method::global})
+    for (int substeps : {2, 10}) {
+      Numerics n = free_numerics();
+      n.method = method;
+      n.substeps = substeps;
+      n.damping_per_s = c;
+      Model m = build_lattice_model(scene, n);
+      set_rigid_state(m, Eigen::Matrix3d::Identity(), Vector3d::Zero(), V, Vector3d::Zero());
+      const Vector3d P0 = linear_momentum(m);
+      Solver solver(m, n);
+      const int frames = static_cast<int>(std::lround(T / n.dt_s));
+      for (int f = 0; f < frames; ++f) solver.step();
+      EXPECT_NEAR(linear_momentum(m).norm() / P0.norm(), std::exp(-c * T), 1e-9)
+          << n.method_name() << ", " << substeps << " steps per frame";
+    }
+}
+
 TEST_F(FreeBody, FreeFallFollowsTheBallisticTrajectory) {
   scene.gravity = Vector3d(0, 0, -9.81);
   model = build_lattice_model(scene, numerics);
@@ -187,7 +211,7 @@ TEST(Ground, ADroppedBlockComesToRestOnTheGround) {
     n.spacing_m = 0.01;
     n.substeps = 10;
     n.iterations = 2;
-    n.damping = 0.05;
+    n.damping_per_s = 50;
     Model model = build_lattice_model(scene, n);
     ASSERT_TRUE(model.ground.enabled);
     Solver solver(model, n);

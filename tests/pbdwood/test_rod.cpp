@@ -51,7 +51,7 @@ Numerics rod_numerics(int substeps) {
   n.dt_s = 1e-3;
   n.substeps = substeps;
   n.iterations = 1;
-  n.damping = 0.1;
+  n.damping_per_s = 100;
   return n;
 }
 

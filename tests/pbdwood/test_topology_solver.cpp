@@ -77,7 +77,7 @@ TEST(Topology, SeveredEndMovesAsAFreeBodyUnderItsLoad) {
   // same part's momentum stays far below F t.
   for (const bool cut : {true, false}) {
     SevereScene s(1e-10, 1e-3);
-    s.numerics.damping = 0;
+    s.numerics.damping_per_s = 0;
     s.numerics.substeps = 1;
     Model m = build_lattice_model(s.scene, s.numerics);
     Solver solver(m, s.numerics);

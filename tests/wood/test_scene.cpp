@@ -33,7 +33,7 @@ json valid_scene() {
     "gravity": [0, 0, -9.81],
     "end_time_s": 1.0,
     "pbd": {"preset": "reference", "spacing_m": 0.01, "dt_s": 0.001, "substeps": 4,
-            "iterations": 2, "damping": 0.1, "jitter": 0.1, "rest_tolerance": 1e-6},
+            "iterations": 2, "damping_per_s": 100, "jitter": 0.1, "rest_tolerance": 1e-6},
     "fem": {"degree": 2, "cells_per_m": 100, "load_steps": 10, "viscosity_s": 1e-4}
   })");
 }
@@ -77,6 +77,7 @@ TEST(Scene, ValidSceneParses) {
   EXPECT_EQ(s.pbd->preset, "reference");
   EXPECT_EQ(s.pbd->substeps, 4);
   EXPECT_EQ(s.pbd->rest_tolerance, 1e-6);
+  EXPECT_EQ(s.pbd->damping_per_s, 100.0);
   EXPECT_EQ(s.fem->degree, 2);
   EXPECT_EQ(s.fem->cells_per_m, 100.0);
   EXPECT_EQ(s.fem->load_steps, 10);
@@ -134,7 +135,7 @@ TEST(Scene, ExampleCantileverHasTheRightValues) {
   ASSERT_TRUE(s.pbd.has_value());
   EXPECT_EQ(s.pbd->preset, "interactive");
   EXPECT_EQ(s.pbd->spacing_m, 0.01);
-  EXPECT_FALSE(s.pbd->dt_s || s.pbd->substeps || s.pbd->iterations || s.pbd->damping);
+  EXPECT_FALSE(s.pbd->dt_s || s.pbd->substeps || s.pbd->iterations || s.pbd->damping_per_s);
   EXPECT_FALSE(s.pbd->jitter || s.pbd->solver || s.pbd->mode || s.pbd->tolerance);
   EXPECT_FALSE(s.fem.has_value());
 }
@@ -418,8 +419,8 @@ const Case k_cases[] = {
   {"pbd_dt_negative", [](json& j) { j["pbd"]["dt_s"] = -1e-3; }, "pbd.dt_s", "must be > 0"},
   {"pbd_substeps_zero", [](json& j) { j["pbd"]["substeps"] = 0; }, "pbd.substeps", "must be >= 1"},
   {"pbd_iterations_negative", [](json& j) { j["pbd"]["iterations"] = -2; }, "pbd.iterations", "must be >= 1"},
-  {"pbd_damping_negative", [](json& j) { j["pbd"]["damping"] = -0.01; }, "pbd.damping", "in [0, 1)"},
-  {"pbd_damping_one", [](json& j) { j["pbd"]["damping"] = 1; }, "pbd.damping", "in [0, 1)"},
+  {"pbd_damping_negative", [](json& j) { j["pbd"]["damping_per_s"] = -0.01; }, "pbd.damping_per_s", "must be >= 0"},
+  {"pbd_damping_fraction_key", [](json& j) { j["pbd"]["damping"] = 0.05; }, "pbd.damping", "is now damping_per_s, a rate c in 1/s"},
   {"pbd_jitter_half", [](json& j) { j["pbd"]["jitter"] = 0.5; }, "pbd.jitter", "in [0, 0.5)"},
   {"pbd_jitter_negative", [](json& j) { j["pbd"]["jitter"] = -0.1; }, "pbd.jitter", "in [0, 0.5)"},
   {"pbd_rest_tolerance_zero", [](json& j) { j["pbd"]["rest_tolerance"] = 0; }, "pbd.rest_tolerance", "must be > 0"},
@@ -453,7 +454,7 @@ INSTANTIATE_TEST_SUITE_P(EveryRule, Rejects, ::testing::ValuesIn(k_cases),
 TEST(Scene, BoundaryValuesAreAccepted) {
   json j = valid_scene();
   j["pbd"]["jitter"] = 0.0;
-  j["pbd"]["damping"] = 0.0;
+  j["pbd"]["damping_per_s"] = 0.0;
   j["pbd"]["substeps"] = 1;
   j["fem"]["degree"] = 4;
   j["loads"][0]["ramp_s"] = 0.0;

@@ -114,10 +114,9 @@ struct PbdSection {
   std::optional<double> dt_s;
   std::optional<int> substeps;
   std::optional<int> iterations;
-  /// [-] fraction of velocity removed per millisecond of simulated time, in [0, 1): velocities
-  /// decay as (1 - damping)^(t / 1 ms), a mass-proportional damping rate
-  /// c = -ln(1 - damping) / 1 ms [1/s], whatever dt_s and substeps are.
-  std::optional<double> damping;
+  /// [1/s] mass-proportional damping rate c >= 0: free velocities decay as exp(-c t), whatever
+  /// dt_s and substeps are.
+  std::optional<double> damping_per_s;
   std::optional<double> jitter;  ///< lattice jitter as a fraction of spacing, [0, 0.5)
   /// [-] a run is at rest when kinetic energy <= rest_tolerance * elastic energy + 1e-30 J.
   std::optional<double> rest_tolerance;

@@ -451,9 +451,13 @@ bool is_at_least_one(int n) { return n >= 1; }
 
 PbdSection parse_pbd(const Context& ctx, const json& v, const std::string& path) {
   require_object(ctx, v, path);
+  if (find(v, "damping"))
+    fail(ctx, child(path, "damping"),
+         "is now damping_per_s, a rate c in 1/s with velocities decaying as exp(-c t); a fraction "
+         "d removed per millisecond is c = -ln(1 - d) / 0.001 s");
   reject_unknown_keys(ctx, v, path,
-                      {"preset", "spacing_m", "dt_s", "substeps", "iterations", "damping", "jitter",
-                       "rest_tolerance", "solver", "mode", "tolerance"});
+                      {"preset", "spacing_m", "dt_s", "substeps", "iterations", "damping_per_s",
+                       "jitter", "rest_tolerance", "solver", "mode", "tolerance"});
   PbdSection p;
   if (const json* preset = find(v, "preset")) {
     p.preset = as_string(ctx, *preset, child(path, "preset"));
@@ -471,8 +475,7 @@ PbdSection parse_pbd(const Context& ctx, const json& v, const std::string& path)
   p.dt_s = number("dt_s", is_positive, "> 0");
   p.substeps = integer("substeps", is_at_least_one, ">= 1");
   p.iterations = integer("iterations", is_at_least_one, ">= 1");
-  p.damping = number(
-      "damping", [](double x) { return x >= 0 && x < 1; }, "in [0, 1)");
+  p.damping_per_s = number("damping_per_s", is_non_negative, ">= 0");
   p.jitter = number(
       "jitter", [](double x) { return x >= 0 && x < 0.5; }, "in [0, 0.5)");
   p.rest_tolerance = number("rest_tolerance", is_positive, "> 0");

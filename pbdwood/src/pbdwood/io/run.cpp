@@ -127,7 +127,7 @@ int run_scene(const RunOptions& options) {
                                 {"dt_s", numerics.dt_s},
                                 {"substeps", numerics.substeps},
                                 {"iterations", numerics.iterations},
-                                {"damping", numerics.damping},
+                                {"damping_per_s", numerics.damping_per_s},
                                 {"rest_tolerance", numerics.rest_tolerance},
                                 {"tolerance", numerics.tolerance}}},
                               {"loads", loads},

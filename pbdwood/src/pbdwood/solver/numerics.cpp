@@ -4,10 +4,13 @@
 
 namespace pbdwood {
 
-double Numerics::damping_rate() const {
-  constexpr double per = 1e-3;  // [s] the damping fraction is per millisecond
-  return damping > 0 ? -std::log(1.0 - std::min(damping, 0.999999)) / per : 0.0;
-}
+namespace {
+// The presets' damping rates, written as the fraction of velocity they remove per millisecond:
+// exp(-c * 1 ms) = 1 - fraction, so c = -ln(1 - fraction) / 1 ms.
+double rate_removing_per_ms(double fraction) { return -std::log(1.0 - fraction) / 1e-3; }
+const double light_damping_per_s = rate_removing_per_ms(0.05);   // 51.29 1/s
+const double strong_damping_per_s = rate_removing_per_ms(0.20);  // 223.14 1/s
+}  // namespace
 
 Numerics resolve_numerics(const wood::Scene& scene) {
   Numerics n;
@@ -36,12 +39,12 @@ Numerics resolve_numerics(const wood::Scene& scene) {
       if (interactive) {
         n.dt_s = 1.0 / 60.0;
         n.substeps = 1;
-        n.damping = 0.05;
+        n.damping_per_s = light_damping_per_s;
         n.tolerance = 1e-3;
       } else {
         n.dt_s = 1e-3;
         n.substeps = 10;
-        n.damping = 0.2;
+        n.damping_per_s = strong_damping_per_s;
         n.tolerance = 1e-6;
       }
     } else if (interactive) {
@@ -51,7 +54,7 @@ Numerics resolve_numerics(const wood::Scene& scene) {
       n.dt_s = 1.0 / 60.0;
       n.substeps = 60;
       n.iterations = 1;
-      n.damping = 0.05;
+      n.damping_per_s = light_damping_per_s;
     } else {
       // 3.3 us substeps keep every shape-matching axis in XPBD's compliant regime (kappa h^2 <
       // 0.06 for spruce at 1 cm) and rods are solved directly; two iterations bring the static
@@ -60,14 +63,14 @@ Numerics resolve_numerics(const wood::Scene& scene) {
       n.dt_s = 1e-3;
       n.substeps = 300;
       n.iterations = 2;
-      n.damping = 0.2;
+      n.damping_per_s = strong_damping_per_s;
     }
   }
   if (pbd.spacing_m) n.spacing_m = *pbd.spacing_m;
   if (pbd.dt_s) n.dt_s = *pbd.dt_s;
   if (pbd.substeps) n.substeps = *pbd.substeps;
   if (pbd.iterations) n.iterations = *pbd.iterations;
-  if (pbd.damping) n.damping = *pbd.damping;
+  if (pbd.damping_per_s) n.damping_per_s = *pbd.damping_per_s;
   if (pbd.jitter) n.jitter = *pbd.jitter;
   if (pbd.rest_tolerance) n.rest_tolerance = *pbd.rest_tolerance;
   if (pbd.tolerance) n.tolerance = *pbd.tolerance;

@@ -24,10 +24,10 @@ struct Numerics {
   /// "Small steps in physics simulation").
   int substeps = 10;
   int iterations = 2;  ///< Gauss-Seidel sweeps per substep
-  /// Fraction of velocity removed per millisecond of simulated time, in [0, 1) (the scene reader
-  /// enforces it): see damping_rate(). Per millisecond, not per second: the presets' 0.05 and 0.2
-  /// per ms are 1 - 5e-23 and 1 - 1e-97 per second, which a double rounds to 1.
-  double damping = 0.0;
+  /// Mass-proportional (Rayleigh alpha) damping rate c [1/s], >= 0: free velocities decay as
+  /// exp(-c t) whatever dt_s and substeps are. Both solvers multiply the velocities of a step of
+  /// length h by exp(-c h) in its prediction.
+  double damping_per_s = 0.0;
   double jitter = 0.0;  ///< lattice jitter, fraction of spacing
   /// [-] at rest when kinetic energy <= rest_tolerance * elastic energy + 1e-30 J (Solver::at_rest)
   double rest_tolerance = 1e-6;
@@ -40,10 +40,6 @@ struct Numerics {
   bool global() const { return method == Method::global; }
   const char* method_name() const { return global() ? "global" : "gauss-seidel"; }
   const char* mode_name() const { return mode == Mode::statics ? "static" : "dynamic"; }
-  /// Mass-proportional (Rayleigh alpha) damping rate c [1/s] with exp(-c * 1 ms) = 1 - damping:
-  /// a physical rate, the same whatever dt_s and substeps a preset picks. Both solvers multiply
-  /// the velocities of a step of length h by exp(-c h) in its prediction.
-  double damping_rate() const;
 };
 
 /// Resolves presets ("interactive", "reference") and explicit overrides. Throws wood::SceneError

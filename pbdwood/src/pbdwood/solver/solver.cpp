@@ -100,7 +100,7 @@ void Solver::advance_global(double h) {
   p.q_prev = p.q;
   m_model.rods.edges.q_prev = m_model.rods.edges.q;
   drive_handles(t_end);
-  record(m_global->solve(statics ? 0.0 : h, m_numerics.damping_rate()));
+  record(m_global->solve(statics ? 0.0 : h, m_numerics.damping_per_s));
   if (!statics) {
     update_velocities(h);
     m_time = t_end;
@@ -174,7 +174,7 @@ void Solver::apply_handles(double t_end) {
 void Solver::predict(double h) {
   Particles& p = m_model.particles;
   RodEdges& edges = m_model.rods.edges;
-  const double decay = std::exp(-m_numerics.damping_rate() * h);
+  const double decay = std::exp(-m_numerics.damping_per_s * h);
   const double t_end = m_time + h;
   const int n = p.size();
   // Work of the external loads over this substep is accumulated after the projection, from the
