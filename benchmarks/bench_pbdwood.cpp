@@ -32,14 +32,18 @@ using namespace pbdwood;
 ///  - plank: a board two cells thick, 2 : 1 in plan, about n particles; every group has the
 ///    particle, its 8 in-plane and 5 out-of-plane face and edge neighbours, 14 members in the
 ///    interior (13.8 on average at 10 k): the group size the shape-matching figures are set
-///    for.
-enum class Body { beam, plank };
+///    for;
+///  - refined: the example cantilever's 0.5 x 0.05 x 0.05 m beam at the spacing that gives about
+///    n particles (1 cm at 1.25 k, 0.5 cm at 10 k, 0.23 cm at 106 k): the same body and load at
+///    every size, so the solver's iterations stay put and the time shows its cost per particle.
+enum class Body { beam, plank, refined };
 Model lattice_body(int n, Numerics& numerics, Body body = Body::beam) {
-  const double h = 0.01;
+  double h = 0.01;
   Eigen::Vector3i cells;
-  if (body == Body::beam) {
+  if (body == Body::beam || body == Body::refined) {
     const int side = std::max(2, static_cast<int>(std::round(std::cbrt(n / 10.0))));
     cells = {10 * side, side, side};
+    if (body == Body::refined) h = 0.05 / side;
   } else {
     const int width = std::max(1, static_cast<int>(std::round(std::sqrt(n / 4.0))));
     cells = {2 * width, width, 2};
@@ -49,7 +53,8 @@ Model lattice_body(int n, Numerics& numerics, Body body = Body::beam) {
        << cells[1] * h << ", " << cells[2] * h
        << R"(]}, "fibers": {"type": "uniform", "L": [1, 0, 0], "R": [0, 1, 0]},
           "material": {"preset": "sitka-spruce"},
-          "supports": [{"name": "root", "type": "clamp", "box": [[-1, -1, -1], [0.005, 10, 10]]}],
+          "supports": [{"name": "root", "type": "clamp", "box": [[-1, -1, -1], [)"
+       << h / 2 << R"(, 10, 10]]}],
           "end_time_s": 1})";
   const wood::Scene scene = wood::parse_scene(text.str(), "bench.json");
   numerics.spacing_m = h;
@@ -293,10 +298,10 @@ void BM_Frame(benchmark::State& state) {
 /// is a dynamic one: mean wall time per frame after the first (which sets the preconditioner
 /// up), with the Newton and Krylov iterations it took, and
 /// the bytes per particle of the model, the solver's workspace and its preconditioner.
-void BM_GlobalFrame(benchmark::State& state) {
+void global_frame(benchmark::State& state, Body body) {
   set_threads(state);
   Numerics n;
-  Model m = lattice_body(static_cast<int>(state.range(0)), n);
+  Model m = lattice_body(static_cast<int>(state.range(0)), n, body);
   m.particles.x = m.particles.rest_x;
   n.method = Numerics::Method::global;
   n.dt_s = 1.0 / 60.0;
@@ -325,7 +330,12 @@ void BM_GlobalFrame(benchmark::State& state) {
       double(solver.global_solver()->memory_bytes()) / m.particles.size();
   state.counters["preconditioner_bytes_per_particle"] =
       double(solver.global_solver()->preconditioner().memory_bytes()) / m.particles.size();
+  state.counters["coarse_block_cells"] =
+      solver.global_solver()->preconditioner().coarse().block_cells();
 }
+
+void BM_GlobalFrame(benchmark::State& state) { global_frame(state, Body::beam); }
+void BM_GlobalFrameRefined(benchmark::State& state) { global_frame(state, Body::refined); }
 
 /// The global solver's static mode: one load step of the beam's own weight from rest, set-up of
 /// the preconditioner included (what a static run pays).
@@ -401,6 +411,8 @@ BENCHMARK(BM_RodSegmentsGaussSeidelBatched)->Apply(sizes);
 BENCHMARK(BM_Substep)->Apply(substep_sizes);
 BENCHMARK(BM_Frame)->Apply(sizes);
 BENCHMARK(BM_GlobalFrame)->Apply(global_sizes);
+// The same 60 frames (two reversals of gravity) at every size: the same motion, so the same work.
+BENCHMARK(BM_GlobalFrameRefined)->Apply(global_sizes)->Iterations(60);
 BENCHMARK(BM_GlobalStatic)->Apply(global_sizes)->Iterations(2);
 
 }  // namespace

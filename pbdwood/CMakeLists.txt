@@ -22,6 +22,7 @@ target_sources(pbdwood_core PRIVATE
   src/pbdwood/solver/group_strain.cpp
   src/pbdwood/global/dofs.cpp
   src/pbdwood/global/elastic_terms.cpp
+  src/pbdwood/global/coarse_space.cpp
   src/pbdwood/global/preconditioner.cpp
   src/pbdwood/global/global_solver.cpp)
 # The SIMD kernels (constraints/lanes.hpp) take lane-wise square roots; with errno semantics GCC
@@ -37,7 +38,7 @@ set_source_files_properties(
 target_include_directories(pbdwood_core PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/src>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-# CHOLMOD factors the global solver's coarse Galerkin matrix (global/preconditioner.cpp).
+# CHOLMOD factors the global solver's coarse Galerkin matrix (global/coarse_space.cpp).
 find_package(CHOLMOD REQUIRED)
 target_compile_features(pbdwood_core PUBLIC cxx_std_20)
 target_link_libraries(pbdwood_core PUBLIC pbdwood::wood Eigen3::Eigen OpenMP::OpenMP_CXX

@@ -113,7 +113,8 @@ struct GroupTerm {
     rotation = G.rotation[g];
     R = rotation.toRotationMatrix();
     Q = (rotation * G.rest_frame[g]).toRotationMatrix();
-    t_inv = lin.t_inv[g];
+    const GroupLinearisation::Frame& f = lin.frames[g];
+    t_inv = R.transpose() * f.t_inv_world * R;
     kappa = G.kappa.col(g);
     kappa_q = kappa.mean();
   }
@@ -187,6 +188,7 @@ void group_gradient(const Model& m, const GroupLinearisation& lin, int g, Eigen:
   const Particles& p = m.particles;
   const int first = G.offsets[g], n = G.end(g) - first;
   const GroupLinearisation::Frame& f = lin.frames[g];
+  const Matrix3d R = G.rotation[g].toRotationMatrix();
   const Vector3d c = lin.centroid.col(g), c0 = G.rest_centroid.col(g);
   const Quaterniond& rotation = G.rotation[g];
   int index[kMaxGroupMembers];
@@ -196,7 +198,7 @@ void group_gradient(const Model& m, const GroupLinearisation& lin, int g, Eigen:
   for (int j = 0; j < n; ++j) {
     const int i = index[j] = G.members[first + j];
     const Vector3d y = p.x.col(i) - c;
-    Rr[j] = f.R * (p.rest_x.col(i) - c0);
+    Rr[j] = R * (p.rest_x.col(i) - c0);
     // Q diag(m kappa) C with C = Q^T (y - R r): m K (y - R r).
     const Vector3d Qz = p.mass[i] * (f.K * (y - Rr[j]));
     gx[j] = Qz;
@@ -237,6 +239,7 @@ void group_hessian_product(const Model& m, const GroupLinearisation& lin, int g,
   const Particles& p = m.particles;
   const int first = G.offsets[g], n = G.end(g) - first;
   const GroupLinearisation::Frame& f = lin.frames[g];
+  const Matrix3d R = G.rotation[g].toRotationMatrix();
   const Vector3d c = lin.centroid.col(g), c0 = G.rest_centroid.col(g);
   int index[kMaxGroupMembers];
   Vector3d dx[kMaxGroupMembers], dth[kMaxGroupMembers], Rr[kMaxGroupMembers];
@@ -245,7 +248,7 @@ void group_hessian_product(const Model& m, const GroupLinearisation& lin, int g,
     const int i = index[j] = G.members[first + j];
     dx[j] = v.segment<3>(DofLayout::x(i));
     dth[j] = v.segment<3>(DofLayout::theta(i));
-    Rr[j] = f.R * (p.rest_x.col(i) - c0);
+    Rr[j] = R * (p.rest_x.col(i) - c0);
     dc += p.mass[i] * dx[j];
     b += p.mass[i] * Rr[j].cross(dx[j]) + lin.inertia[i] * dth[j];
   }
@@ -343,7 +346,6 @@ void linearise_groups(Model& m, GroupLinearisation& lin, bool parallel) {
   const int ng = m.groups.size();
   const Particles& p = m.particles;
   lin.centroid.resize(3, ng);
-  lin.t_inv.resize(ng);
   lin.frames.resize(ng);
   if (lin.inertia.size() != p.size())
     lin.inertia = 0.4 * p.mass.array() * p.radius.array().square();
@@ -356,13 +358,14 @@ void linearise_groups(Model& m, GroupLinearisation& lin, bool parallel) {
   }
 #pragma omp parallel for schedule(static) if (parallel)
   for (int g = 0; g < ng; ++g) {
-    lin.centroid.col(g) = linearise_group(m, g, lin.t_inv[g]);
+    Matrix3d t_inv;
+    lin.centroid.col(g) = linearise_group(m, g, t_inv);
     const ShapeMatchingGroups& G = m.groups;
     GroupLinearisation::Frame& f = lin.frames[g];
-    f.R = G.rotation[g].toRotationMatrix();
+    const Matrix3d R = G.rotation[g].toRotationMatrix();
     const Matrix3d Q = (G.rotation[g] * G.rest_frame[g]).toRotationMatrix();
     f.K = Q * G.kappa.col(g).asDiagonal() * Q.transpose();
-    f.t_inv_world = f.R * lin.t_inv[g] * f.R.transpose();
+    f.t_inv_world = R * t_inv * R.transpose();
     f.kappa_q = G.kappa.col(g).mean();
     double M = 0;
     for (int k = G.offsets[g]; k < G.end(g); ++k) M += p.mass[G.members[k]];

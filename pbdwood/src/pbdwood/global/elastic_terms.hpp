@@ -31,15 +31,14 @@ using Matrix6d = Eigen::Matrix<double, 6, 6>;
 
 /// What the gradient and Hessian products need of each group at the current state.
 struct GroupLinearisation {
-  Eigen::Matrix3Xd centroid;           ///< 3xG current mass centre c [m]
-  std::vector<Eigen::Matrix3d> t_inv;  ///< G: (tr(S) 1 - S)^-1, S = R^T A [1/(kg m^2)]
+  Eigen::Matrix3Xd centroid;  ///< 3xG current mass centre c [m]
   /// What the Hessian product folds per group, in world axes.
   struct Frame {
-    Eigen::Matrix3d R;            ///< the group's rotation
-    Eigen::Matrix3d K;            ///< Q diag(kappa) Q^T [1/s^2]
-    Eigen::Matrix3d t_inv_world;  ///< R t_inv R^T
-    double kappa_q = 0;           ///< orientation goal stiffness, mean(kappa) [1/s^2]
-    double inv_mass = 0;          ///< 1 / sum of the members' masses [1/kg]
+    Eigen::Matrix3d K;  ///< Q diag(kappa) Q^T [1/s^2]
+    /// R T^-1 R^T, T^-1 = (tr(S) 1 - S)^-1, S = R^T A [1/(kg m^2)]
+    Eigen::Matrix3d t_inv_world;
+    double kappa_q = 0;   ///< orientation goal stiffness, mean(kappa) [1/s^2]
+    double inv_mass = 0;  ///< 1 / sum of the members' masses [1/kg]
   };
   std::vector<Frame> frames;  ///< G
   Eigen::VectorXd inertia;    ///< N: particle moments of inertia 2/5 m a^2 [kg m^2]

@@ -158,15 +158,17 @@ int GlobalSolver::conjugate_gradient(double h, const Eigen::VectorXd& b, Eigen::
                                      double rtol) {
   x.setZero(b.size());
   // Workspace kept between calls: at 100 k particles each vector is 5 MB, and fresh ones cost
-  // page faults on every iteration.
-  Eigen::VectorXd &r = m_cg_r, &z = m_cg_z, &d = m_cg_d, &Ap = m_cg_Ap;
+  // page faults on every iteration. z = M^-1 r and A d share a buffer: A d is dead once r is
+  // updated, before z is formed.
+  Eigen::VectorXd &r = m_cg_r, &d = m_cg_d, &zAp = m_cg_zAp;
   r = b;
-  m_precond.apply(r, z, m_free);
-  d = z;
-  double rz = r.dot(z);
+  m_precond.apply(r, zAp, m_free);
+  d = zAp;
+  double rz = r.dot(d);
   const double target = rtol * residual_norm(b);
   int k = 0;
   while (k < m_settings.max_krylov_iterations) {
+    Eigen::VectorXd& Ap = zAp;
     hessian_product(h, d, Ap);
     const double dAd = d.dot(Ap);
     ++k;
@@ -175,6 +177,7 @@ int GlobalSolver::conjugate_gradient(double h, const Eigen::VectorXd& b, Eigen::
     x += alpha * d;
     r -= alpha * Ap;
     if (residual_norm(r) <= target) break;
+    Eigen::VectorXd& z = zAp;
     m_precond.apply(r, z, m_free);
     const double rz_new = r.dot(z);
     d = z + (rz_new / rz) * d;
@@ -204,16 +207,16 @@ void GlobalSolver::add_ground_contacts() {
 
 std::size_t GlobalSolver::memory_bytes() const {
   std::size_t doubles = 0;
-  for (const Eigen::VectorXd* v : {&m_g, &m_step, &m_cg_r, &m_cg_z, &m_cg_d, &m_cg_Ap})
+  for (const Eigen::VectorXd* v : {&m_g, &m_step, &m_cg_r, &m_cg_d, &m_cg_zAp})
     doubles += static_cast<std::size_t>(v->size());
   doubles += static_cast<std::size_t>(m_x_pred.size() + m_x_saved.size() + m_handle_force.size() +
                                       m_lin.centroid.size() + m_lin.inertia.size());
+  for (const Eigen::VectorXd& v : m_lin.thread_out) doubles += static_cast<std::size_t>(v.size());
   std::size_t bytes = doubles * sizeof(double);
   bytes += (m_q_pred.size() + m_edge_pred.size() + m_q_saved.size() + m_edge_saved.size() +
             m_rot_saved.size()) *
            sizeof(Eigen::Quaterniond);
-  bytes += m_lin.t_inv.size() * sizeof(Eigen::Matrix3d) +
-           m_lin.frames.size() * sizeof(GroupLinearisation::Frame);
+  bytes += m_lin.frames.size() * sizeof(GroupLinearisation::Frame);
   bytes += m_free.position.size() * 2 + m_free.edge.size();
   return bytes + m_precond.memory_bytes();
 }

@@ -122,7 +122,7 @@ class GlobalSolver {
   // Saved state for the line search.
   Eigen::Matrix3Xd m_x_saved;
   std::vector<Eigen::Quaterniond> m_q_saved, m_edge_saved, m_rot_saved;
-  Eigen::VectorXd m_g, m_step, m_cg_r, m_cg_z, m_cg_d, m_cg_Ap;  ///< workspace
+  Eigen::VectorXd m_g, m_step, m_cg_r, m_cg_d, m_cg_zAp;  ///< workspace
   Eigen::Matrix3Xd m_handle_force;
   std::vector<double> m_sliding_force;
 };
