@@ -79,6 +79,9 @@ void check_accepted(const wood::Scene& s) {
     expect_finite(l.value, "load value");
     expect_finite(l.box.hi - l.box.lo, "load box");
     expect_finite(l.ramp_factor(0.5 * s.end_time_s), "load ramp factor");
+    if (l.components == wood::Components{}) violated("load prescribes no component");
+    if (l.type == wood::Load::Type::force && l.components != wood::k_all_components)
+      violated("force load with chosen components");
   }
   expect_finite(s.gravity, "gravity");
   if (s.ground) {

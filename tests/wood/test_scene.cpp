@@ -413,6 +413,22 @@ const Case k_cases[] = {
   {"load_box_lo_above_hi", [](json& j) { j["loads"][0]["box"] = {{0, 0, 3}, {1, 1, 1}}; }, "loads[0].box", "lo[2]"},
   {"load_ramp_negative", [](json& j) { j["loads"][0]["ramp_s"] = -0.1; }, "loads[0].ramp_s", "must be >= 0"},
   {"load_value_short", [](json& j) { j["loads"][0]["value"] = {0, 1}; }, "loads[0].value", "array of 3 numbers"},
+  // loads[].components: displacement loads only, exactly 3 booleans, at least one true
+  {"components_on_a_force_load", [](json& j) { j["loads"][0]["components"] = {false, false, true}; }, "loads[0].components", "only a \"displacement\" load"},
+  {"components_not_an_array", [](json& j) { j["loads"][0]["type"] = "displacement"; j["loads"][0]["components"] = "z"; }, "loads[0].components", "must be an array of 3 booleans (x, y, z), got string"},
+  {"components_two", [](json& j) { j["loads"][0]["type"] = "displacement"; j["loads"][0]["components"] = {true, true}; }, "loads[0].components", "got an array of 2"},
+  {"components_four", [](json& j) { j["loads"][0]["type"] = "displacement"; j["loads"][0]["components"] = {true, true, true, true}; }, "loads[0].components", "got an array of 4"},
+  {"components_number", [](json& j) { j["loads"][0]["type"] = "displacement"; j["loads"][0]["components"] = {true, 1, false}; }, "loads[0].components[1]", "must be true or false, got number"},
+  {"components_null", [](json& j) { j["loads"][0]["type"] = "displacement"; j["loads"][0]["components"] = {true, nullptr, false}; }, "loads[0].components[1]", "must be true or false, got null"},
+  {"components_string", [](json& j) { j["loads"][0]["type"] = "displacement"; j["loads"][0]["components"] = {"true", true, false}; }, "loads[0].components[0]", "must be true or false, got string"},
+  {"components_none", [](json& j) { j["loads"][0]["type"] = "displacement"; j["loads"][0]["components"] = {false, false, false}; }, "loads[0].components", "at least one"},
+  {"components_third_load", [](json& j) {
+     json l = j["loads"][0];
+     l["type"] = "displacement";
+     l["components"] = {false, false, true};
+     for (const char* n : {"head", "grip"}) { l["name"] = n; j["loads"].push_back(l); }
+     j["loads"][2]["components"] = {false, false, false};
+   }, "loads[2].components", "at least one"},
   {"pbd_preset_unknown", [](json& j) { j["pbd"]["preset"] = "fast"; }, "pbd.preset", "\"interactive\" or \"reference\""},
   {"pbd_spacing_zero", [](json& j) { j["pbd"]["spacing_m"] = 0; }, "pbd.spacing_m", "must be > 0"},
   {"pbd_dt_negative", [](json& j) { j["pbd"]["dt_s"] = -1e-3; }, "pbd.dt_s", "must be > 0"},
@@ -585,6 +601,21 @@ TEST(Scene, PhysicalGroupRegionsOnMeshGeometry) {
   on_box["supports"][0].erase("box");
   on_box["supports"][0]["physical_group"] = "root";
   expect_rejected(on_box.dump(), "supports[0].physical_group", "geometry.type");
+}
+
+TEST(Scene, DisplacementComponentsDefaultToAllAndAreRead) {
+  json j = valid_scene();
+  EXPECT_EQ(wood::parse_scene(j.dump(), k_file).loads[0].components,
+            wood::k_all_components);  // force load
+  j["loads"][0]["type"] = "displacement";
+  EXPECT_EQ(wood::parse_scene(j.dump(), k_file).loads[0].components,
+            wood::k_all_components);  // not given
+  j["loads"][0]["components"] = {false, true, false};
+  const wood::Load l = wood::parse_scene(j.dump(), k_file).loads[0];
+  EXPECT_EQ(l.components, (wood::Components{{false, true, false}}));
+  EXPECT_FALSE(l.prescribes(0));
+  EXPECT_TRUE(l.prescribes(1));
+  EXPECT_FALSE(l.prescribes(2));
 }
 
 TEST(Scene, CutoutsAndRollersAreParsed) {

@@ -5,6 +5,7 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 #include <algorithm>
+#include <array>
 #include <filesystem>
 #include <optional>
 #include <stdexcept>
@@ -89,6 +90,11 @@ struct Support {
   Eigen::Vector3d normal = Eigen::Vector3d::Zero();  ///< roller only: unit vector
 };
 
+/// Which world displacement components (x, y, z) a load prescribes.
+using Components = std::array<bool, 3>;
+/// All three: what a force load acts in, and the default of a displacement load.
+inline constexpr Components k_all_components = {{true, true, true}};
+
 struct Load {
   enum class Type { force, displacement };
   std::string name;
@@ -97,6 +103,13 @@ struct Load {
   std::string physical_group;  ///< gmsh physical group name (mesh geometry); empty = box
   Eigen::Vector3d value = Eigen::Vector3d::Zero();  ///< total force [N] or displacement [m]
   double ramp_s = 0;                                ///< linear ramp from 0 to value over ramp_s [s]
+  /// displacement only: which world components (x, y, z) the load prescribes. A component that is
+  /// not prescribed is free: the material under the load slides along it, and the load carries
+  /// no reaction in it (a loading head that pushes but lets the wood slide). At least one is
+  /// true; a force load has all three.
+  Components components = k_all_components;
+  /// True if the load prescribes world component i (0 = x, 1 = y, 2 = z).
+  bool prescribes(int i) const { return components[std::size_t(i)]; }
   /// Fraction of value applied at time t: min(t / ramp_s, 1), or 1 without a ramp.
   double ramp_factor(double t) const { return ramp_s > 0 ? std::min(t / ramp_s, 1.0) : 1.0; }
 };

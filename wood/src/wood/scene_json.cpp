@@ -2,6 +2,7 @@
 // keep the two in step. Every problem throws SceneError "FILE: KEY PATH: problem" on one line,
 // and nothing is returned until the whole scene has been checked.
 #include <Eigen/Geometry>
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <initializer_list>
@@ -426,7 +427,8 @@ Support parse_support(const Context& ctx, const json& v, const std::string& path
 Load parse_load(const Context& ctx, const json& v, const std::string& path, bool mesh,
                 std::map<std::string, std::string>& used_names) {
   require_object(ctx, v, path);
-  reject_unknown_keys(ctx, v, path, {"name", "type", "box", "physical_group", "value", "ramp_s"});
+  reject_unknown_keys(ctx, v, path,
+                      {"name", "type", "box", "physical_group", "value", "ramp_s", "components"});
   Load l;
   l.name = require_name(ctx, v, path, used_names);
   const std::string type = as_string(ctx, require_key(ctx, v, "type", path), child(path, "type"));
@@ -442,6 +444,26 @@ Load parse_load(const Context& ctx, const json& v, const std::string& path, bool
                  ctx, optional_number(ctx, v, "ramp_s", path), child(path, "ramp_s"),
                  [](double x) { return x >= 0; }, ">= 0")
                  .value_or(0.0);
+  if (const json* c = find(v, "components")) {
+    const std::string c_path = child(path, "components");
+    if (l.type != Load::Type::displacement)
+      fail(ctx, c_path,
+           "only a \"displacement\" load prescribes chosen components (a force load acts in all "
+           "three)");
+    if (!c->is_array() || c->size() != 3)
+      fail(ctx, c_path,
+           "must be an array of 3 booleans (x, y, z), got " +
+               (c->is_array() ? "an array of " + std::to_string(c->size())
+                              : std::string(c->type_name())));
+    for (std::size_t i = 0; i < 3; ++i) {
+      if (!(*c)[i].is_boolean())
+        fail(ctx, index(c_path, i),
+             std::string("must be true or false, got ") + (*c)[i].type_name());
+      l.components[i] = (*c)[i].get<bool>();
+    }
+    if (std::none_of(l.components.begin(), l.components.end(), [](bool b) { return b; }))
+      fail(ctx, c_path, "must prescribe at least one component (all three are false)");
+  }
   return l;
 }
 
