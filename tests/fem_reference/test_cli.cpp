@@ -164,11 +164,16 @@ std::vector<BadCase> bad_cases(const fs::path& out) {
   nlohmann::json brittle = example_with_fem(nlohmann::json::object());
   brittle["material"]["G_f0"] = 100;
   const fs::path band = write("coarse_band.json", brittle);
+  // A force load (the example's tip) with chosen components: only displacement loads have them.
+  nlohmann::json chosen = example_with_fem(nlohmann::json::object());
+  chosen["loads"][0]["components"] = {false, false, true};
+  const fs::path components = write("force_components.json", chosen);
   return {{"run " + scratch("does_not_exist.json").string() + to, {"does_not_exist.json"}},
           {"run " + degree.string() + to, {degree.string(), "fem.degree"}},
           {"run " + steps.string() + to, {steps.string(), "fem.load_steps"}},
           {"run " + mf.string() + to, {mf.string(), "fem.linear_solver"}},
           {"run " + band.string() + to, {band.string(), "fem.cells_per_m", "crack band"}},
+          {"run " + components.string() + to, {components.string(), "loads[0].components"}},
           {"run " + example.string(), {"--out"}},
           {"run" + to, {"scene"}},
           {"run " + example.string() + to + " --preconditioner ilu", {"--preconditioner", "ilu"}},

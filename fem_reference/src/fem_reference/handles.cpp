@@ -67,7 +67,8 @@ std::vector<HandleHistory> Handles::make_handle_list() {
         throw wood::SceneError(m_scene.file.string() + ": supports[" + std::to_string(k) +
                                "].normal: fem_reference supports roller normals along a "
                                "coordinate axis only");
-      d.component = static_cast<int>(axis);
+      d.components = wood::Components{};  // all false
+      d.components[static_cast<std::size_t>(axis)] = true;
     }
     m_dirichlet.push_back(d);
   }
@@ -86,6 +87,7 @@ std::vector<HandleHistory> Handles::make_handle_list() {
       d.load = &l;
       d.box = l.physical_group.empty() ? &l.box : nullptr;
       d.value = l.value;
+      d.components = l.components;
       m_dirichlet.push_back(d);
     }
   }
@@ -150,20 +152,29 @@ void Handles::select_dofs_by_support_point() {
     fe_values.reinit(cell);
     cell->get_dof_indices(dofs);
     for (unsigned int i = 0; i < dofs.size(); ++i) {
-      if (owned.count(dofs[i]) != 0) continue;
       const Eigen::Vector3d x = to_eigen(fe_values.quadrature_point(i));
       const unsigned int c = fe.system_to_component_index(i).first;
+      const auto in_region = [&](const DirichletHandle& d) {
+        return d.box != nullptr ? m_box.inside(*d.box, x) : d.group_dofs.count(dofs[i]) != 0;
+      };
+      // A displacement load measures its free components wherever the DoF is constrained.
+      for (DirichletHandle& d : m_dirichlet)
+        if (d.load != nullptr && !d.components[c] && in_region(d)) d.free_dofs.push_back(dofs[i]);
+      if (owned.count(dofs[i]) != 0) continue;
       bool taken = false;
       for (std::size_t k = 0; k < m_dirichlet.size() && !taken; ++k) {
         DirichletHandle& d = m_dirichlet[k];
-        if ((d.component < 0 || static_cast<unsigned int>(d.component) == c) &&
-            (d.box != nullptr ? m_box.inside(*d.box, x) : d.group_dofs.count(dofs[i]) != 0)) {
+        if (d.components[c] && in_region(d)) {
           d.dofs.push_back(dofs[i]);
           taken = true;
         }
       }
       if (taken || take_hook_dof(dofs[i], c, x)) owned.insert(dofs[i]);
     }
+  }
+  for (DirichletHandle& d : m_dirichlet) {
+    std::sort(d.free_dofs.begin(), d.free_dofs.end());
+    d.free_dofs.erase(std::unique(d.free_dofs.begin(), d.free_dofs.end()), d.free_dofs.end());
   }
 }
 
@@ -325,6 +336,13 @@ void Handles::record_dirichlet(const PETScWrappers::MPI::Vector& solution,
       const unsigned int c = m_dof_component.at(dof);
       u_sum[c] += solution[dof];
       r_sum[c] -= residual[dof];
+      count[c] += 1;
+    }
+    // Free components: their mean displacement; they carry no reaction.
+    for (const auto dof : d.free_dofs) {
+      if (!m_locally_owned.is_element(dof)) continue;
+      const unsigned int c = m_dof_component.at(dof);
+      u_sum[c] += solution[dof];
       count[c] += 1;
     }
     u_sum = Utilities::MPI::sum(u_sum, m_disc.comm);

@@ -8,18 +8,21 @@
 // volume group a body force F/V over its cells):
 //  - clamp: every DoF whose support point lies inside the box is fixed to zero;
 //  - roller: the same for the one component along its (axis-aligned) normal;
-//  - displacement load: every DoF inside the box follows ramp(t) * value (Dirichlet);
+//  - displacement load: every DoF inside the box of a component the load prescribes
+//    (wood::Load::components) follows ramp(t) * value (Dirichlet); the other components are free;
 //  - force load: a body force, the semantics shared with pbdwood: the total force ramp(t) * value
 //    is spread as a uniform force density b = F / V over the material inside the box, where
 //    V = sum of JxW over the quadrature points inside the box (so the discrete resultant is
 //    exactly F), integrated at those quadrature points only.
-// A handle's displacement is, for Dirichlet handles, the mean over its DoFs (the imposed value),
-// and for force handles the volume mean over the material in the box, (1/V) int u dV, which is
-// work-conjugate to the resultant of the uniform density. Its reaction force is the force the
-// handle exerts on the body: for Dirichlet handles the sum of (f_int - f_ext) over its DoFs, for
-// force loads the applied force.
-// A DoF inside several regions belongs to the first handle (supports before loads), then to the
-// verification hooks' point constraints and boundary displacement (verification_hooks.hpp).
+// A handle's displacement is, for Dirichlet handles, the mean over its DoFs per component (the
+// imposed value; for a free component of a displacement load, the mean over the region's DoFs of
+// that component, which the solution moves), and for force handles the volume mean over the
+// material in the box, (1/V) int u dV, which is work-conjugate to the resultant of the uniform
+// density. Its reaction force is the force the handle exerts on the body: for Dirichlet handles the
+// sum of (f_int - f_ext) over its prescribed DoFs (a component it leaves free carries no reaction:
+// 0), for force loads the applied force. A DoF inside several regions belongs to the first handle
+// (supports before loads), then to the verification hooks' point constraints and boundary
+// displacement (verification_hooks.hpp).
 #include <deal.II/base/index_set.h>
 #include <deal.II/base/tensor.h>
 #include <deal.II/dofs/dof_handler.h>
@@ -103,8 +106,13 @@ class Handles {
     const wood::Load* load = nullptr;                      // nullptr for supports
     const wood::Box* box = nullptr;                        // nullptr for a physical group region
     std::set<dealii::types::global_dof_index> group_dofs;  // physical group: its DoFs (relevant)
-    int component = -1;  // roller: the one fixed component (0, 1, 2); -1 = all (clamp, load)
-    std::vector<dealii::types::global_dof_index> dofs;  // locally relevant
+    // The prescribed components (x, y, z): a roller's one, a displacement load's chosen ones,
+    // all three for a clamp.
+    wood::Components components = wood::k_all_components;
+    std::vector<dealii::types::global_dof_index> dofs;  // locally relevant, prescribed
+    // Displacement loads: the region's DoFs of the free components (measured, not constrained;
+    // sorted, unique, locally relevant).
+    std::vector<dealii::types::global_dof_index> free_dofs;
   };
   struct ForceHandle {
     std::size_t handle;
