@@ -11,7 +11,8 @@ target_link_libraries(test_pbdwood_unit PRIVATE pbdwood::core pbdwood_test_suppo
 add_dependencies(test_pbdwood_unit pbdwood)
 gtest_discover_tests(test_pbdwood_unit PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
 
-add_executable(test_pbdwood_physics test_global_solver.cpp test_topology_solver.cpp test_rod.cpp test_cantilever.cpp test_three_point_bending.cpp)
+add_executable(test_pbdwood_physics test_global_solver.cpp test_topology_solver.cpp test_rod.cpp test_cantilever.cpp test_three_point_bending.cpp
+  test_loading_head.cpp)
 target_link_libraries(test_pbdwood_physics PRIVATE pbdwood::core pbdwood_test_support GTest::gtest_main pbdwood_warnings pbdwood_optimise)
 gtest_discover_tests(test_pbdwood_physics TEST_FILTER -*Sweep* PROPERTIES LABELS physics TIMEOUT 900 DISCOVERY_TIMEOUT 60)
 gtest_discover_tests(test_pbdwood_physics TEST_FILTER *Sweep* TEST_SUFFIX .sweep PROPERTIES LABELS sweep TIMEOUT 7200 DISCOVERY_TIMEOUT 60)

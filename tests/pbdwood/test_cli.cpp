@@ -122,6 +122,15 @@ TEST(Cli, RejectsEachKindOfBadScene) {
       replace(kGood, "\"spacing_m\": 0.01,",
               "\"solver\": \"gauss-seidel\", \"mode\": \"static\", \"spacing_m\": 0.01,"),
       "pbd.mode");
+  expect_rejected("components_on_force.json",
+                  replace(kGood, "\"ramp_s\": 0.002",
+                          "\"ramp_s\": 0.002, \"components\": [false, false, true]"),
+                  "loads[0].components");
+  expect_rejected(
+      "components_none.json",
+      replace(replace(kGood, "\"type\": \"force\"", "\"type\": \"displacement\""),
+              "\"ramp_s\": 0.002", "\"ramp_s\": 0.002, \"components\": [false, false, false]"),
+      "loads[0].components");
   expect_rejected("empty_region.json",
                   replace(kGood, "[[0.05, -1, -1], [1, 1, 1]]", "[[2, 2, 2], [3, 3, 3]]"),
                   "loads[0].box");

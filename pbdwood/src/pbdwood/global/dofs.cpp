@@ -15,13 +15,29 @@ FreeDofs::FreeDofs(const Model& m) {
   const RodEdges& edges = m.rods.edges;
   edge.resize(edges.size());
   for (int e = 0; e < edges.size(); ++e) edge[e] = !edges.fixed[e] && !edges.cut[e];
-  for (const Handle& hd : m.handles) {
-    if (hd.kind != Handle::Kind::roller) continue;
-    for (int i : hd.particles) {
-      if (!position[i]) continue;
-      sliding.push_back(i);
-      sliding_normal.push_back(hd.normal);
+  handle_sliding.assign(m.handles.size(), {0, 0});
+  for (std::size_t k = 0; k < m.handles.size(); ++k) {
+    const Handle& hd = m.handles[k];
+    handle_sliding[k].first = static_cast<int>(sliding.size());
+    if (hd.kind == Handle::Kind::roller) {
+      for (int i : hd.particles) {
+        if (!position[i]) continue;
+        sliding.push_back(i);
+        sliding_normal.push_back(hd.normal);
+      }
+    } else if (hd.partial()) {
+      // The prescribed axes are orthogonal, so the product of their projections is the
+      // projection onto the free axes (position_projections).
+      for (int i : hd.particles) {
+        if (!position[i]) continue;
+        for (int c = 0; c < 3; ++c) {
+          if (!hd.components[static_cast<std::size_t>(c)]) continue;
+          sliding.push_back(i);
+          sliding_normal.push_back(Eigen::Vector3d::Unit(c));
+        }
+      }
     }
+    handle_sliding[k].second = static_cast<int>(sliding.size());
   }
 }
 

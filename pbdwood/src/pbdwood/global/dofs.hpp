@@ -6,6 +6,7 @@
 // [6N + 3e, 6N + 3e + 3), its rotation vector. Rotations are world-frame (left) increments,
 // q <- exp(theta) q, the convention of every constraint kernel (model/quaternion.hpp).
 #include <Eigen/Core>
+#include <utility>
 #include <vector>
 
 #include "pbdwood/model/model.hpp"
@@ -24,18 +25,25 @@ struct DofLayout {
 };
 
 /// Which degrees of freedom move: the complement of the clamped and driven particles, the fixed
-/// (clamped) and cut rod frames, and the normal component of every roller particle and of every
-/// particle in contact with the ground. project() maps a DoF vector onto the free subspace (an
-/// orthogonal projection), so that the solver's linear systems live on it.
+/// (clamped) and cut rod frames, the normal component of every roller particle and of every
+/// particle in contact with the ground, and the prescribed components of the particles of a
+/// displacement load that leaves some free (Handle::partial). project() maps a DoF vector onto
+/// the free subspace (an orthogonal projection), so that the solver's linear systems live on it.
 struct FreeDofs {
   std::vector<unsigned char> position;  ///< N: 1 if the particle's position is free
   std::vector<unsigned char> rotation;  ///< N: 1 if the particle's orientation is free
   std::vector<unsigned char> edge;      ///< E: 1 if the edge frame is free
-  /// Particles that may move only tangentially to a plane, with its unit normal.
+  /// Particles that may move only tangentially to a plane, with its unit normal: one entry per
+  /// free roller particle, one per prescribed axis of each free particle of a partial
+  /// displacement load (handle by handle, in the model's order), then the ground contacts.
   std::vector<int> sliding;
   std::vector<Eigen::Vector3d> sliding_normal;
+  /// Per handle: its entries [first, second) of `sliding` (empty but for rollers and partial
+  /// displacement loads).
+  std::vector<std::pair<int, int>> handle_sliding;
 
-  /// From the model's inverse masses and fixed frames, plus the roller supports' particles.
+  /// From the model's inverse masses and fixed frames, plus the roller supports' and partial
+  /// displacement loads' particles.
   explicit FreeDofs(const Model& m);
   void project(Eigen::VectorXd& v) const;
   /// Per particle, the 3x3 projection that project() applies to its position: 0 if fixed, the

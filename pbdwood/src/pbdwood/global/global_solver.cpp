@@ -15,16 +15,6 @@ GlobalSolver::GlobalSolver(Model& model, GlobalSettings settings, bool parallel)
       m_free(model),
       m_precond(settings.preconditioner, settings.block_cells, settings.affine_blocks) {
   m_roller_count = m_free.sliding.size();
-  // The rollers' sliding entries, handle by handle, in FreeDofs' order.
-  m_roller_range.assign(model.handles.size(), {0, 0});
-  int next = 0;
-  for (std::size_t k = 0; k < model.handles.size(); ++k) {
-    const Handle& hd = model.handles[k];
-    if (hd.kind != Handle::Kind::roller) continue;
-    m_roller_range[k].first = next;
-    for (int i : hd.particles) next += m_free.position[i] ? 1 : 0;
-    m_roller_range[k].second = next;
-  }
   m_length_scale = model.cell_size.maxCoeff() > 0 ? model.cell_size.minCoeff() : 1.0;
   m_handle_force.setZero(3, model.particles.size());
 }
@@ -221,9 +211,12 @@ std::size_t GlobalSolver::memory_bytes() const {
 Eigen::Vector3d GlobalSolver::reaction(int k) const {
   const Handle& hd = m_model.handles[k];
   Eigen::Vector3d r = Eigen::Vector3d::Zero();
-  if (hd.kind == Handle::Kind::roller) {
-    for (int j = m_roller_range[k].first; j < m_roller_range[k].second; ++j)
-      if (j < static_cast<int>(m_sliding_force.size())) r += m_sliding_force[j] * hd.normal;
+  if (hd.kind == Handle::Kind::roller || hd.partial()) {
+    // Only the constrained components: a partial displacement load's free axes carry nothing.
+    const auto [first, last] = m_free.handle_sliding[static_cast<std::size_t>(k)];
+    for (int j = first; j < last; ++j)
+      if (j < static_cast<int>(m_sliding_force.size()))
+        r += m_sliding_force[j] * m_free.sliding_normal[j];
   } else if (hd.kinematic()) {
     for (int i : hd.particles) r += m_handle_force.col(i);
   }
@@ -238,6 +231,13 @@ StepStats GlobalSolver::solve(double h, double damping_rate) {
   m_free.sliding.resize(m_roller_count);
   m_free.sliding_normal.resize(m_roller_count);
 
+  // The constrained normal components n . (x - X) of the rollers' and partial displacement
+  // loads' particles, which the caller has set to their end-of-step values (0 for a roller).
+  m_sliding_target.resize(m_roller_count);
+  for (std::size_t k = 0; k < m_roller_count; ++k) {
+    const int i = m_free.sliding[k];
+    m_sliding_target[k] = m_free.sliding_normal[k].dot(p.x.col(i) - p.rest_x.col(i));
+  }
   // Prediction x~ = x_n + h v_n (velocities damped by exp(-c h)), the initial guess.
   m_x_pred.resize(3, p.size());
   m_q_pred.resize(p.size());
@@ -254,10 +254,11 @@ StepStats GlobalSolver::solve(double h, double damping_rate) {
       edges.q[e] = exp_rotation(h * decay * edges.omega.col(e)) * edges.q[e];
     m_edge_pred[e] = edges.q[e];
   }
+  // The prediction moves them tangentially only: their normal components back to the targets.
   for (std::size_t k = 0; k < m_roller_count; ++k) {
     const int i = m_free.sliding[k];
     const Eigen::Vector3d& n = m_free.sliding_normal[k];
-    p.x.col(i) -= n * n.dot(p.x.col(i) - p.rest_x.col(i));
+    p.x.col(i) -= n * (n.dot(p.x.col(i) - p.rest_x.col(i)) - m_sliding_target[k]);
   }
   add_ground_contacts();
 

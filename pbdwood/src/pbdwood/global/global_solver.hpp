@@ -63,12 +63,15 @@ class GlobalSolver {
   /// state, with x~ predicted from the current velocities damped by exp(-damping_rate h) and the
   /// external forces in particles.force plus gravity. On return the model holds x_{n+1}; the
   /// caller updates the velocities. Kinematic particles must already be at their end-of-step
-  /// positions, and x_prev, q_prev (particles and edges) hold the step's start.
+  /// positions, the constrained components of the rollers' and partial displacement loads'
+  /// particles at their end-of-step values (the prediction keeps them), and x_prev, q_prev
+  /// (particles and edges) hold the step's start.
   StepStats solve(double h, double damping_rate);
 
   /// The force handle k (a clamp, driven load or roller) exerts on the body at the last solution
-  /// [N]: for kinematic particles dU/dx summed over them, for a roller the constrained normal
-  /// components of the residual. Zero for force loads (their force is the load).
+  /// [N]: for kinematic particles dU/dx summed over them, for a roller or a partial displacement
+  /// load the constrained components of the residual (zero along the free axes). Zero for force
+  /// loads (their force is the load).
   Eigen::Vector3d reaction(int k) const;
   /// dU/dx of particle i at the last solution (the force a kinematic particle's handle exerts on
   /// the body is the sum over its particles) [N], 3xN.
@@ -106,8 +109,10 @@ class GlobalSolver {
   bool m_parallel;
   DofLayout m_dofs;
   FreeDofs m_free;
-  std::size_t m_roller_count = 0;  ///< the first entries of m_free.sliding are the rollers'
-  std::vector<std::pair<int, int>> m_roller_range;  ///< per handle: its rollers' sliding entries
+  /// The first entries of m_free.sliding are the handles' (rollers, partial displacement loads),
+  /// the rest the step's ground contacts.
+  std::size_t m_roller_count = 0;
+  std::vector<double> m_sliding_target;  ///< the handles' entries: n . (x - X) of the step [m]
   GroupLinearisation m_lin;
   Preconditioner m_precond;
   bool m_rebuild = true;

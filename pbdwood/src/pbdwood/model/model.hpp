@@ -10,6 +10,7 @@
 #include "pbdwood/model/rods.hpp"
 #include "pbdwood/model/shape_matching_groups.hpp"
 #include "wood/material.hpp"
+#include "wood/scene.hpp"
 
 namespace pbdwood {
 
@@ -18,7 +19,11 @@ namespace pbdwood {
 ///  - roller: the particles keep their mass; only n . (x - X) = 0 is imposed, a hard constraint
 ///    projected after every sweep (Solver::project), so they slide freely normal to n and turn;
 ///  - force: a total force spread evenly over the particles;
-///  - displacement: the particles are kinematic and follow the prescribed displacement.
+///  - displacement prescribing every component: the particles are kinematic and follow the
+///    prescribed displacement;
+///  - displacement prescribing some components (`components`): the particles keep their mass and
+///    inertia; only e_c . (x - X) = ramp(t) value_c is imposed for each prescribed world axis c,
+///    as a roller imposes its normal, so they slide freely along the other axes and turn.
 struct Handle {
   enum class Kind { clamp, roller, force, displacement };
   std::string name;
@@ -26,10 +31,21 @@ struct Handle {
   std::vector<int> particles;
   Eigen::Vector3d value = Eigen::Vector3d::Zero();   ///< total force [N] or displacement [m]
   Eigen::Vector3d normal = Eigen::Vector3d::Zero();  ///< roller: the fixed direction (unit)
+  /// displacement: the prescribed world components (wood::Load::components).
+  wood::Components components = wood::k_all_components;
   double ramp_s = 0;
   double ramp_factor(double t) const { return ramp_s > 0 ? std::min(t / ramp_s, 1.0) : 1.0; }
+  /// True if the handle prescribes world component i of its particles' motion (0 = x, 1 = y,
+  /// 2 = z): a displacement load's chosen components.
+  bool prescribes(int i) const { return components[static_cast<std::size_t>(i)]; }
+  /// A displacement load that leaves some component free.
+  bool partial() const {
+    return kind == Kind::displacement && components != wood::k_all_components;
+  }
   /// Whether the particles are kinematic (inverse mass 0), their motion prescribed.
-  bool kinematic() const { return kind == Kind::clamp || kind == Kind::displacement; }
+  bool kinematic() const {
+    return kind == Kind::clamp || (kind == Kind::displacement && !partial());
+  }
   bool support() const { return kind == Kind::clamp || kind == Kind::roller; }
 };
 

@@ -403,6 +403,7 @@ Model build_lattice_model(const wood::Scene& scene, const Numerics& numerics) {
         load.type == wood::Load::Type::force ? Handle::Kind::force : Handle::Kind::displacement;
     hd.particles = select(load.box, region_key("loads", l));
     hd.value = load.value;
+    hd.components = load.components;
     hd.ramp_s = load.ramp_s;
     model.handles.push_back(hd);
   }

@@ -26,13 +26,15 @@ Solver::Solver(Model& model, Numerics numerics)
     m_handle_constraints.push_back(hd.kinematic() ? handle_constraints(m_model, hd)
                                                   : HandleConstraints{});
   m_edge_boost.resize(m_model.rods.edges.size());
-  m_roller_impulse.assign(m_model.handles.size(), 0.0);
-  for (const Handle& hd : m_model.handles) m_has_rollers |= hd.kind == Handle::Kind::roller;
+  m_handle_impulse.assign(m_model.handles.size(), Eigen::Vector3d::Zero());
+  for (const Handle& hd : m_model.handles)
+    m_has_rollers |= hd.kind == Handle::Kind::roller || hd.partial();
   m_group_lanes = wide_kernels_supported() ? kWideGroupBatch : kGroupBatch;
-  // update_velocities() reads the reactions of the displacement handles every substep.
+  // update_velocities() reads the reactions of the kinematic displacement handles every substep
+  // (a partial one's reaction is its projection impulse).
   m_read_every_substep.assign(m_model.groups.size(), 0);
   for (std::size_t k = 0; k < m_model.handles.size(); ++k)
-    if (m_model.handles[k].kind == Handle::Kind::displacement)
+    if (m_model.handles[k].kind == Handle::Kind::displacement && m_model.handles[k].kinematic())
       for (int g : m_handle_constraints[k].groups) m_read_every_substep[g] = 1;
   if (m_numerics.global()) {
     GlobalSettings settings;
@@ -84,7 +86,17 @@ void Solver::drive_handles(double t) {
   for (const Handle& hd : m_model.handles) {
     if (hd.kind != Handle::Kind::displacement) continue;
     const Eigen::Vector3d u = hd.ramp_factor(t) * hd.value;
-    for (int i : hd.particles) p.x.col(i) = p.rest_x.col(i) + u;
+    if (!hd.partial()) {
+      for (int i : hd.particles) p.x.col(i) = p.rest_x.col(i) + u;
+      continue;
+    }
+    // Only the prescribed components; a particle kinematic through another handle keeps its
+    // motion.
+    for (int i : hd.particles) {
+      if (p.inv_mass[i] == 0) continue;
+      for (int c = 0; c < 3; ++c)
+        if (hd.prescribes(c)) p.x(c, i) = p.rest_x(c, i) + u[c];
+    }
   }
 }
 
@@ -194,8 +206,11 @@ void Solver::predict(double h) {
       rotate_by(p.q[i], h * p.omega.col(i));
     }
   }
+  // Kinematic driven particles move to their end-of-substep positions; a partial displacement
+  // load's particles are predicted like any other and projected after every sweep
+  // (project_rollers).
   for (const Handle& hd : m_model.handles) {
-    if (hd.kind != Handle::Kind::displacement) continue;
+    if (hd.kind != Handle::Kind::displacement || hd.partial()) continue;
     const Eigen::Vector3d u = hd.ramp_factor(t_end) * hd.value;
     for (int i : hd.particles) p.x.col(i) = p.rest_x.col(i) + u;
   }
@@ -320,29 +335,47 @@ void Solver::project(double h, bool keep_multipliers) {
     }
     if (m_has_rollers) {
 #pragma omp single
-      project_rollers(it == 0);
+      project_rollers(it == 0, m_time + h);
     }
   }
 }
 
-void Solver::project_rollers(bool first_iteration) {
+void Solver::project_rollers(bool first_iteration, double t_end) {
   // The roller's hard constraint C_i = n . (x_i - X_i) = 0 per free particle, projected like a
   // collision (Müller et al. 2007, sec. 3.3): with w_i = 1 / m_i and |grad C| = 1, XPBD's
   // dlambda = -C / w = -m C and dx = -n C (Macklin et al. 2016, eq. 18 at zero compliance). The
   // multipliers of the substep sum to the roller's force on the body, lambda n / h^2
-  // (handle_state). Kinematic particles (also in a clamp or a driven load) keep their motion.
+  // (handle_state). A partial displacement load imposes C_ic = x_ic - X_ic - u_c(t_end) = 0 for
+  // each prescribed axis c in the same way, so its force has the prescribed components alone.
+  // Kinematic particles (also in a clamp or a driven load) keep their motion.
   Particles& p = m_model.particles;
   for (std::size_t k = 0; k < m_model.handles.size(); ++k) {
     const Handle& hd = m_model.handles[k];
-    if (hd.kind != Handle::Kind::roller) continue;
-    double lambda = first_iteration ? 0.0 : m_roller_impulse[k];
-    for (int i : hd.particles) {
-      if (p.inv_mass[i] == 0) continue;
-      const double C = hd.normal.dot(p.x.col(i) - p.rest_x.col(i));
-      p.x.col(i) -= C * hd.normal;
-      lambda -= p.mass[i] * C;
+    Eigen::Vector3d impulse = first_iteration ? Eigen::Vector3d::Zero() : m_handle_impulse[k];
+    if (hd.kind == Handle::Kind::roller) {
+      double lambda = 0;
+      for (int i : hd.particles) {
+        if (p.inv_mass[i] == 0) continue;
+        const double C = hd.normal.dot(p.x.col(i) - p.rest_x.col(i));
+        p.x.col(i) -= C * hd.normal;
+        lambda -= p.mass[i] * C;
+      }
+      impulse += lambda * hd.normal;
+    } else if (hd.partial()) {
+      const Eigen::Vector3d u = hd.ramp_factor(t_end) * hd.value;
+      for (int i : hd.particles) {
+        if (p.inv_mass[i] == 0) continue;
+        for (int c = 0; c < 3; ++c) {
+          if (!hd.prescribes(c)) continue;
+          const double C = p.x(c, i) - p.rest_x(c, i) - u[c];
+          p.x(c, i) -= C;
+          impulse[c] -= p.mass[i] * C;
+        }
+      }
+    } else {
+      continue;
     }
-    m_roller_impulse[k] = lambda;
+    m_handle_impulse[k] = impulse;
   }
 }
 
@@ -481,9 +514,9 @@ HandleState Solver::handle_state(int k) const {
     s.reaction = hd.ramp_factor(m_time) * hd.value;
   } else if (m_global) {
     s.reaction = m_global->reaction(k);
-  } else if (hd.kind == Handle::Kind::roller) {
+  } else if (hd.kind == Handle::Kind::roller || hd.partial()) {
     const double h = m_numerics.substep_s();
-    s.reaction = (m_roller_impulse[k] / (h * h)) * hd.normal;
+    s.reaction = m_handle_impulse[k] / (h * h);
   } else {
     s.reaction = -constraint_force_sum(m_model, m_numerics.substep_s(), m_handle_constraints[k]);
   }

@@ -115,8 +115,9 @@ class Solver {
   void check_state() const;
   double kinetic_energy() const;
   void stabilise_edges();
-  /// Projects every roller support's particles onto its plane (call from one thread).
-  void project_rollers(bool first_iteration);
+  /// Projects every roller support's particles onto its plane, and every partial displacement
+  /// load's particles onto their prescribed components at t_end (call from one thread).
+  void project_rollers(bool first_iteration, double t_end);
 
   Model& m_model;
   Numerics m_numerics;
@@ -135,8 +136,9 @@ class Solver {
   /// depends on the thread count.
   int m_group_lanes = kGroupBatch;
   RodDirectBatches m_rod_batches;  ///< rods, 4 per batched direct solve
-  /// Per handle: a roller's summed multiplier over this substep's iterations [kg m].
-  std::vector<double> m_roller_impulse;
+  /// Per handle: a roller's or partial displacement load's multipliers summed over this
+  /// substep's iterations, times their constraint directions [kg m].
+  std::vector<Eigen::Vector3d> m_handle_impulse;
   bool m_has_rollers = false;
   Eigen::VectorXd m_edge_boost;  ///< stabilise_edges() scratch, one per rod edge (no allocation)
   std::unique_ptr<GlobalSolver> m_global;
