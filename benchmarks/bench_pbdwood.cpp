@@ -54,7 +54,7 @@ Model lattice_body(int n, Numerics& numerics, Body body = Body::beam) {
        << R"(]}, "fibers": {"type": "uniform", "L": [1, 0, 0], "R": [0, 1, 0]},
           "material": {"preset": "sitka-spruce"},
           "supports": [{"name": "root", "type": "clamp", "box": [[-1, -1, -1], [)"
-       << h / 2 << R"(, 10, 10]]}],
+       << h << R"(, 10, 10]]}],
           "end_time_s": 1})";
   const wood::Scene scene = wood::parse_scene(text.str(), "bench.json");
   numerics.spacing_m = h;
