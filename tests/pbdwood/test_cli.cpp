@@ -65,7 +65,7 @@ const char* kGood = R"({
   "supports": [{"name": "root", "type": "clamp", "box": [[-1, -1, -1], [0.01, 1, 1]]}],
   "loads": [{"name": "tip", "type": "force", "box": [[0.05, -1, -1], [1, 1, 1]], "value": [0, 0, -1], "ramp_s": 0.002}],
   "end_time_s": 0.005,
-  "pbd": {"spacing_m": 0.01, "dt_s": 0.001, "substeps": 5, "iterations": 2, "damping": 0.05}
+  "pbd": {"spacing_m": 0.01, "dt_s": 0.001, "substeps": 5, "iterations": 2, "damping_per_s": 50}
 })";
 
 std::string replace(std::string s, const std::string& from, const std::string& to) {
@@ -122,6 +122,15 @@ TEST(Cli, RejectsEachKindOfBadScene) {
       replace(kGood, "\"spacing_m\": 0.01,",
               "\"solver\": \"gauss-seidel\", \"mode\": \"static\", \"spacing_m\": 0.01,"),
       "pbd.mode");
+  expect_rejected("components_on_force.json",
+                  replace(kGood, "\"ramp_s\": 0.002",
+                          "\"ramp_s\": 0.002, \"components\": [false, false, true]"),
+                  "loads[0].components");
+  expect_rejected(
+      "components_none.json",
+      replace(replace(kGood, "\"type\": \"force\"", "\"type\": \"displacement\""),
+              "\"ramp_s\": 0.002", "\"ramp_s\": 0.002, \"components\": [false, false, false]"),
+      "loads[0].components");
   expect_rejected("empty_region.json",
                   replace(kGood, "[[0.05, -1, -1], [1, 1, 1]]", "[[2, 2, 2], [3, 3, 3]]"),
                   "loads[0].box");

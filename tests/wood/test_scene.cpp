@@ -33,7 +33,7 @@ json valid_scene() {
     "gravity": [0, 0, -9.81],
     "end_time_s": 1.0,
     "pbd": {"preset": "reference", "spacing_m": 0.01, "dt_s": 0.001, "substeps": 4,
-            "iterations": 2, "damping": 0.1, "jitter": 0.1, "rest_tolerance": 1e-6},
+            "iterations": 2, "damping_per_s": 100, "jitter": 0.1, "rest_tolerance": 1e-6},
     "fem": {"degree": 2, "cells_per_m": 100, "load_steps": 10, "viscosity_s": 1e-4}
   })");
 }
@@ -77,6 +77,7 @@ TEST(Scene, ValidSceneParses) {
   EXPECT_EQ(s.pbd->preset, "reference");
   EXPECT_EQ(s.pbd->substeps, 4);
   EXPECT_EQ(s.pbd->rest_tolerance, 1e-6);
+  EXPECT_EQ(s.pbd->damping_per_s, 100.0);
   EXPECT_EQ(s.fem->degree, 2);
   EXPECT_EQ(s.fem->cells_per_m, 100.0);
   EXPECT_EQ(s.fem->load_steps, 10);
@@ -134,7 +135,7 @@ TEST(Scene, ExampleCantileverHasTheRightValues) {
   ASSERT_TRUE(s.pbd.has_value());
   EXPECT_EQ(s.pbd->preset, "interactive");
   EXPECT_EQ(s.pbd->spacing_m, 0.01);
-  EXPECT_FALSE(s.pbd->dt_s || s.pbd->substeps || s.pbd->iterations || s.pbd->damping);
+  EXPECT_FALSE(s.pbd->dt_s || s.pbd->substeps || s.pbd->iterations || s.pbd->damping_per_s);
   EXPECT_FALSE(s.pbd->jitter || s.pbd->solver || s.pbd->mode || s.pbd->tolerance);
   EXPECT_FALSE(s.fem.has_value());
 }
@@ -413,13 +414,29 @@ const Case k_cases[] = {
   {"load_box_lo_above_hi", [](json& j) { j["loads"][0]["box"] = {{0, 0, 3}, {1, 1, 1}}; }, "loads[0].box", "lo[2]"},
   {"load_ramp_negative", [](json& j) { j["loads"][0]["ramp_s"] = -0.1; }, "loads[0].ramp_s", "must be >= 0"},
   {"load_value_short", [](json& j) { j["loads"][0]["value"] = {0, 1}; }, "loads[0].value", "array of 3 numbers"},
+  // loads[].components: displacement loads only, exactly 3 booleans, at least one true
+  {"components_on_a_force_load", [](json& j) { j["loads"][0]["components"] = {false, false, true}; }, "loads[0].components", "only a \"displacement\" load"},
+  {"components_not_an_array", [](json& j) { j["loads"][0]["type"] = "displacement"; j["loads"][0]["components"] = "z"; }, "loads[0].components", "must be an array of 3 booleans (x, y, z), got string"},
+  {"components_two", [](json& j) { j["loads"][0]["type"] = "displacement"; j["loads"][0]["components"] = {true, true}; }, "loads[0].components", "got an array of 2"},
+  {"components_four", [](json& j) { j["loads"][0]["type"] = "displacement"; j["loads"][0]["components"] = {true, true, true, true}; }, "loads[0].components", "got an array of 4"},
+  {"components_number", [](json& j) { j["loads"][0]["type"] = "displacement"; j["loads"][0]["components"] = {true, 1, false}; }, "loads[0].components[1]", "must be true or false, got number"},
+  {"components_null", [](json& j) { j["loads"][0]["type"] = "displacement"; j["loads"][0]["components"] = {true, nullptr, false}; }, "loads[0].components[1]", "must be true or false, got null"},
+  {"components_string", [](json& j) { j["loads"][0]["type"] = "displacement"; j["loads"][0]["components"] = {"true", true, false}; }, "loads[0].components[0]", "must be true or false, got string"},
+  {"components_none", [](json& j) { j["loads"][0]["type"] = "displacement"; j["loads"][0]["components"] = {false, false, false}; }, "loads[0].components", "at least one"},
+  {"components_third_load", [](json& j) {
+     json l = j["loads"][0];
+     l["type"] = "displacement";
+     l["components"] = {false, false, true};
+     for (const char* n : {"head", "grip"}) { l["name"] = n; j["loads"].push_back(l); }
+     j["loads"][2]["components"] = {false, false, false};
+   }, "loads[2].components", "at least one"},
   {"pbd_preset_unknown", [](json& j) { j["pbd"]["preset"] = "fast"; }, "pbd.preset", "\"interactive\" or \"reference\""},
   {"pbd_spacing_zero", [](json& j) { j["pbd"]["spacing_m"] = 0; }, "pbd.spacing_m", "must be > 0"},
   {"pbd_dt_negative", [](json& j) { j["pbd"]["dt_s"] = -1e-3; }, "pbd.dt_s", "must be > 0"},
   {"pbd_substeps_zero", [](json& j) { j["pbd"]["substeps"] = 0; }, "pbd.substeps", "must be >= 1"},
   {"pbd_iterations_negative", [](json& j) { j["pbd"]["iterations"] = -2; }, "pbd.iterations", "must be >= 1"},
-  {"pbd_damping_negative", [](json& j) { j["pbd"]["damping"] = -0.01; }, "pbd.damping", "in [0, 1)"},
-  {"pbd_damping_one", [](json& j) { j["pbd"]["damping"] = 1; }, "pbd.damping", "in [0, 1)"},
+  {"pbd_damping_negative", [](json& j) { j["pbd"]["damping_per_s"] = -0.01; }, "pbd.damping_per_s", "must be >= 0"},
+  {"pbd_damping_fraction_key", [](json& j) { j["pbd"]["damping"] = 0.05; }, "pbd.damping", "is now damping_per_s, a rate c in 1/s"},
   {"pbd_jitter_half", [](json& j) { j["pbd"]["jitter"] = 0.5; }, "pbd.jitter", "in [0, 0.5)"},
   {"pbd_jitter_negative", [](json& j) { j["pbd"]["jitter"] = -0.1; }, "pbd.jitter", "in [0, 0.5)"},
   {"pbd_rest_tolerance_zero", [](json& j) { j["pbd"]["rest_tolerance"] = 0; }, "pbd.rest_tolerance", "must be > 0"},
@@ -453,7 +470,7 @@ INSTANTIATE_TEST_SUITE_P(EveryRule, Rejects, ::testing::ValuesIn(k_cases),
 TEST(Scene, BoundaryValuesAreAccepted) {
   json j = valid_scene();
   j["pbd"]["jitter"] = 0.0;
-  j["pbd"]["damping"] = 0.0;
+  j["pbd"]["damping_per_s"] = 0.0;
   j["pbd"]["substeps"] = 1;
   j["fem"]["degree"] = 4;
   j["loads"][0]["ramp_s"] = 0.0;
@@ -585,6 +602,21 @@ TEST(Scene, PhysicalGroupRegionsOnMeshGeometry) {
   on_box["supports"][0].erase("box");
   on_box["supports"][0]["physical_group"] = "root";
   expect_rejected(on_box.dump(), "supports[0].physical_group", "geometry.type");
+}
+
+TEST(Scene, DisplacementComponentsDefaultToAllAndAreRead) {
+  json j = valid_scene();
+  EXPECT_EQ(wood::parse_scene(j.dump(), k_file).loads[0].components,
+            wood::k_all_components);  // force load
+  j["loads"][0]["type"] = "displacement";
+  EXPECT_EQ(wood::parse_scene(j.dump(), k_file).loads[0].components,
+            wood::k_all_components);  // not given
+  j["loads"][0]["components"] = {false, true, false};
+  const wood::Load l = wood::parse_scene(j.dump(), k_file).loads[0];
+  EXPECT_EQ(l.components, (wood::Components{{false, true, false}}));
+  EXPECT_FALSE(l.prescribes(0));
+  EXPECT_TRUE(l.prescribes(1));
+  EXPECT_FALSE(l.prescribes(2));
 }
 
 TEST(Scene, CutoutsAndRollersAreParsed) {
