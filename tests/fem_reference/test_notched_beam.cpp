@@ -8,7 +8,7 @@
 // mid-span. Three zones are kept elastic (fem.elastic_regions), standing in for a test rig's
 // steel: the support corners and a loading head 9.8 x 2.5 mm under the punch. Without the head,
 // the wood under the rigid punch crushes across the grain (f_c90) at its singular edges, which
-// depends on h and lowered the peak by 12 % on the scene's mesh. The run ends at 0.7 mm, with
+// depends on h and lowers the peak by 9 % on the scene's mesh. The run ends at 0.7 mm, with
 // the load down to two thirds of the peak and the crack just below the head. The crack band
 // (Bazant & Oh 1983) fixes the energy per unit crack area whatever h, provided the damage
 // localises in a band one cell wide: the span has an odd number of cells at every level, mid-span
@@ -19,8 +19,7 @@
 // the notch width, one cell (a sharp crack in the limit), (b) the stress singularity at the
 // notch tip, which starts the damage earlier on a finer mesh, (c) the elastic discretisation
 // error of Q1 around the band, and (d) the head's width, which the non-nested meshes resolve to
-// within one cell. All shrink with h. Measured (fem_reference/README.md): the peak rises by
-// 2.5 % and then 1.6 % per refinement, D at 0.7 mm falls by 1.8 % per refinement both times.
+// within one cell. All shrink with h. The measured figures are in docs/fem-verification.md.
 
 #include <deal.II/base/mpi.h>
 #include <gtest/gtest.h>
