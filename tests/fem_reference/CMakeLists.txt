@@ -47,7 +47,10 @@ target_compile_definitions(fem_cli_tests PRIVATE
   PBDWOOD_SCENES_DIR="${CMAKE_CURRENT_SOURCE_DIR}/../../scenes")
 add_dependencies(fem_cli_tests fem_reference)
 add_test(NAME fem.cli COMMAND fem_cli_tests)
-set_tests_properties(fem.cli PROPERTIES LABELS "fem;unit;mpi" TIMEOUT 300)
+# TIMEOUT: the two overloaded runs (Cli.ALoadPathThatCannotBeCompleted*) cut their first step back
+# to 1/1024 of it without converging; measured 96 s on 1 rank and 267 s on 2 ranks, the whole
+# binary ~410 s, on a machine shared with other jobs.
+set_tests_properties(fem.cli PROPERTIES LABELS "fem;unit;mpi" TIMEOUT 900)
 # The example scene distributed over 2 ranks through the command line.
 add_test(NAME fem.cli_mpi
   COMMAND ${PBDWOOD_FEM_MPIEXEC} $<TARGET_FILE:fem_reference> run
