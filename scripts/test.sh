@@ -6,7 +6,7 @@ set -euo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1
 "$here/scripts/setup.sh" "$here/build"
-ctest --test-dir "$here/build" --output-on-failure -LE 'sweep|bench' -j 2 --timeout 1800
+ctest --test-dir "$here/build" --output-on-failure -LE 'sweep|bench|handbook' -j 2 --timeout 1800
 
 # Sanitizers: the solver and I/O without deal.II (its MPI stack is not ASan-clean), unit tests.
 cmake -S "$here" -B "$here/build-asan" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DPBDWOOD_SANITIZE=ON \

@@ -160,3 +160,30 @@ set_tests_properties(fem.matrix_free PROPERTIES LABELS "fem;physics" TIMEOUT 120
 add_test(NAME fem.matrix_free_mpi
   COMMAND ${PBDWOOD_FEM_MPIEXEC} $<TARGET_FILE:fem_matrix_free_tests>)
 set_tests_properties(fem.matrix_free_mpi PROPERTIES LABELS "fem;mpi;physics" TIMEOUT 120)
+
+# The Wood Handbook's standard tests (label handbook, outside the default suite; issue-level
+# acceptance: experiments/astm_d143.py --check): each scene runs on 2 ranks to past its peak, then
+# its MOR, MOE and failure order are held to experiments/astm-d143-handbook.csv. The -fine scene
+# is the Douglas-fir specimen on a finer mesh, whose peak must also be the coarse one's within 5 %
+# (mesh objectivity). Debian's Python carries h5py (scripts/setup.sh).
+set(PBDWOOD_PYTHON /usr/bin/python3 CACHE FILEPATH "Python with h5py and numpy, for the handbook checks")
+set(pbdwood_experiments ${CMAKE_CURRENT_SOURCE_DIR}/../../experiments)
+foreach(specimen douglas-fir douglas-fir-fine sitka-spruce)
+  string(REPLACE "-" "_" test_name "${specimen}")
+  set(scene ${pbdwood_experiments}/astm-d143-bending-${specimen}.json)
+  set(out ${CMAKE_CURRENT_BINARY_DIR}/handbook/bending-${specimen})
+  set(extra "")
+  if(specimen STREQUAL "douglas-fir-fine")
+    set(extra --same-peak-as ${CMAKE_CURRENT_BINARY_DIR}/handbook/bending-douglas-fir.json)
+  endif()
+  add_test(NAME fem.handbook.bending_${test_name}
+    COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/handbook_test.sh ${out} ${PBDWOOD_PYTHON}
+            ${pbdwood_experiments}/astm_d143.py ${pbdwood_experiments}/astm-d143-handbook.csv
+            ${scene} ${extra} -- ${PBDWOOD_FEM_MPIEXEC} $<TARGET_FILE:fem_reference>)
+  # Measured 2 to 4 min on 2 ranks (docs/fem-verification.md); the issue allows 10 min.
+  set_tests_properties(fem.handbook.bending_${test_name} PROPERTIES LABELS "fem;handbook;mpi"
+    TIMEOUT 900 PROCESSORS 2)
+endforeach()
+set_tests_properties(fem.handbook.bending_douglas_fir PROPERTIES FIXTURES_SETUP handbook_douglas_fir)
+set_tests_properties(fem.handbook.bending_douglas_fir_fine PROPERTIES
+  FIXTURES_REQUIRED handbook_douglas_fir)

@@ -31,7 +31,8 @@ struct Uniaxial {
 /// or R), the strain at the last step is `strain_end`.
 Uniaxial uniaxial(bool along_L, double strain_end, unsigned int steps, bool consistent = false,
                   const Eigen::Vector3d& edges = Eigen::Vector3d::Constant(0.01),
-                  double viscosity_s = 0, std::vector<wood::Box> elastic_regions = {}) {
+                  double viscosity_s = 0, std::vector<wood::Box> elastic_regions = {},
+                  bool implex = false) {
   const double a = edges.x(), b = edges.y(), c = edges.z();
   wood::Scene scene = fem_test::box_scene("one-element", {a, b, c});
   scene.material = wood::material_preset("sitka-spruce");
@@ -44,6 +45,7 @@ Uniaxial uniaxial(bool along_L, double strain_end, unsigned int steps, bool cons
   VerificationHooks hooks;
   hooks.record_field_statistics = true;
   s.viscosity_s = viscosity_s;
+  s.implex = implex;
   s.elastic_regions = std::move(elastic_regions);
   if (consistent) {
     s.consistent_tangent = true;
@@ -261,6 +263,46 @@ TEST(Damage, ViscousRegularisationOvershootIsFirstOrderInEta) {
   EXPECT_LT(std::abs(d0), m.elastic.E_R * 1.05 * ef / 420 / f);
   EXPECT_GT(d2, 0);
   EXPECT_NEAR(d1 / d2, 2.0, 0.2);
+}
+
+// IMPL-EX (constitutive.hpp item 7; Oliver, Huespe & Cante 2008): within a step the stress is
+// linear in the strain, so every step converges in the one iteration that applies the jump of
+// the prescribed displacement, however the point softens. The damage lags by one step, but its
+// extrapolation kappa_n + dt (kappa_n - kappa_n-1) / dt_n is exact where the threshold grows
+// linearly in time, as here (a constant strain rate, equal steps, a linear law on either side of
+// the peak, and the onset reached within a step by the same extrapolation): the stress is the
+// law at every step to the Newton tolerance (the implicit test's 1e-6 f), at 210 steps as at
+// 420, and the dissipated energy G A within the implicit test's 2 %.
+TEST(Damage, ImplexConvergesInOneIterationAndIsExactAtAConstantRate) {
+  const wood::Material m = wood::material_preset("sitka-spruce");
+  const double f = m.strength.f_t90, G = m.fracture.G_f90, h = 0.01;
+  const double ef = 2 * G / (f * h), area = h * h;
+  const auto error = [&](unsigned int steps) {
+    const Uniaxial r =
+        uniaxial(false, 1.05 * ef, steps, false, Eigen::Vector3d::Constant(h), 0, {}, true);
+    EXPECT_TRUE(r.run.damage);
+    EXPECT_FALSE(r.run.stopped) << r.run.stop_message;
+    EXPECT_TRUE(r.run.fractured);
+    EXPECT_EQ(r.run.cutbacks, 0u);
+    unsigned int most = 0;
+    for (const auto& st : r.run.steps) most = std::max(most, st.newton_iterations);
+    EXPECT_LE(most, 1u);
+    double worst = 0;
+    for (const auto& st : r.run.steps)
+      worst = std::max(worst,
+                       std::abs(st.stats.mean_stress[0][0] -
+                                tension_law(st.stats.mean_strain[0][0], m.elastic.E_R, f, G, h)) /
+                           f);
+    const double D = r.run.steps.back().dissipated_energy_J;
+    if (root())
+      std::cout << "  one element, IMPL-EX, " << steps
+                << " steps: max |sigma - law| / f = " << worst << ", dissipated " << D
+                << " J vs G A = " << G * area << " J, at most " << most << " Newton its per step\n";
+    EXPECT_LT(std::abs(D / (G * area) - 1), 0.02);
+    return worst;
+  };
+  EXPECT_LT(error(210), 1e-6);
+  EXPECT_LT(error(420), 1e-6);
 }
 
 // The consistent tangent is not symmetric positive definite in softening: CG + AMG is refused with

@@ -455,6 +455,8 @@ const Case k_cases[] = {
   {"fem_viscosity_negative", [](json& j) { j["fem"]["viscosity_s"] = -1e-3; }, "fem.viscosity_s", "must be >= 0"},
   {"fem_tangent_unknown", [](json& j) { j["fem"]["tangent"] = "newton"; }, "fem.tangent", "must be \"secant\" or \"consistent\""},
   {"fem_tangent_not_string", [](json& j) { j["fem"]["tangent"] = 1; }, "fem.tangent", "string"},
+  {"fem_damage_integration_unknown", [](json& j) { j["fem"]["damage_integration"] = "explicit"; }, "fem.damage_integration", "must be \"implicit\" or \"impl-ex\""},
+  {"fem_damage_integration_not_string", [](json& j) { j["fem"]["damage_integration"] = true; }, "fem.damage_integration", "string"},
   {"fem_linear_solver_unknown", [](json& j) { j["fem"]["linear_solver"] = "direct"; }, "fem.linear_solver", "must be \"amg\" or \"matrix_free\""},
   {"fem_linear_solver_not_string", [](json& j) { j["fem"]["linear_solver"] = 1; }, "fem.linear_solver", "must be a string"},
   {"fem_damage_not_bool", [](json& j) { j["fem"]["damage"] = "no"; }, "fem.damage", "must be true or false"},

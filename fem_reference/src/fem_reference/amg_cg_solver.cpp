@@ -75,9 +75,14 @@ double AmgCgSolver::setup(dealii::PETScWrappers::MPI::SparseMatrix& A,
   PC pc;
   check(KSPGetPC(m_ksp, &pc), "KSPGetPC");
   if (direct()) {
-    // One application of the LU factors is the solve; the solve() check of the true residual
-    // still applies (a singular or badly pivoted factorisation is reported, not returned).
-    check(KSPSetType(m_ksp, KSPPREONLY), "KSPSetType(preonly)");
+    // The LU factors applied with iterative refinement (Richardson on the true residual, at most
+    // k_refinements passes, stopping at relative_tolerance): one pass is the plain direct solve;
+    // the next ones recover the digits that pivoting loses when the tangent is nearly singular
+    // (a crushing plateau, softening). solve() then checks the true residual.
+    check(KSPSetType(m_ksp, KSPRICHARDSON), "KSPSetType(richardson)");
+    check(KSPSetNormType(m_ksp, KSP_NORM_UNPRECONDITIONED), "KSPSetNormType");
+    check(KSPSetTolerances(m_ksp, m_settings.relative_tolerance, 0.0, PETSC_DEFAULT, k_refinements),
+          "KSPSetTolerances");
     check(PCSetType(pc, PCLU), "PCSetType(lu)");
     check(PCFactorSetMatSolverType(pc, MATSOLVERMUMPS), "PCFactorSetMatSolverType(mumps)");
     // As for AMG: refactor only at the next setup(), not whenever the values are reassembled.
@@ -126,7 +131,12 @@ LinearSolveInfo AmgCgSolver::solve(dealii::PETScWrappers::MPI::Vector& x,
   PetscInt its = 0;
   check(KSPGetIterationNumber(m_ksp, &its), "KSPGetIterationNumber");
   if (direct()) {
-    // PREONLY reports no residual: check ||b - A x|| <= rtol ||b|| here, as CG would.
+    // The Newton direction needs ||b - A x|| <= eta ||b|| with a forcing term eta < 1 to keep
+    // Newton's convergence (inexact Newton, Dembo, Eisenstat & Steihaug 1982, SIAM J. Numer.
+    // Anal. 19:400; Eisenstat & Walker 1996, SIAM J. Sci. Comput. 17:16, allow eta up to 0.9).
+    // With eta = k_direct_forcing each Newton iteration still gains four digits at least, so the
+    // Newton tolerance (1e-8 of the step's first residual) costs at most one iteration more. Worse
+    // is a singular or badly pivoted factorisation: reported, not returned.
     Mat mat;
     check(KSPGetOperators(m_ksp, &mat, nullptr), "KSPGetOperators");
     Vec r;
@@ -137,11 +147,11 @@ LinearSolveInfo AmgCgSolver::solve(dealii::PETScWrappers::MPI::Vector& x,
     check(VecNorm(r, NORM_2, &rn), "VecNorm");
     check(VecNorm(static_cast<const Vec&>(b), NORM_2, &bn), "VecNorm");
     check(VecDestroy(&r), "VecDestroy");
-    if (reason < 0 || !std::isfinite(rn) || rn > m_settings.relative_tolerance * bn)
+    if (!std::isfinite(rn) || rn > k_direct_forcing * bn)
       throw std::runtime_error("MUMPS LU solve failed: relative residual " +
                                std::to_string(bn > 0 ? rn / bn : rn));
     LinearSolveInfo info;
-    info.iterations = 1;
+    info.iterations = static_cast<unsigned int>(its);
     info.setup_s = m_setup_s;
     info.solve_s = timer.wall_time();
     return info;

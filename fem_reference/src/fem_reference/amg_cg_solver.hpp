@@ -12,11 +12,11 @@
 //
 // preconditioner = "mumps" is a sparse direct solve instead, for small problems: LU
 // factorisation by MUMPS (Amestoy et al. 2001, SIAM J. Matrix Anal. Appl.
-// 23:15) through PETSc (KSPPREONLY + PCLU), refactored at every setup() (numerically only, while
-// the matrix object is the same: the ordering and symbolic analysis are kept). It needs no
-// symmetry or definiteness, so it also takes a softening tangent, and on the damage runs'
-// small meshes (10^3..10^5 DoFs) one factorisation costs less than one GAMG set-up
-// (fem_reference/README.md, "Linear solver").
+// 23:15) through PETSc (PCLU, with iterative refinement by KSPRICHARDSON), refactored at every
+// setup() (numerically only, while the matrix object is the same: the ordering and symbolic
+// analysis are kept). It needs no symmetry or definiteness, so it also takes a softening tangent,
+// and on the damage runs' small meshes (10^3..10^5 DoFs) one factorisation costs less than one GAMG
+// set-up (fem_reference/README.md, "Linear solver").
 #include <deal.II/lac/petsc_sparse_matrix.h>
 #include <deal.II/lac/petsc_vector.h>
 #include <mpi.h>
@@ -44,6 +44,11 @@ struct LinearSolveInfo {
   double solve_s = 0;  ///< CG wall time
 };
 
+/// Direct solve: iterative-refinement passes with the LU factors, and the largest relative
+/// residual accepted as a Newton direction (amg_cg_solver.cpp, solve()).
+inline constexpr int k_refinements = 4;
+inline constexpr double k_direct_forcing = 1e-4;
+
 class AmgCgSolver {
  public:
   AmgCgSolver(MPI_Comm comm, LinearSolverSettings settings);
@@ -58,7 +63,8 @@ class AmgCgSolver {
                std::vector<dealii::PETScWrappers::MPI::Vector> near_null_space);
 
   bool is_set_up() const { return m_ksp != nullptr; }
-  /// A direct (LU) solve: exact up to round-off, one "iteration".
+  /// A direct (LU) solve: exact up to round-off, refined (k_refinements); its iterations are the
+  /// refinement passes.
   bool direct() const { return m_settings.preconditioner == "mumps"; }
   /// Whether setup() uses its near-null space (GAMG only; the others ignore it).
   bool uses_near_null_space() const { return m_settings.preconditioner == "gamg"; }

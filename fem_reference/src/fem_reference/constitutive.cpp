@@ -153,6 +153,7 @@ ConstitutiveResponse secant_response(const DamageModel& model,
                                      const PointHistory& committed, PointHistory& trial,
                                      const double dt) {
   trial = committed;
+  trial.degraded = false;
   ConstitutiveResponse r;
   if (!model.damage || !committed.damageable) {
     r.tangent = committed.C_world;
@@ -199,11 +200,74 @@ ConstitutiveResponse secant_response(const DamageModel& model,
     for (int i = 0; i < 6; ++i) g.effective[i] = g.stress[i] / m[i];
     return g;
   };
+  // Item 4: r_f of mode m, whose matrix modes act along material axis `axis` (1 = R, 2 = T).
+  const auto softening_ratio = [&](int m, int axis) {
+    const bool fibre = m == fibre_tension;
+    const double f = fibre ? model.strength.f_t0 : model.strength.f_t90;
+    const double G = fibre ? model.energy.G_f0 : model.energy.G_f90;
+    const int a = fibre ? 0 : axis;
+    const double E = fibre ? model.E_L : (a == 1 ? model.E_R : model.E_T);
+    return crack_band_ratio(G, E, f, committed.width[static_cast<std::size_t>(a)]);
+  };
+  // Items 4-5: the damage of mode m at threshold kappa, never below the committed one.
+  const auto damage_at = [&](int m, double kappa, int axis) {
+    const double d_rate_free = damage_of_kappa(kappa, softening_ratio(m, axis));
+    // 5. Duvaut-Lions (Lapczyk & Hurtado 2007, eq. 22), backward Euler over the step.
+    const double d_v =
+        eta > 0 && dt > 0 ? (dt * d_rate_free + eta * committed.d[m]) / (dt + eta) : d_rate_free;
+    return std::min(std::max(d_v, committed.d[m]), model.d_max);
+  };
+  const auto dominant_transverse_axis = [](const wood::Vector6d& s) {
+    return std::abs(s[wood::vR]) >= std::abs(s[wood::vT]) ? 1 : 2;
+  };
+  const wood::Vector6d& s0 = plastic.stress;  // = C0 gamma
+  bool ft_side = s0[wood::vL] >= 0, mt_side = s0[wood::vR] + s0[wood::vT] >= 0;
+  if (model.implex) {
+    // 7. The stress with the extrapolated damage d~; the thresholds updated implicitly.
+    std::array<double, n_modes> d_ex = committed.d;
+    int axis = committed.matrix_axis;
+    bool any = false;
+    for (int m = 0; m < n_modes; ++m) {
+      const double kappa_ex = committed.kappa[m] + dt * committed.kappa_rate[m];
+      if (kappa_ex <= 1) continue;
+      if (m != fibre_tension && axis == 0) axis = dominant_transverse_axis(s0);
+      d_ex[m] = damage_at(m, kappa_ex, axis);
+    }
+    for (int m = 0; m < n_modes; ++m) any = any || d_ex[m] > 0;
+    wood::Vector6d effective = s0;
+    Degraded g;
+    if (any) {
+      g = degrade(d_ex, ft_side, mt_side);
+      // The crack-closure sides from the damaged stress, as in the implicit iteration below.
+      const bool ft = g.stress[wood::vL] >= 0, mt = g.stress[wood::vR] + g.stress[wood::vT] >= 0;
+      if (ft != ft_side || mt != mt_side) g = degrade(d_ex, ft, mt);
+      effective = g.effective;
+    }
+    const std::array<double, n_modes> index = mode_indices(effective, model.strength);
+    if (trial.matrix_axis == 0 && (index[matrix_tension] >= 1 || index[matrix_shear] >= 1))
+      trial.matrix_axis = axis != 0 ? axis : dominant_transverse_axis(effective);
+    trial.failed_mode = -1;
+    double largest = 0;
+    for (int m = 0; m < n_modes; ++m) {
+      trial.kappa[m] = std::max(committed.kappa[m], std::sqrt(std::max(index[m], 0.0)));
+      trial.kappa_rate[m] = dt > 0 ? (trial.kappa[m] - committed.kappa[m]) / dt : 0.0;
+      if (trial.kappa[m] > 1) trial.d[m] = damage_at(m, trial.kappa[m], trial.matrix_axis);
+      if (trial.d[m] > largest) {
+        largest = trial.d[m];
+        trial.failed_mode = m;
+      }
+    }
+    if (!any) return elastic_response();
+    trial.degraded = true;
+    r.stress = to_world(stress_from_voigt(g.stress), committed.Q);
+    r.tangent = rotate_to_world(stiffness_from_voigt(g.C), committed.Q);
+    r.stored_energy = 0.5 * g.stress.dot(gamma);
+    trial.stress = r.stress;
+    return r;
+  }
   // Local fixed point d -> s~(d) -> kappa -> d, started from the committed damage. The criterion
   // and the thresholds are evaluated on the effective stress of the damage being solved for.
   std::array<double, n_modes> d = committed.d;
-  const wood::Vector6d& s0 = plastic.stress;  // = C0 gamma
-  bool ft_side = s0[wood::vL] >= 0, mt_side = s0[wood::vR] + s0[wood::vT] >= 0;
   if (!committed.damaged()) {
     // Undamaged so far: s~ = C0 eps_e exactly; stay undamaged while every index is below 1.
     const std::array<double, n_modes> index = mode_indices(s0, model.strength);
@@ -220,23 +284,11 @@ ConstitutiveResponse secant_response(const DamageModel& model,
     // 2-3. Mode indices and equivalent stretches.
     const std::array<double, n_modes> index = mode_indices(g.effective, model.strength);
     if (trial.matrix_axis == 0 && (index[matrix_tension] >= 1 || index[matrix_shear] >= 1))
-      trial.matrix_axis =
-          std::abs(g.effective[wood::vR]) >= std::abs(g.effective[wood::vT]) ? 1 : 2;
+      trial.matrix_axis = dominant_transverse_axis(g.effective);
     std::array<double, n_modes> d_new = committed.d;
     for (int m = 0; m < n_modes; ++m) {
       trial.kappa[m] = std::max(committed.kappa[m], std::sqrt(std::max(index[m], 0.0)));
-      if (trial.kappa[m] <= 1) continue;
-      const bool fibre = m == fibre_tension;
-      const double f = fibre ? model.strength.f_t0 : model.strength.f_t90;
-      const double G = fibre ? model.energy.G_f0 : model.energy.G_f90;
-      const int axis = fibre ? 0 : trial.matrix_axis;
-      const double E = fibre ? model.E_L : (axis == 1 ? model.E_R : model.E_T);
-      const double h = committed.width[static_cast<std::size_t>(axis)];
-      const double d_rate_free = damage_of_kappa(trial.kappa[m], crack_band_ratio(G, E, f, h));
-      // 5. Duvaut-Lions (Lapczyk & Hurtado 2007, eq. 22), backward Euler over the step.
-      const double d_v =
-          eta > 0 && dt > 0 ? (dt * d_rate_free + eta * committed.d[m]) / (dt + eta) : d_rate_free;
-      d_new[m] = std::min(std::max(d_v, committed.d[m]), model.d_max);
+      if (trial.kappa[m] > 1) d_new[m] = damage_at(m, trial.kappa[m], trial.matrix_axis);
     }
     double change = 0;
     for (int m = 0; m < n_modes; ++m) change = std::max(change, std::abs(d_new[m] - d[m]));
@@ -254,6 +306,7 @@ ConstitutiveResponse secant_response(const DamageModel& model,
       trial.failed_mode = m;
     }
   if (!trial.damaged()) return elastic_response();
+  trial.degraded = true;
   r.stress = to_world(stress_from_voigt(g.stress), committed.Q);
   // Secant tangent: C(d) with d frozen at this iterate.
   r.tangent = rotate_to_world(stiffness_from_voigt(g.C), committed.Q);
@@ -269,7 +322,7 @@ ConstitutiveResponse evaluate(const DamageModel& model, const dealii::SymmetricT
                               const bool need_tangent) {
   ConstitutiveResponse r = secant_response(model, strain, committed, trial, dt);
   // Undamaged points have their exact tangent already (C0 or C_ep, constitutive.hpp A).
-  if (!need_tangent || !model.consistent_tangent || !trial.damaged()) return r;
+  if (!need_tangent || !model.consistent_tangent || !trial.degraded) return r;
   // Algorithmic tangent d sigma / d eps of the discrete (backward Euler) update by forward
   // differences of the whole update, history fixed at `committed` (Miehe 1996, "Numerical
   // computation of algorithmic (consistent) tangent moduli in large-strain computational

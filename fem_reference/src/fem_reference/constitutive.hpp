@@ -82,6 +82,19 @@
 //    is then left out of the tangent); with DamageModel::consistent_tangent the algorithmic
 //    tangent d sigma / d eps of the whole update, by forward differences (Miehe 1996; see
 //    evaluate()).
+//    7. IMPL-EX (DamageModel::implex; Oliver, Huespe & Cante 2008, "An implicit/explicit
+//       integration scheme to increase computability of non-linear material and contact/friction
+//       problems", CMAME 197:1865, sec. 3): the stress of step n+1 uses thresholds extrapolated
+//       from the two last converged steps, kappa~_m = kappa_m,n + dt_n+1 (kappa_m,n -
+//       kappa_m,n-1) / dt_n, and the damage d~ = d(kappa~) of 4-5; the thresholds are then
+//       updated implicitly from the converged strain (2-3 on the effective stress of d~), and
+//       those are what the next step extrapolates from. Within a step the stress is linear in
+//       the elastic strain (up to the crack-closure sides and compression plasticity), so the
+//       tangent C(d~) is exact, symmetric and positive definite: Newton cannot fail on the
+//       softening, whatever the structure does (a snap-back under displacement control is
+//       passed as the drop a testing machine sees). The price is a lag of the damage by one
+//       step: first-order in the step size, bounded by the load step control, which limits the
+//       implicit damage increment of any point per step (ProblemSettings::implex_damage_step).
 #include <deal.II/base/symmetric_tensor.h>
 #include <deal.II/base/tensor.h>
 
@@ -139,6 +152,9 @@ struct DamageModel {
   /// Newton tangent at damaged points: false = secant C(d) (symmetric, positive definite, linear
   /// convergence), true = consistent (quadratic convergence, non-symmetric, indefinite).
   bool consistent_tangent = false;
+  /// Integration of the damage (scene fem.damage_integration): false = implicit (backward Euler,
+  /// B1-5), true = IMPL-EX (item 7).
+  bool implex = false;
 };
 
 /// Ultimate stretch ratio r_f of the crack band law: 2 G E / (f^2 h). It needs r_f > 1 (no
@@ -173,6 +189,12 @@ struct PointHistory {
   int matrix_axis = 0;
   /// Mode with the largest index >= 1 at the last evaluation, -1 = none.
   int failed_mode = -1;
+  /// IMPL-EX (item 7): rate of each threshold over the step that produced this history,
+  /// (kappa_n - kappa_n-1) / dt_n [1/s of pseudo time]; 0 with the implicit integration.
+  std::array<double, n_modes> kappa_rate{{0, 0, 0}};
+  /// The stress of the last evaluation was computed with some damage > 0 (with IMPL-EX, d~ may
+  /// be positive where the implicit d is still 0): the tangent is then not the elastic one.
+  bool degraded = false;
   bool damaged() const { return d[0] > 0 || d[1] > 0 || d[2] > 0; }
   bool crushed() const {
     return plastic_strain[0] < 0 || plastic_strain[1] < 0 || plastic_strain[2] < 0;

@@ -112,8 +112,9 @@ bool NewtonIteration::solve_step(EquilibriumSystem& system, const double time,
     LinearSolveInfo info;
     try {
       info = m_backend.solve(du, rhs);
-    } catch (const std::exception&) {
-      m_progress << "  step at load factor " << load_factor << ": CG failed\n";
+    } catch (const std::exception& e) {
+      m_progress << "  step at load factor " << load_factor << ": linear solve failed: " << e.what()
+                 << '\n';
       return fail();
     }
     totals.cg_solve_s += info.solve_s;

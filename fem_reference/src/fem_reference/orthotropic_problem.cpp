@@ -220,7 +220,8 @@ void OrthotropicProblem<dim>::setup_quadrature_point_history() {
 template <int dim>
 void OrthotropicProblem<dim>::solve_load_path(const double t_end) {
   LoadStepControl control(m_settings.load_steps, m_settings.min_step_fraction,
-                          m_settings.easy_newton_iterations, m_settings.hard_newton_iterations);
+                          m_settings.easy_newton_iterations, m_settings.hard_newton_iterations,
+                          m_model.damage && m_model.implex ? m_settings.implex_damage_step : 0.0);
   unsigned int step = 0;
   while (!control.finished()) {
     const double load_factor = control.next();
@@ -229,9 +230,21 @@ void OrthotropicProblem<dim>::solve_load_path(const double t_end) {
     StepRecord record;
     record.time_s = time;
     record.load_factor = load_factor;
-    if (solve_load_step(time, load_factor, record)) {
+    const PETScWrappers::MPI::Vector start = m_solution;
+    bool converged = solve_load_step(time, load_factor, record);
+    const double increment = converged ? damage_increment() : 0.0;
+    if (converged && control.too_coarse(increment)) {
+      // IMPL-EX: the damage moved too far in one step for its one-step lag (ProblemSettings::
+      // implex_damage_step); the step is redone from its start, halved.
+      m_pcout << "  step at load factor " << load_factor << ": damage increment " << increment
+              << ", step halved\n";
+      m_solution = start;
+      m_ghosted = m_solution;
+      converged = false;
+    }
+    if (converged) {
       accept_load_step(++step, time, load_factor, record);
-      control.accept(record.newton_iterations);
+      control.accept(record.newton_iterations, increment);
       continue;
     }
     m_result.newton_iterations += record.newton_iterations;
@@ -268,18 +281,23 @@ bool OrthotropicProblem<dim>::solve_load_step(const double time, const double lo
 template <int dim>
 void OrthotropicProblem<dim>::accept_load_step(const unsigned int step, const double time,
                                                const double load_factor, StepRecord& record) {
-  commit_history();
   m_result.newton_iterations += record.newton_iterations;
   m_result.linear_iterations += record.linear_iterations;
+  // The converged stress is evaluate(committed history of the step's start, converged strain,
+  // dt): recorded before that history is replaced. After the commit, an evaluation at the same
+  // strain would advance the history once more (the viscous damage of item 5, IMPL-EX's
+  // extrapolation of item 7).
   record_state(time, load_factor, record);
+  commit_history();
   m_result.steps.push_back(record);
   m_output.write(step, time, m_ghosted, m_qp_data);
   m_pcout << "  step " << step << ": load factor " << load_factor << ", "
-          << record.newton_iterations << " Newton its, max damage " << record.max_damage
-          << ", max crushing strain L/R/T " << record.max_crushing_strain[0] << '/'
-          << record.max_crushing_strain[1] << '/' << record.max_crushing_strain[2]
-          << ", dissipated " << record.dissipated_energy_J << " J, " << m_wall.wall_time() << " s"
-          << std::endl;
+          << record.newton_iterations << " Newton its, max damage ft/mt/ms "
+          << record.max_mode_damage[0] << '/' << record.max_mode_damage[1] << '/'
+          << record.max_mode_damage[2] << ", max crushing strain L/R/T "
+          << record.max_crushing_strain[0] << '/' << record.max_crushing_strain[1] << '/'
+          << record.max_crushing_strain[2] << ", dissipated " << record.dissipated_energy_J
+          << " J, " << m_wall.wall_time() << " s" << std::endl;
 }
 
 template <int dim>
@@ -289,6 +307,17 @@ void OrthotropicProblem<dim>::commit_history() {
   for (const auto& cell : m_triangulation.active_cell_iterators())
     if (cell->is_locally_owned())
       for (auto& d : m_qp_data.get_data(cell)) d->committed = d->trial;
+}
+
+template <int dim>
+double OrthotropicProblem<dim>::damage_increment() const {
+  double largest = 0;
+  for (const auto& cell : m_triangulation.active_cell_iterators())
+    if (cell->is_locally_owned())
+      for (const auto& d : m_qp_data.get_data(cell))
+        for (int m = 0; m < n_modes; ++m)
+          largest = std::max(largest, d->trial.d[m] - d->committed.d[m]);
+  return Utilities::MPI::max(largest, m_comm);
 }
 
 namespace {
@@ -370,7 +399,7 @@ void OrthotropicProblem<dim>::assemble_system(const double time, const double lo
           evaluate(m_model, strains[q], data[q]->committed, data[q]->trial, m_dt, with_matrix);
       // The tangent differs from the elastic one wherever a point is damaged or has crushed
       // (C_ep): the preconditioner or factorisation must then be rebuilt.
-      if (with_matrix && (data[q]->trial.damaged() || data[q]->trial.crushed())) any_damage = true;
+      if (with_matrix && (data[q]->trial.degraded || data[q]->trial.crushed())) any_damage = true;
       if (internal_only) energy += r.stored_energy * fe_values.JxW(q);
       Tensor<1, dim> b = gravity;
       if (!loads.body.empty())
@@ -423,8 +452,8 @@ void OrthotropicProblem<dim>::record_energies(const double time, const double lo
     if (cell->is_locally_owned())
       for (const auto& d : m_qp_data.get_data(cell))
         for (std::size_t m = 0; m < 3; ++m) {
-          dmax[m] = std::max(dmax[m], d->committed.d[m]);
-          crush[m] = std::max(crush[m], -d->committed.plastic_strain[m]);
+          dmax[m] = std::max(dmax[m], d->trial.d[m]);
+          crush[m] = std::max(crush[m], -d->trial.plastic_strain[m]);
         }
   for (std::size_t m = 0; m < 3; ++m) {
     record.max_mode_damage[m] = Utilities::MPI::max(dmax[m], m_comm);
@@ -448,7 +477,7 @@ FieldStatistics OrthotropicProblem<dim>::field_statistics() const {
       fe_values[u].get_function_symmetric_gradients(m_ghosted, strains);
       const auto data = m_qp_data.get_data(cell);
       for (unsigned int q = 0; q < strains.size(); ++q)
-        visit(strains[q], data[q]->committed.stress, fe_values.JxW(q));
+        visit(strains[q], data[q]->trial.stress, fe_values.JxW(q));
     }
   };
   sweep([&](const auto& eps, const auto& sig, double JxW) {

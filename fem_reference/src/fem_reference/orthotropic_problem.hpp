@@ -78,6 +78,8 @@ class OrthotropicProblem : private EquilibriumSystem {
   void record_state(double time, double load_factor, StepRecord& record);
   void record_energies(double time, double load_factor, StepRecord& record);
   void commit_history();
+  /// The largest increment of any point's damage, trial over committed (global).
+  double damage_increment() const;
   dealii::Point<dim> centre() const;
 
   // EquilibriumSystem, for the Newton iteration.

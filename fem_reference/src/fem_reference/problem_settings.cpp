@@ -30,6 +30,7 @@ ProblemSettings settings_from_scene(const wood::Scene& scene) {
     s.consistent_tangent = true;
     s.linear.preconditioner = "mumps";
   }
+  s.implex = fem.damage_integration.value_or("implicit") == "impl-ex";
   s.damage = fem.damage;
   s.elastic_regions = fem.elastic_regions;
   s.linear.method = fem.linear_solver.value_or("amg");

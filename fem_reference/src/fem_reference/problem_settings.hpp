@@ -44,6 +44,14 @@ struct ProblemSettings {
   /// (the secant iteration also converges across a structural snap-back, which Newton on the
   /// consistent tangent may not).
   bool consistent_tangent = false;
+  /// Damage integration, scene fem.damage_integration: false = implicit, true = IMPL-EX
+  /// (constitutive.hpp, item 7).
+  bool implex = false;
+  /// IMPL-EX: the largest increment of any point's damage in one load step. IMPL-EX lags the
+  /// damage by one step, so the error of a point's stress in a step is at most about this
+  /// fraction of its effective stress. A step that exceeds it twice over is cut back (down to
+  /// min_step_fraction, where it is accepted), and the next step is scaled to meet it.
+  double implex_damage_step = 0.1;
   /// Adaptive load stepping: a step whose Newton iteration fails is halved, down to this fraction
   /// of the nominal step 1/load_steps; below it the run stops (last converged state written).
   double min_step_fraction = 1.0 / 1024;

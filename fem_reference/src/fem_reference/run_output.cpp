@@ -88,7 +88,11 @@ void write_curves_hdf5(const fs::path& file, const RunResult& result, const wood
   const auto n = static_cast<hsize_t>(result.steps.size());
   std::vector<double> time, dissipated, work, stored, max_damage;
   std::vector<unsigned int> newton, linear;
+  std::vector<Eigen::Vector3d> mode_damage, crushing;
   for (const auto& s : result.steps) {
+    mode_damage.emplace_back(s.max_mode_damage[0], s.max_mode_damage[1], s.max_mode_damage[2]);
+    crushing.emplace_back(s.max_crushing_strain[0], s.max_crushing_strain[1],
+                          s.max_crushing_strain[2]);
     time.push_back(s.time_s);
     dissipated.push_back(s.dissipated_energy_J);
     work.push_back(s.external_work_J);
@@ -104,6 +108,10 @@ void write_curves_hdf5(const fs::path& file, const RunResult& result, const wood
   h5.create_dataset<double>("external_work_J", {n}).write(work);
   h5.create_dataset<double>("elastic_energy_J", {n}).write(stored);
   h5.create_dataset<double>("max_damage", {n}).write(max_damage);
+  // Per step, the largest damage of each mode (ft, mt, ms) and the largest crushing strain
+  // -eps_p along L, R, T over all points.
+  h5.create_dataset<double>("max_mode_damage", {n, 3}).write(rows(mode_damage));
+  h5.create_dataset<double>("max_crushing_strain", {n, 3}).write(rows(crushing));
   auto handles = h5.create_group("handles");
   for (const auto& h : result.handles) {
     auto g = handles.create_group(h.name);
@@ -162,7 +170,8 @@ void write_summary_json(const fs::path& file, const RunResult& result, const woo
                  {"cg_relative_tolerance", settings.linear.relative_tolerance},
                  {"newton_tolerance", settings.newton_tolerance},
                  {"viscosity_s", settings.viscosity_s},
-                 {"tangent", settings.consistent_tangent ? "consistent" : "secant"}}},
+                 {"tangent", settings.consistent_tangent ? "consistent" : "secant"},
+                 {"damage_integration", settings.implex ? "impl-ex" : "implicit"}}},
                {"timings_s",
                 {{"assembly", result.assembly_s},
                  {"operator_setup", result.operator_setup_s},

@@ -35,6 +35,7 @@ DamageModel damage_model(const wood::Scene& scene, const ProblemSettings& settin
   if (model.damage) model.compression = compression_laws(mat);
   model.viscosity_s = settings.viscosity_s;
   model.consistent_tangent = settings.consistent_tangent;
+  model.implex = settings.implex;
   if (model.damage && model.consistent_tangent && !backend.direct())
     throw wood::SceneError(
         scene.file.string() +

@@ -147,6 +147,9 @@ struct FemSection {
   std::optional<double> viscosity_s;
   /// Newton tangent of the damage model: "secant" or "consistent"; fem_reference resolves it.
   std::optional<std::string> tangent;
+  /// Time integration of the damage model: "implicit" (backward Euler) or "impl-ex" (Oliver et
+  /// al. 2008: extrapolated damage in the stress, implicit update of the history).
+  std::optional<std::string> damage_integration;
   /// fem_reference's linear solver: "amg" (assembled matrix, CG + AMG) or "matrix_free"
   /// (matrix-free operator, CG + polynomial multigrid; elastic runs only).
   std::optional<std::string> linear_solver;

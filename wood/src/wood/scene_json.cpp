@@ -523,7 +523,7 @@ FemSection parse_fem(const Context& ctx, const json& v, const std::string& path)
   require_object(ctx, v, path);
   reject_unknown_keys(ctx, v, path,
                       {"degree", "cells_per_m", "load_steps", "viscosity_s", "tangent",
-                       "linear_solver", "damage", "elastic_regions"});
+                       "damage_integration", "linear_solver", "damage", "elastic_regions"});
   FemSection f;
   f.degree = check(
       ctx, optional_integer(ctx, v, "degree", path), child(path, "degree"),
@@ -539,6 +539,12 @@ FemSection parse_fem(const Context& ctx, const json& v, const std::string& path)
     if (*f.tangent != "secant" && *f.tangent != "consistent")
       fail(ctx, child(path, "tangent"),
            "must be \"secant\" or \"consistent\", got " + show(*f.tangent));
+  }
+  if (v.contains("damage_integration")) {
+    const std::string key = child(path, "damage_integration");
+    f.damage_integration = as_string(ctx, v.at("damage_integration"), key);
+    if (*f.damage_integration != "implicit" && *f.damage_integration != "impl-ex")
+      fail(ctx, key, "must be \"implicit\" or \"impl-ex\", got " + show(*f.damage_integration));
   }
   if (v.contains("damage")) {
     const json& d = v.at("damage");
