@@ -68,7 +68,7 @@ set_tests_properties(fem.bench_smoke PROPERTIES LABELS "fem;physics;mpi" TIMEOUT
 
 # Continuum damage: one-element laws and dissipation.
 pbdwood_fem_test(fem_damage_tests test_damage.cpp)
-add_test(NAME fem.damage COMMAND fem_damage_tests --gtest_filter=Damage.*)
+add_test(NAME fem.damage COMMAND fem_damage_tests --gtest_filter=Damage.*:LoadSteps.*)
 set_tests_properties(fem.damage PROPERTIES LABELS "fem;physics" TIMEOUT 120)
 
 # Compression plasticity: one-element laws along L, R, T, load-unload, the consistent tangent.

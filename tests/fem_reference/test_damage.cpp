@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "fem_reference/constitutive.hpp"
+#include "fem_reference/load_step_control.hpp"
 #include "fem_reference/orthotropic_problem.hpp"
 #include "fem_reference/voigt.hpp"
 #include "fem_test_scenes.hpp"
@@ -341,4 +342,30 @@ TEST(Damage, ElasticRegionKeepsItsCellsElastic) {
         uniaxial(false, 1.05 * ef, 4, false, edges, 0, {around_centre, outside});
       },
       "fem.elastic_regions[1]");
+}
+
+// The IMPL-EX step control (load_step_control.hpp) on a nominal step of 0.1 and a damage target
+// of 0.1: a step whose largest damage increment exceeds twice the target is redone, one between
+// the target and twice it is kept and scales the next step by target / increment, one below half
+// the target lets an easy step double again (up to the nominal), and at the smallest step nothing
+// is redone.
+TEST(LoadSteps, DamageIncrementScalesAndRejectsSteps) {
+  LoadStepControl c(10, 1.0 / 8, 6, 12, 0.1);
+  EXPECT_DOUBLE_EQ(c.next(), 0.1);
+  EXPECT_TRUE(c.too_coarse(0.25));
+  EXPECT_FALSE(c.too_coarse(0.15));
+  c.accept(1, 0.15);
+  EXPECT_DOUBLE_EQ(c.next(), 0.1 + 0.1 / 1.5);
+  c.accept(1, 0.04);
+  EXPECT_DOUBLE_EQ(c.next(), 0.1 + 0.1 / 1.5 + 0.1);
+  ASSERT_TRUE(c.cut_back());  // 0.05
+  ASSERT_TRUE(c.cut_back());  // 0.025
+  ASSERT_TRUE(c.cut_back());  // 0.0125 = min
+  EXPECT_FALSE(c.too_coarse(1.0));
+  // Without a damage target the increment is ignored.
+  LoadStepControl plain(10, 1.0 / 8, 6, 12);
+  plain.next();
+  EXPECT_FALSE(plain.too_coarse(1.0));
+  plain.accept(1, 1.0);
+  EXPECT_DOUBLE_EQ(plain.next(), 0.2);
 }
