@@ -188,7 +188,7 @@ void group_gradient(const Model& m, const GroupLinearisation& lin, int g, Eigen:
   const Particles& p = m.particles;
   const int first = G.offsets[g], n = G.end(g) - first;
   const GroupLinearisation::Frame& f = lin.frames[g];
-  const Matrix3d R = G.rotation[g].toRotationMatrix();
+  const Matrix3d& R = f.R;
   const Vector3d c = lin.centroid.col(g), c0 = G.rest_centroid.col(g);
   const Quaterniond& rotation = G.rotation[g];
   int index[kMaxGroupMembers];
@@ -239,7 +239,7 @@ void group_hessian_product(const Model& m, const GroupLinearisation& lin, int g,
   const Particles& p = m.particles;
   const int first = G.offsets[g], n = G.end(g) - first;
   const GroupLinearisation::Frame& f = lin.frames[g];
-  const Matrix3d R = G.rotation[g].toRotationMatrix();
+  const Matrix3d& R = f.R;
   const Vector3d c = lin.centroid.col(g), c0 = G.rest_centroid.col(g);
   int index[kMaxGroupMembers];
   Vector3d dx[kMaxGroupMembers], dth[kMaxGroupMembers], Rr[kMaxGroupMembers];
@@ -362,7 +362,8 @@ void linearise_groups(Model& m, GroupLinearisation& lin, bool parallel) {
     lin.centroid.col(g) = linearise_group(m, g, t_inv);
     const ShapeMatchingGroups& G = m.groups;
     GroupLinearisation::Frame& f = lin.frames[g];
-    const Matrix3d R = G.rotation[g].toRotationMatrix();
+    f.R = G.rotation[g].toRotationMatrix();
+    const Matrix3d& R = f.R;
     const Matrix3d Q = (G.rotation[g] * G.rest_frame[g]).toRotationMatrix();
     f.K = Q * G.kappa.col(g).asDiagonal() * Q.transpose();
     f.t_inv_world = R * t_inv * R.transpose();

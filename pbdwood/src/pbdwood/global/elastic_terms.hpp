@@ -34,6 +34,7 @@ struct GroupLinearisation {
   Eigen::Matrix3Xd centroid;  ///< 3xG current mass centre c [m]
   /// What the Hessian product folds per group, in world axes.
   struct Frame {
+    Eigen::Matrix3d R;  ///< the group's rotation
     Eigen::Matrix3d K;  ///< Q diag(kappa) Q^T [1/s^2]
     /// R T^-1 R^T, T^-1 = (tr(S) 1 - S)^-1, S = R^T A [1/(kg m^2)]
     Eigen::Matrix3d t_inv_world;

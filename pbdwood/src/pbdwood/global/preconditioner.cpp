@@ -7,12 +7,18 @@
 
 namespace pbdwood {
 
-/// The line smoother: the diagonal blocks plus the rods' banded couplings, factored. The band
-/// fills in hardly at all under AMD (nnz(L) 53 per particle against 53 in A's lower triangle on
-/// the 10 k beam), so a simplicial LDL^T holds it with no supernodal padding and no CHOLMOD
-/// workspace: about half of CHOLMOD's supernodal memory for the same factor.
+/// The line smoother: the diagonal blocks plus the rods' banded couplings, factored. Without the
+/// couplings every rod is a chain independent of the others, so in rod order (each particle's 6
+/// DoFs, then the edge to the next particle, rod after rod; rod_order()) the matrix is banded
+/// and its LDL^T has no fill: a simplicial factor holds it with no supernodal padding and no
+/// CHOLMOD workspace. The permutation is applied out of place, into a scratch vector: Eigen's own
+/// solve permutes in place, chasing the permutation's cycles across memory, which took 30 % of a
+/// frame at 100 k particles.
 struct Preconditioner::Lines {
-  Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>, Eigen::Lower> ldlt;
+  Eigen::PermutationMatrix<Eigen::Dynamic, Eigen::Dynamic, int> order;  ///< DoF -> rod order
+  Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>, Eigen::Lower, Eigen::NaturalOrdering<int>>
+      ldlt;
+  Eigen::VectorXd scratch;  ///< apply(): the right-hand side in rod order
 };
 
 Preconditioner::Preconditioner(Kind kind, int block_cells, bool affine)
@@ -29,6 +35,32 @@ Matrix6d particle_projection(const FreeDofs& free, int i, const Eigen::Matrix3d&
   P.topLeftCorner<3, 3>() = position;
   if (free.rotation[i]) P.bottomRightCorner<3, 3>().setIdentity();
   return P;
+}
+
+/// The permutation taking a DoF vector to rod order: along each rod (RodSet::chain) a particle's
+/// orientation and position, then the edge that starts at it; then whatever no rod holds.
+Eigen::PermutationMatrix<Eigen::Dynamic, Eigen::Dynamic, int> rod_order(const Model& m) {
+  const DofLayout dofs(m);
+  const RodSet& rods = m.rods;
+  std::vector<int> edge_from(m.particles.size(), -1);
+  for (const StretchShearConstraint& s : rods.stretch_shear) edge_from[s.p0] = s.edge;
+  Eigen::VectorXi position = Eigen::VectorXi::Constant(dofs.size(), -1);
+  int next = 0;
+  auto place = [&](int first, int count) {
+    for (int k = 0; k < count; ++k)
+      if (position[first + k] < 0) position[first + k] = next++;
+  };
+  for (const Rod& rod : rods.rods)
+    for (int c = rod.first; c < rod.first + rod.count; ++c) {
+      const int i = rods.chain[c];
+      // The orientation first: it couples to its position alone, so eliminating it fills
+      // nothing; the position, then the edge, couple only forward along the chain.
+      place(DofLayout::theta(i), 3);
+      place(DofLayout::x(i), 3);
+      if (edge_from[i] >= 0) place(dofs.edge(edge_from[i]), 3);
+    }
+  place(0, dofs.size());
+  return Eigen::PermutationMatrix<Eigen::Dynamic, Eigen::Dynamic, int>(position);
 }
 
 /// Pi (Pi D Pi + 1 - Pi)^-1 Pi: the inverse of D on the free directions, zero on the others.
@@ -100,7 +132,9 @@ void Preconditioner::setup(const Model& m, const GroupLinearisation& lin, double
     Pi.setFromTriplets(pt.begin(), pt.end());
     I.setIdentity();
     const Eigen::SparseMatrix<double> B = Pi * A * Pi + (I - Pi);
-    m_lines->ldlt.compute(B);
+    m_lines->order = rod_order(m);
+    const Eigen::SparseMatrix<double> Bp = m_lines->order * B * m_lines->order.transpose();
+    m_lines->ldlt.compute(Bp);
     if (m_lines->ldlt.info() != Eigen::Success)
       throw std::runtime_error("global solver: the rod-line smoother is not positive definite");
   }
@@ -133,7 +167,13 @@ void Preconditioner::apply(const Eigen::VectorXd& r, Eigen::VectorXd& z,
   if (m_kind == Kind::rod_lines) {
     // B = Pi A Pi + (1 - Pi) maps the free subspace and its complement each to itself, so
     // B^-1 r projected equals B^-1 (Pi r) projected: r need not be projected first.
-    z = m_lines->ldlt.solve(r);
+    // B^-1 = Q^T L^-T D^-1 L^-1 Q, Q the rod order, solved in the rod-ordered scratch vector.
+    Eigen::VectorXd& y = m_lines->scratch;
+    y = m_lines->order * r;
+    m_lines->ldlt.matrixL().solveInPlace(y);
+    y = m_lines->ldlt.vectorD().asDiagonal().inverse() * y;
+    m_lines->ldlt.matrixU().solveInPlace(y);
+    z = m_lines->order.transpose() * y;
   } else {
     jacobi(r, z, free);
   }
@@ -145,10 +185,10 @@ std::size_t Preconditioner::memory_bytes() const {
   std::size_t bytes = m_particle_inv.size() * sizeof(Matrix6d) +
                       m_edge_inv.size() * sizeof(Eigen::Matrix3d) + m_coarse.memory_bytes();
   if (m_lines) {
-    // L (values and row indices, column pointers), D and the fill-reducing permutation.
+    // L (values and row indices, column pointers), D, the rod-order permutation and the scratch.
     const auto& L = m_lines->ldlt.matrixL().nestedExpression();
     bytes += static_cast<std::size_t>(L.nonZeros()) * (sizeof(double) + sizeof(int)) +
-             static_cast<std::size_t>(L.cols()) * (sizeof(double) + 3 * sizeof(int));
+             static_cast<std::size_t>(L.cols()) * (2 * sizeof(double) + 2 * sizeof(int));
   }
   return bytes;
 }
