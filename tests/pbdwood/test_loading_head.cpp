@@ -86,7 +86,7 @@ Outcome run(const wood::Scene& s) {
   for (int k = 0; k < kHead; ++k) r.support_reaction += solver.handle_state(k).reaction;
   const Handle& head = m.handles[kHead];
   if (const GlobalSolver* g = solver.global_solver()) {
-    for (int i : head.particles) r.elastic_on_head += g->elastic_force_on_handles().col(i);
+    r.elastic_on_head = g->elastic_force_on_handle(kHead);
   } else {
     r.elastic_on_head = -constraint_force_sum(m, n.substep_s(), handle_constraints(m, head));
   }

@@ -16,7 +16,7 @@ GlobalSolver::GlobalSolver(Model& model, GlobalSettings settings, bool parallel)
       m_precond(settings.preconditioner, settings.block_cells, settings.affine_blocks) {
   m_roller_count = m_free.sliding.size();
   m_length_scale = model.cell_size.maxCoeff() > 0 ? model.cell_size.minCoeff() : 1.0;
-  m_handle_force.setZero(3, model.particles.size());
+  m_handle_force.assign(model.handles.size(), Eigen::Vector3d::Zero());
 }
 
 void GlobalSolver::save_state() {
@@ -66,7 +66,11 @@ void GlobalSolver::gradient(double h, Eigen::VectorXd& g, double* scale) {
   const RodEdges& edges = m_model.rods.edges;
   g.setZero(m_dofs.size());
   add_elastic_gradient(m_model, m_lin, g, m_parallel);
-  for (int i = 0; i < p.size(); ++i) m_handle_force.col(i) = g.segment<3>(DofLayout::x(i));
+  for (std::size_t k = 0; k < m_model.handles.size(); ++k) {
+    const Handle& hd = m_model.handles[k];
+    m_handle_force[k].setZero();
+    for (int i : hd.particles) m_handle_force[k] += g.segment<3>(DofLayout::x(i));
+  }
   Eigen::VectorXd elastic;
   if (scale) {
     elastic = g;
@@ -199,8 +203,8 @@ std::size_t GlobalSolver::memory_bytes() const {
   std::size_t doubles = 0;
   for (const Eigen::VectorXd* v : {&m_g, &m_step, &m_cg_r, &m_cg_d, &m_cg_zAp})
     doubles += static_cast<std::size_t>(v->size());
-  doubles += static_cast<std::size_t>(m_x_pred.size() + m_x_saved.size() + m_handle_force.size() +
-                                      m_lin.centroid.size() + m_lin.inertia.size());
+  doubles += static_cast<std::size_t>(m_x_pred.size() + m_x_saved.size() + m_lin.centroid.size() +
+                                      m_lin.inertia.size());
   for (const Eigen::VectorXd& v : m_lin.thread_out) doubles += static_cast<std::size_t>(v.size());
   std::size_t bytes = doubles * sizeof(double);
   bytes += (m_q_pred.size() + m_edge_pred.size() + m_q_saved.size() + m_edge_saved.size() +
@@ -221,7 +225,7 @@ Eigen::Vector3d GlobalSolver::reaction(int k) const {
       if (j < static_cast<int>(m_sliding_force.size()))
         r += m_sliding_force[j] * m_free.sliding_normal[j];
   } else if (hd.kinematic()) {
-    for (int i : hd.particles) r += m_handle_force.col(i);
+    r = m_handle_force[static_cast<std::size_t>(k)];
   }
   return r;
 }

@@ -73,9 +73,11 @@ class GlobalSolver {
   /// load the constrained components of the residual (zero along the free axes). Zero for force
   /// loads (their force is the load).
   Eigen::Vector3d reaction(int k) const;
-  /// dU/dx of particle i at the last solution (the force a kinematic particle's handle exerts on
-  /// the body is the sum over its particles) [N], 3xN.
-  const Eigen::Matrix3Xd& elastic_force_on_handles() const { return m_handle_force; }
+  /// dU/dx summed over handle k's particles at the last solution: for kinematic particles the
+  /// force their handle exerts on the body [N].
+  const Eigen::Vector3d& elastic_force_on_handle(int k) const {
+    return m_handle_force[static_cast<std::size_t>(k)];
+  }
   /// The normal force each sliding particle's constraint carries at the last solution [N].
   const std::vector<double>& sliding_force() const { return m_sliding_force; }
   const FreeDofs& free_dofs() const { return m_free; }
@@ -128,7 +130,8 @@ class GlobalSolver {
   Eigen::Matrix3Xd m_x_saved;
   std::vector<Eigen::Quaterniond> m_q_saved, m_edge_saved, m_rot_saved;
   Eigen::VectorXd m_g, m_step, m_cg_r, m_cg_d, m_cg_zAp;  ///< workspace
-  Eigen::Matrix3Xd m_handle_force;
+  /// Per handle, dU/dx summed over its particles at the last gradient [N].
+  std::vector<Eigen::Vector3d> m_handle_force;
   std::vector<double> m_sliding_force;
 };
 
