@@ -134,8 +134,8 @@ double predicted_factor_nonzeros(const BlockGrid& grid, int modes) {
 void CoarseSpace::setup(const Model& m, const FreeDofs& free, const HessianOperator& H,
                         double budget_nonzeros) {
   const int M = m_modes;
-  // The block size: the smallest from m_min_block_cells whose factor fits the budget. Larger
-  // blocks never fill more, so the search stops; 16 cells a side is past any lattice here.
+  // The block size: the smallest from m_min_block_cells whose factor fits the budget (larger
+  // blocks mean a smaller, sparser coarse matrix); the search ends at 16 cells a side.
   BlockGrid grid = make_block_grid(m, m_min_block_cells);
   m_block_cells = m_min_block_cells;
   while (m_block_cells < 16 && predicted_factor_nonzeros(grid, M) > budget_nonzeros)
