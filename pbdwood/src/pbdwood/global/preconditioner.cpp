@@ -13,7 +13,7 @@ namespace pbdwood {
 /// and its LDL^T has no fill: a simplicial factor holds it with no supernodal padding and no
 /// CHOLMOD workspace. The permutation is applied out of place, into a scratch vector: Eigen's own
 /// solve permutes in place, chasing the permutation's cycles across memory, which took 30 % of a
-/// frame at 100 k particles.
+/// frame at 100 k particles (BM_GlobalFrameRefined).
 struct Preconditioner::Lines {
   Eigen::PermutationMatrix<Eigen::Dynamic, Eigen::Dynamic, int> order;  ///< DoF -> rod order
   Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>, Eigen::Lower, Eigen::NaturalOrdering<int>>

@@ -2,9 +2,10 @@
 // Preconditioners for CG on the global solver's Newton systems (global/global_solver.hpp).
 //
 //  - block Jacobi: the exact 6x6 (particle) and 3x3 (edge) diagonal blocks of the Hessian;
-//  - rod lines: every rod's exact banded Hessian (its stretch-shear, bend-twist and coupling
-//    terms) with the diagonal blocks of everything else, factored by CHOLMOD: a line smoother
-//    along the stiff fibre direction, where point smoothers fail on anisotropic problems;
+//  - rod lines: every rod's exact banded Hessian (its stretch-shear and bend-twist terms) with
+//    the diagonal blocks of everything else, factored as a simplicial LDL^T in rod order (no
+//    fill): a line smoother along the stiff fibre direction, where point smoothers fail on
+//    anisotropic problems;
 //  - two-level: either of the two plus an exact solve on a coarse space of rigid (or affine)
 //    blocks, added: M^-1 = S^-1 + P (P^T H P)^-1 P^T (global/coarse_space.hpp). The
 //    low-frequency modes, bending and the shear transfer between rods that local sweeps converge
@@ -13,7 +14,6 @@
 //    multi-layer solver for XPBD").
 #include <Eigen/Core>
 #include <Eigen/SparseCore>
-#include <functional>
 #include <memory>
 #include <vector>
 
