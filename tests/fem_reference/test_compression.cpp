@@ -14,6 +14,7 @@
 #include "fem_reference/constitutive.hpp"
 #include "fem_reference/orthotropic_problem.hpp"
 #include "fem_reference/voigt.hpp"
+#include "fem_test_point.hpp"
 #include "fem_test_scenes.hpp"
 
 using namespace fem_reference;
@@ -138,28 +139,9 @@ TEST(Compression, OneElementAlongTFollowsPlateauAndDensification) {
 
 namespace {
 
-struct Point {
-  DamageModel model;
-  PointHistory committed;
-};
+using Point = fem_test::MaterialPoint;
 
-Point point(const Eigen::Matrix3d& frame) {
-  const wood::Material& m = spruce();
-  Point p;
-  p.model.damage = true;
-  p.model.strength = m.strength;
-  p.model.energy = m.fracture;
-  p.model.S0 = m.elastic.compliance();
-  p.model.C0 = m.elastic.stiffness();
-  p.model.E_L = m.elastic.E_L;
-  p.model.E_R = m.elastic.E_R;
-  p.model.E_T = m.elastic.E_T;
-  p.model.compression = compression_laws(m);
-  p.committed.Q = frame_to_tensor(frame);
-  p.committed.C_world = rotate_to_world(stiffness_from_voigt(p.model.C0), p.committed.Q);
-  p.committed.width = {{0.01, 0.01, 0.01}};
-  return p;
-}
+Point point(const Eigen::Matrix3d& frame) { return fem_test::material_point(spruce(), frame); }
 
 /// Uniaxial stress along material axis a at one point (grain frame = world frame): the other five
 /// strain components solve sigma = 0 by Newton on the point's own tangent. Returns the stress

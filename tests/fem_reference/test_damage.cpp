@@ -14,6 +14,7 @@
 #include "fem_reference/load_step_control.hpp"
 #include "fem_reference/orthotropic_problem.hpp"
 #include "fem_reference/voigt.hpp"
+#include "fem_test_point.hpp"
 #include "fem_test_scenes.hpp"
 
 using namespace fem_reference;
@@ -148,27 +149,10 @@ namespace {
 
 /// A damage model and a committed history as OrthotropicProblem sets them up (spruce, cell of
 /// 10 mm, grain frame `Q`), for tests of the constitutive update alone.
-struct PointSetup {
-  DamageModel model;
-  PointHistory committed;
-};
+using PointSetup = fem_test::MaterialPoint;
 
 PointSetup point_setup(const Eigen::Matrix3d& frame) {
-  const wood::Material m = wood::material_preset("sitka-spruce");
-  PointSetup p;
-  p.model.damage = true;
-  p.model.strength = m.strength;
-  p.model.energy = m.fracture;
-  p.model.S0 = m.elastic.compliance();
-  p.model.C0 = m.elastic.stiffness();
-  p.model.E_L = m.elastic.E_L;
-  p.model.E_R = m.elastic.E_R;
-  p.model.E_T = m.elastic.E_T;
-  p.model.compression = compression_laws(m);
-  p.committed.Q = frame_to_tensor(frame);
-  p.committed.C_world = rotate_to_world(stiffness_from_voigt(p.model.C0), p.committed.Q);
-  p.committed.width = {{0.01, 0.01, 0.01}};
-  return p;
+  return fem_test::material_point(wood::material_preset("sitka-spruce"), frame);
 }
 
 }  // namespace

@@ -217,6 +217,25 @@ ConstitutiveResponse secant_response(const DamageModel& model,
         eta > 0 && dt > 0 ? (dt * d_rate_free + eta * committed.d[m]) / (dt + eta) : d_rate_free;
     return std::min(std::max(d_v, committed.d[m]), model.d_max);
   };
+  // The response where some damage acts: the degraded stress and the secant tangent C(d).
+  const auto damaged_response = [&](const Degraded& g) {
+    trial.degraded = true;
+    r.stress = to_world(stress_from_voigt(g.stress), committed.Q);
+    r.tangent = rotate_to_world(stiffness_from_voigt(g.C), committed.Q);
+    r.stored_energy = 0.5 * g.stress.dot(gamma);
+    trial.stress = r.stress;
+    return r;
+  };
+  // The mode of the largest damage of the trial history, -1 if none.
+  const auto set_failed_mode = [&]() {
+    trial.failed_mode = -1;
+    double largest = 0;
+    for (int m = 0; m < n_modes; ++m)
+      if (trial.d[m] > largest) {
+        largest = trial.d[m];
+        trial.failed_mode = m;
+      }
+  };
   const auto dominant_transverse_axis = [](const wood::Vector6d& s) {
     return std::abs(s[wood::vR]) >= std::abs(s[wood::vT]) ? 1 : 2;
   };
@@ -246,24 +265,13 @@ ConstitutiveResponse secant_response(const DamageModel& model,
     const std::array<double, n_modes> index = mode_indices(effective, model.strength);
     if (trial.matrix_axis == 0 && (index[matrix_tension] >= 1 || index[matrix_shear] >= 1))
       trial.matrix_axis = axis != 0 ? axis : dominant_transverse_axis(effective);
-    trial.failed_mode = -1;
-    double largest = 0;
     for (int m = 0; m < n_modes; ++m) {
       trial.kappa[m] = std::max(committed.kappa[m], std::sqrt(std::max(index[m], 0.0)));
       trial.kappa_rate[m] = dt > 0 ? (trial.kappa[m] - committed.kappa[m]) / dt : 0.0;
       if (trial.kappa[m] > 1) trial.d[m] = damage_at(m, trial.kappa[m], trial.matrix_axis);
-      if (trial.d[m] > largest) {
-        largest = trial.d[m];
-        trial.failed_mode = m;
-      }
     }
-    if (!any) return elastic_response();
-    trial.degraded = true;
-    r.stress = to_world(stress_from_voigt(g.stress), committed.Q);
-    r.tangent = rotate_to_world(stiffness_from_voigt(g.C), committed.Q);
-    r.stored_energy = 0.5 * g.stress.dot(gamma);
-    trial.stress = r.stress;
-    return r;
+    set_failed_mode();
+    return any ? damaged_response(g) : elastic_response();
   }
   // Local fixed point d -> s~(d) -> kappa -> d, started from the committed damage. The criterion
   // and the thresholds are evaluated on the effective stress of the damage being solved for.
@@ -298,21 +306,9 @@ ConstitutiveResponse secant_response(const DamageModel& model,
     if (change < 1e-13) break;
   }
   trial.d = d;
-  trial.failed_mode = -1;
-  double largest = 0;
-  for (int m = 0; m < n_modes; ++m)
-    if (d[m] > largest) {
-      largest = d[m];
-      trial.failed_mode = m;
-    }
-  if (!trial.damaged()) return elastic_response();
-  trial.degraded = true;
-  r.stress = to_world(stress_from_voigt(g.stress), committed.Q);
+  set_failed_mode();
   // Secant tangent: C(d) with d frozen at this iterate.
-  r.tangent = rotate_to_world(stiffness_from_voigt(g.C), committed.Q);
-  r.stored_energy = 0.5 * g.stress.dot(gamma);
-  trial.stress = r.stress;
-  return r;
+  return trial.damaged() ? damaged_response(g) : elastic_response();
 }
 
 }  // namespace

@@ -1,0 +1,37 @@
+#pragma once
+// One material point of the damage model (10 mm crack band widths), for tests of the constitutive
+// update alone, without a mesh.
+#include <Eigen/Core>
+
+#include "fem_reference/constitutive.hpp"
+#include "fem_reference/voigt.hpp"
+#include "wood/material.hpp"
+
+namespace fem_test {
+
+struct MaterialPoint {
+  fem_reference::DamageModel model;
+  fem_reference::PointHistory committed;
+};
+
+/// The damage model of material `m` (as fem_reference::damage_model sets it from a scene) and an
+/// unloaded point with the grain frame `frame` (columns L, R, T in world components).
+inline MaterialPoint material_point(const wood::Material& m, const Eigen::Matrix3d& frame) {
+  using namespace fem_reference;
+  MaterialPoint p;
+  p.model.damage = true;
+  p.model.strength = m.strength;
+  p.model.energy = m.fracture;
+  p.model.S0 = m.elastic.compliance();
+  p.model.C0 = m.elastic.stiffness();
+  p.model.E_L = m.elastic.E_L;
+  p.model.E_R = m.elastic.E_R;
+  p.model.E_T = m.elastic.E_T;
+  p.model.compression = compression_laws(m);
+  p.committed.Q = frame_to_tensor(frame);
+  p.committed.C_world = rotate_to_world(stiffness_from_voigt(p.model.C0), p.committed.Q);
+  p.committed.width = {{0.01, 0.01, 0.01}};
+  return p;
+}
+
+}  // namespace fem_test
