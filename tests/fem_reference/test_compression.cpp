@@ -72,17 +72,7 @@ RunResult one_element(int a, double strain_end, unsigned int steps) {
   s.damage = true;
   VerificationHooks hooks;
   hooks.record_field_statistics = true;
-  for (const double y : {0.0, h})
-    for (const double z : {0.0, h}) {
-      hooks.point_constraints.push_back({{0, y, z}, 0, 0});
-      hooks.point_constraints.push_back({{h, y, z}, 0, strain_end * h});
-    }
-  const Eigen::Vector3d O(0, 0, 0), B(h, 0, 0), C(0, h, 0);
-  hooks.point_constraints.push_back({O, 1, 0});
-  hooks.point_constraints.push_back({O, 2, 0});
-  hooks.point_constraints.push_back({B, 1, 0});
-  hooks.point_constraints.push_back({B, 2, 0});
-  hooks.point_constraints.push_back({C, 2, 0});
+  fem_test::constrain_uniaxial_bar(hooks, Eigen::Vector3d::Constant(h), strain_end * h);
   OrthotropicProblem<3> problem(scene, s, MPI_COMM_WORLD, hooks);
   return problem.run();
 }

@@ -35,8 +35,8 @@ Uniaxial uniaxial(bool along_L, double strain_end, unsigned int steps, bool cons
                   const Eigen::Vector3d& edges = Eigen::Vector3d::Constant(0.01),
                   double viscosity_s = 0, std::vector<wood::Box> elastic_regions = {},
                   bool implex = false) {
-  const double a = edges.x(), b = edges.y(), c = edges.z();
-  wood::Scene scene = fem_test::box_scene("one-element", {a, b, c});
+  const double a = edges.x();
+  wood::Scene scene = fem_test::box_scene("one-element", edges);
   scene.material = wood::material_preset("sitka-spruce");
   scene.fibers = along_L ? fem_test::fibers({1, 0, 0}, {0, 1, 0})
                          : fem_test::fibers({0, 1, 0}, {1, 0, 0});  // R = x
@@ -53,18 +53,7 @@ Uniaxial uniaxial(bool along_L, double strain_end, unsigned int steps, bool cons
     s.consistent_tangent = true;
     s.linear.preconditioner = "mumps";
   }
-  const double u = strain_end * a;
-  for (const double y : {0.0, b})
-    for (const double z : {0.0, c}) {
-      hooks.point_constraints.push_back({{0, y, z}, 0, 0});
-      hooks.point_constraints.push_back({{a, y, z}, 0, u});
-    }
-  const Eigen::Vector3d O(0, 0, 0), B(a, 0, 0), C(0, b, 0);
-  hooks.point_constraints.push_back({O, 1, 0});
-  hooks.point_constraints.push_back({O, 2, 0});
-  hooks.point_constraints.push_back({B, 1, 0});
-  hooks.point_constraints.push_back({B, 2, 0});
-  hooks.point_constraints.push_back({C, 2, 0});
+  fem_test::constrain_uniaxial_bar(hooks, edges, strain_end * a);
   OrthotropicProblem<3> problem(scene, s, MPI_COMM_WORLD, hooks);
   return {problem.run(), scene.material, edges};
 }
