@@ -461,11 +461,11 @@ void OrthotropicProblem<dim>::record_energies(const double time, const double lo
   }
   record.max_damage =
       *std::max_element(record.max_mode_damage.begin(), record.max_mode_damage.end());
-  if (m_hooks.record_field_statistics) record.stats = field_statistics();
+  if (m_hooks.record_field_statistics) record.stats = field_statistics_of(true);
 }
 
 template <int dim>
-FieldStatistics OrthotropicProblem<dim>::field_statistics() const {
+FieldStatistics OrthotropicProblem<dim>::field_statistics_of(const bool from_trial) const {
   FEValues<dim> fe_values(m_mapping, m_fe, m_quadrature, update_gradients | update_JxW_values);
   std::vector<SymmetricTensor<2, dim>> strains(m_quadrature.size());
   const FEValuesExtractors::Vector u(0);
@@ -477,7 +477,8 @@ FieldStatistics OrthotropicProblem<dim>::field_statistics() const {
       fe_values[u].get_function_symmetric_gradients(m_ghosted, strains);
       const auto data = m_qp_data.get_data(cell);
       for (unsigned int q = 0; q < strains.size(); ++q)
-        visit(strains[q], data[q]->trial.stress, fe_values.JxW(q));
+        visit(strains[q], from_trial ? data[q]->trial.stress : data[q]->committed.stress,
+              fe_values.JxW(q));
     }
   };
   sweep([&](const auto& eps, const auto& sig, double JxW) {

@@ -54,7 +54,7 @@ class OrthotropicProblem : private EquilibriumSystem {
   RunResult run();
 
   // Queries on the final state (collective).
-  FieldStatistics field_statistics() const;
+  FieldStatistics field_statistics() const { return field_statistics_of(false); }
   DisplacementError displacement_error(
       const std::function<Eigen::Vector3d(const Eigen::Vector3d&)>& exact) const;
   /// Volume mean of the displacement gradient du_i/dx_j over the quadrature points inside `box`
@@ -77,6 +77,9 @@ class OrthotropicProblem : private EquilibriumSystem {
                        bool internal_only = false);
   void record_state(double time, double load_factor, StepRecord& record);
   void record_energies(double time, double load_factor, StepRecord& record);
+  /// Mean and spread of strain and stress: of the committed state, or (from_trial) of the
+  /// converged step before its commit (record_state).
+  FieldStatistics field_statistics_of(bool from_trial) const;
   void commit_history();
   /// The largest increment of any point's damage, trial over committed (global).
   double damage_increment() const;
