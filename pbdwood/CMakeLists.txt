@@ -45,6 +45,21 @@ target_compile_features(pbdwood_core PUBLIC cxx_std_20)
 target_link_libraries(pbdwood_core PUBLIC pbdwood::wood Eigen3::Eigen OpenMP::OpenMP_CXX
   PRIVATE CHOLMOD::CHOLMOD $<BUILD_INTERFACE:pbdwood_warnings> $<BUILD_INTERFACE:pbdwood_optimise>)
 
+# Mesh preprocessing: closed surfaces read and checked (CGAL's Polygon Mesh Processing, gmsh's
+# API for .msh), filled with particles and rods. A separate library so that the core stays free of
+# CGAL, GMP and gmsh; the program and the tests link it, and it is not installed.
+find_package(CGAL CONFIG REQUIRED)
+find_path(GMSH_INCLUDE_DIR gmsh.h REQUIRED)
+find_library(GMSH_LIBRARY gmsh REQUIRED)
+add_library(pbdwood_mesh STATIC
+  src/pbdwood/mesh/gmsh_surface.cpp
+  src/pbdwood/mesh/surface_mesh.cpp)
+add_library(pbdwood::mesh ALIAS pbdwood_mesh)
+set_target_properties(pbdwood_mesh PROPERTIES POSITION_INDEPENDENT_CODE ON)
+target_include_directories(pbdwood_mesh PRIVATE ${GMSH_INCLUDE_DIR})
+target_link_libraries(pbdwood_mesh PUBLIC pbdwood::core
+  PRIVATE CGAL::CGAL ${GMSH_LIBRARY} pbdwood_warnings pbdwood_optimise)
+
 # Writers. The serial HDF5 lives here and never meets deal.II (which uses the MPI HDF5). The VTK
 # XML files (.vtp, .pvd) are written directly (io/vtk_writer.hpp), so nothing links VTK, whose
 # Debian package cannot be installed beside ParaView's Python.

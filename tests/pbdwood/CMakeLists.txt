@@ -23,3 +23,9 @@ add_executable(test_pbdwood_io test_vtk_writer.cpp)
 target_link_libraries(test_pbdwood_io PRIVATE pbdwood::io pbdwood_test_support EXPAT::EXPAT
   GTest::gtest_main pbdwood_warnings pbdwood_optimise)
 gtest_discover_tests(test_pbdwood_io PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
+
+# Mesh preprocessing: reading and checking surfaces, filling them with particles and rods.
+add_executable(test_pbdwood_mesh test_surface_mesh.cpp)
+target_link_libraries(test_pbdwood_mesh PRIVATE pbdwood::mesh pbdwood_test_support
+  GTest::gtest_main pbdwood_warnings pbdwood_optimise)
+gtest_discover_tests(test_pbdwood_mesh PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)

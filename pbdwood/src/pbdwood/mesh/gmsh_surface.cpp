@@ -1,0 +1,61 @@
+#include "pbdwood/mesh/gmsh_surface.hpp"
+
+#include <gmsh.h>
+
+#include <unordered_map>
+#include <vector>
+
+#include "wood/scene.hpp"
+
+namespace pbdwood {
+
+namespace {
+/// gmsh keeps one global model: initialise it for one read and finalise it on every exit path.
+struct GmshSession {
+  GmshSession() {
+    gmsh::initialize(0, nullptr, false);
+    gmsh::option::setNumber("General.Terminal", 0);
+  }
+  ~GmshSession() { gmsh::finalize(); }
+  GmshSession(const GmshSession&) = delete;
+  GmshSession& operator=(const GmshSession&) = delete;
+};
+}  // namespace
+
+GmshTriangles read_gmsh_triangles(const std::filesystem::path& file, const std::string& where) {
+  GmshSession session;
+  std::vector<std::size_t> element_tags, node_tags_of_elements, node_tags;
+  std::vector<double> coords, parametric;
+  try {
+    gmsh::open(file.string());
+    gmsh::model::mesh::getElementsByType(2, element_tags, node_tags_of_elements);
+    gmsh::model::mesh::getNodes(node_tags, coords, parametric, -1, -1, true, false);
+  } catch (...) {
+    throw wood::SceneError(where + ": gmsh cannot read it as a mesh");
+  }
+  if (element_tags.empty()) throw wood::SceneError(where + ": holds no triangles (gmsh type 2)");
+  std::unordered_map<std::size_t, int> index_of_tag;
+  std::vector<std::size_t> used;
+  for (std::size_t tag : node_tags_of_elements)
+    if (index_of_tag.emplace(tag, static_cast<int>(used.size())).second) used.push_back(tag);
+  std::unordered_map<std::size_t, std::size_t> position_of_tag;
+  for (std::size_t i = 0; i < node_tags.size(); ++i) position_of_tag.emplace(node_tags[i], i);
+  GmshTriangles t;
+  t.vertices.resize(3, static_cast<Eigen::Index>(used.size()));
+  for (std::size_t i = 0; i < used.size(); ++i) {
+    const auto it = position_of_tag.find(used[i]);
+    if (it == position_of_tag.end())
+      throw wood::SceneError(where + ": a triangle names node " + std::to_string(used[i]) +
+                             ", which the file does not define");
+    for (int a = 0; a < 3; ++a)
+      t.vertices(a, static_cast<Eigen::Index>(i)) = coords[3 * it->second + a];
+  }
+  t.triangles.resize(3, static_cast<Eigen::Index>(element_tags.size()));
+  for (std::size_t f = 0; f < element_tags.size(); ++f)
+    for (int k = 0; k < 3; ++k)
+      t.triangles(k, static_cast<Eigen::Index>(f)) =
+          index_of_tag.at(node_tags_of_elements[3 * f + k]);
+  return t;
+}
+
+}  // namespace pbdwood

@@ -1,0 +1,287 @@
+#include "pbdwood/mesh/surface_mesh.hpp"
+
+#include <CGAL/AABB_face_graph_triangle_primitive.h>
+#include <CGAL/AABB_traits.h>
+#include <CGAL/AABB_tree.h>
+#include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
+#include <CGAL/IO/polygon_soup_io.h>
+#include <CGAL/Polygon_mesh_processing/measure.h>
+#include <CGAL/Polygon_mesh_processing/orientation.h>
+#include <CGAL/Polygon_mesh_processing/polygon_soup_to_polygon_mesh.h>
+#include <CGAL/Polygon_mesh_processing/repair_polygon_soup.h>
+#include <CGAL/Polygon_mesh_processing/self_intersections.h>
+#include <CGAL/Side_of_triangle_mesh.h>
+#include <CGAL/Surface_mesh.h>
+
+#include <algorithm>
+#include <array>
+#include <map>
+#include <sstream>
+#include <vector>
+
+#include "pbdwood/mesh/gmsh_surface.hpp"
+#include "wood/scene.hpp"
+
+namespace pbdwood {
+
+namespace PMP = CGAL::Polygon_mesh_processing;
+using Kernel = CGAL::Exact_predicates_inexact_constructions_kernel;
+using Point = Kernel::Point_3;
+using Mesh = CGAL::Surface_mesh<Point>;
+
+namespace {
+
+std::string show(const Eigen::Vector3d& x) {
+  std::ostringstream s;
+  s << '(' << x.x() << ", " << x.y() << ", " << x.z() << ")";
+  return s.str();
+}
+
+[[noreturn]] void reject(const std::string& where, const std::string& problem, std::size_t count,
+                         const std::string& what, const std::string& example) {
+  throw wood::SceneError(where + ": " + problem + ": " + std::to_string(count) + " " + what +
+                         ", e.g. " + example);
+}
+
+SurfaceMesh from_soup(const std::vector<Point>& points,
+                      const std::vector<std::vector<std::size_t>>& polygons, double scale,
+                      const std::string& field) {
+  SurfaceMesh m;
+  m.vertices.resize(3, static_cast<Eigen::Index>(points.size()));
+  for (std::size_t i = 0; i < points.size(); ++i)
+    m.vertices.col(static_cast<Eigen::Index>(i)) =
+        scale * Eigen::Vector3d(points[i].x(), points[i].y(), points[i].z());
+  m.triangles.resize(3, static_cast<Eigen::Index>(polygons.size()));
+  for (std::size_t f = 0; f < polygons.size(); ++f) {
+    if (polygons[f].size() != 3)
+      throw wood::SceneError(field + ": face " + std::to_string(f) + " has " +
+                             std::to_string(polygons[f].size()) +
+                             " vertices; the surface must be triangulated");
+    for (int k = 0; k < 3; ++k) {
+      if (polygons[f][k] >= points.size())
+        throw wood::SceneError(field + ": face " + std::to_string(f) + " names vertex " +
+                               std::to_string(polygons[f][k]) + " of " +
+                               std::to_string(points.size()));
+      m.triangles(k, static_cast<Eigen::Index>(f)) = static_cast<int>(polygons[f][k]);
+    }
+  }
+  return m;
+}
+
+Mesh to_cgal(const SurfaceMesh& s) {
+  std::vector<Point> points;
+  points.reserve(s.vertices.cols());
+  for (Eigen::Index i = 0; i < s.vertices.cols(); ++i)
+    points.emplace_back(s.vertices(0, i), s.vertices(1, i), s.vertices(2, i));
+  std::vector<std::array<std::size_t, 3>> faces(s.triangles.cols());
+  for (Eigen::Index f = 0; f < s.triangles.cols(); ++f)
+    for (int k = 0; k < 3; ++k) faces[f][k] = static_cast<std::size_t>(s.triangles(k, f));
+  Mesh mesh;
+  PMP::polygon_soup_to_polygon_mesh(points, faces, mesh);
+  return mesh;
+}
+
+std::string describe_edge(const SurfaceMesh& s, int a, int b) {
+  return "the edge " + show(s.vertices.col(a)) + " - " + show(s.vertices.col(b));
+}
+
+std::string describe_face(const SurfaceMesh& s, Eigen::Index f) {
+  return "face " + std::to_string(f) + " " + show(s.vertices.col(s.triangles(0, f))) + " " +
+         show(s.vertices.col(s.triangles(1, f))) + " " + show(s.vertices.col(s.triangles(2, f)));
+}
+
+void check_degenerate(const SurfaceMesh& s, const std::string& where) {
+  std::size_t count = 0;
+  Eigen::Index first = -1;
+  for (Eigen::Index f = 0; f < s.triangles.cols(); ++f) {
+    const auto p = [&](int k) {
+      const auto x = s.vertices.col(s.triangles(k, f));
+      return Point(x.x(), x.y(), x.z());
+    };
+    if (CGAL::collinear(p(0), p(1), p(2))) {
+      if (count++ == 0) first = f;
+    }
+  }
+  if (count)
+    reject(where, "degenerate triangles (zero area)", count, "faces", describe_face(s, first));
+}
+
+/// Counts, per undirected edge, the triangles that use it in each direction, and rejects boundary
+/// edges, edges of more than two triangles, and edges two triangles traverse the same way.
+void check_edges(const SurfaceMesh& s, const std::string& where) {
+  struct Use {
+    int forward = 0, backward = 0;  // traversals a -> b and b -> a of the edge (a < b)
+  };
+  std::map<std::pair<int, int>, Use> edges;
+  for (Eigen::Index f = 0; f < s.triangles.cols(); ++f)
+    for (int k = 0; k < 3; ++k) {
+      const int a = s.triangles(k, f), b = s.triangles((k + 1) % 3, f);
+      Use& u = edges[{std::min(a, b), std::max(a, b)}];
+      (a < b ? u.forward : u.backward)++;
+    }
+  std::size_t boundary = 0, non_manifold = 0, flipped = 0;
+  std::pair<int, int> e_boundary, e_non_manifold, e_flipped;
+  for (const auto& [e, u] : edges) {
+    const int n = u.forward + u.backward;
+    if (n == 1 && boundary++ == 0) e_boundary = e;
+    if (n > 2 && non_manifold++ == 0) e_non_manifold = e;
+    if (n == 2 && u.forward != 1 && flipped++ == 0) e_flipped = e;
+  }
+  if (boundary)
+    reject(where, "not closed: boundary edges (of one triangle only)", boundary, "edges",
+           describe_edge(s, e_boundary.first, e_boundary.second));
+  if (non_manifold)
+    reject(where, "not manifold: edges of more than two triangles", non_manifold, "edges",
+           describe_edge(s, e_non_manifold.first, e_non_manifold.second));
+  if (flipped)
+    reject(where,
+           "inconsistently oriented: neighbouring triangles traverse their shared edge the same "
+           "way",
+           flipped, "edges", describe_edge(s, e_flipped.first, e_flipped.second));
+}
+
+/// On a closed surface whose edges are manifold, a vertex is manifold when its triangles form a
+/// single fan: walking from triangle to triangle across the edges at the vertex visits them all.
+void check_vertex_fans(const SurfaceMesh& s, const std::string& where) {
+  const Eigen::Index nv = s.vertices.cols();
+  std::vector<std::vector<Eigen::Index>> faces_at(nv);
+  for (Eigen::Index f = 0; f < s.triangles.cols(); ++f)
+    for (int k = 0; k < 3; ++k) faces_at[s.triangles(k, f)].push_back(f);
+  std::size_t count = 0;
+  Eigen::Index first = -1;
+  for (Eigen::Index v = 0; v < nv; ++v) {
+    const auto& fs = faces_at[v];
+    if (fs.empty()) continue;
+    // Each triangle at v has two edges at v, to the vertices `other`; fans join through them.
+    std::vector<int> component(fs.size(), -1);
+    std::map<int, std::vector<std::size_t>> by_other;
+    for (std::size_t i = 0; i < fs.size(); ++i)
+      for (int k = 0; k < 3; ++k)
+        if (s.triangles(k, fs[i]) != v) by_other[s.triangles(k, fs[i])].push_back(i);
+    int components = 0;
+    for (std::size_t start = 0; start < fs.size(); ++start) {
+      if (component[start] >= 0) continue;
+      std::vector<std::size_t> stack{start};
+      component[start] = components;
+      while (!stack.empty()) {
+        const std::size_t i = stack.back();
+        stack.pop_back();
+        for (int k = 0; k < 3; ++k) {
+          const int o = s.triangles(k, fs[i]);
+          if (o == v) continue;
+          for (std::size_t j : by_other[o])
+            if (component[j] < 0) {
+              component[j] = components;
+              stack.push_back(j);
+            }
+        }
+      }
+      ++components;
+    }
+    if (components > 1 && count++ == 0) first = v;
+  }
+  if (count)
+    reject(where, "not manifold: vertices where separate parts of the surface touch", count,
+           "vertices", "the vertex " + show(s.vertices.col(first)));
+}
+
+}  // namespace
+
+SurfaceMesh read_surface_mesh(const std::filesystem::path& file, double scale,
+                              const std::string& field) {
+  const std::string where = field + ": " + file.string();
+  if (!(scale > 0)) throw wood::SceneError(field + ": scale must be positive");
+  std::string ext = file.extension().string();
+  std::transform(ext.begin(), ext.end(), ext.begin(),
+                 [](unsigned char c) { return std::tolower(c); });
+  std::vector<Point> points;
+  std::vector<std::vector<std::size_t>> polygons;
+  if (ext == ".msh") {
+    const GmshTriangles t = read_gmsh_triangles(file, where);
+    for (Eigen::Index i = 0; i < t.vertices.cols(); ++i)
+      points.emplace_back(t.vertices(0, i), t.vertices(1, i), t.vertices(2, i));
+    for (Eigen::Index f = 0; f < t.triangles.cols(); ++f)
+      polygons.push_back({static_cast<std::size_t>(t.triangles(0, f)),
+                          static_cast<std::size_t>(t.triangles(1, f)),
+                          static_cast<std::size_t>(t.triangles(2, f))});
+  } else if (ext == ".stl" || ext == ".obj" || ext == ".off" || ext == ".ply") {
+    const bool read = CGAL::IO::read_polygon_soup(file.string(), points, polygons,
+                                                  CGAL::parameters::verbose(false));
+    if (!read && !points.empty() && polygons.empty())
+      throw wood::SceneError(where + ": holds no triangles");
+    if (!read)
+      throw wood::SceneError(where + ": cannot be read as " + ext.substr(1) +
+                             " (a triangle surface)");
+  } else {
+    throw wood::SceneError(where + ": unknown surface format \"" + ext +
+                           "\": use .stl, .obj, .off, .ply or .msh");
+  }
+  if (polygons.empty()) throw wood::SceneError(where + ": holds no triangles");
+  PMP::merge_duplicate_points_in_polygon_soup(points, polygons);
+  return from_soup(points, polygons, scale, where);
+}
+
+void check_closed_surface(const SurfaceMesh& s, const std::string& where) {
+  if (s.triangles.cols() < 4)
+    throw wood::SceneError(where + ": fewer than 4 triangles cannot close a volume");
+  check_degenerate(s, where);
+  check_edges(s, where);
+  check_vertex_fans(s, where);
+  const Mesh mesh = to_cgal(s);
+  std::vector<std::pair<Mesh::Face_index, Mesh::Face_index>> pairs;
+  PMP::self_intersections(mesh, std::back_inserter(pairs));
+  if (!pairs.empty())
+    reject(where, "self-intersecting", pairs.size(), "pairs of triangles",
+           "face " + std::to_string(std::size_t(pairs[0].first)) + " and face " +
+               std::to_string(std::size_t(pairs[0].second)));
+  if (!PMP::is_outward_oriented(mesh)) {
+    std::ostringstream v;
+    v << PMP::volume(mesh);
+    throw wood::SceneError(where + ": inverted: the triangles face inward (signed volume " +
+                           v.str() + " m^3); reverse their vertex order");
+  }
+}
+
+struct SolidRegion::Impl {
+  using Primitive = CGAL::AABB_face_graph_triangle_primitive<Mesh>;
+  using Tree = CGAL::AABB_tree<CGAL::AABB_traits<Kernel, Primitive>>;
+  Mesh mesh;
+  Tree tree;
+  using Side = CGAL::Side_of_triangle_mesh<Mesh, Kernel, CGAL::Default, Tree>;
+  std::unique_ptr<Side> side;
+  double volume = 0;
+  Eigen::Vector3d lo, hi;
+};
+
+SolidRegion::SolidRegion(const SurfaceMesh& s) : m_impl(std::make_unique<Impl>()) {
+  Impl& d = *m_impl;
+  d.mesh = to_cgal(s);
+  d.tree.insert(faces(d.mesh).first, faces(d.mesh).second, d.mesh);
+  d.tree.build();
+  d.tree.accelerate_distance_queries();
+  d.side = std::make_unique<Impl::Side>(d.tree);
+  // The tree builds its distance-query search structure on the first query: build it here, so
+  // that concurrent queries only read.
+  d.tree.squared_distance(Point(0, 0, 0));
+  d.volume = PMP::volume(d.mesh);
+  d.lo = s.vertices.rowwise().minCoeff();
+  d.hi = s.vertices.rowwise().maxCoeff();
+}
+
+SolidRegion::~SolidRegion() = default;
+SolidRegion::SolidRegion(SolidRegion&&) noexcept = default;
+SolidRegion& SolidRegion::operator=(SolidRegion&&) noexcept = default;
+
+bool SolidRegion::inside(const Eigen::Vector3d& x) const {
+  return (*m_impl->side)(Point(x.x(), x.y(), x.z())) == CGAL::ON_BOUNDED_SIDE;
+}
+
+double SolidRegion::distance_to_surface(const Eigen::Vector3d& x) const {
+  return std::sqrt(m_impl->tree.squared_distance(Point(x.x(), x.y(), x.z())));
+}
+
+double SolidRegion::volume() const { return m_impl->volume; }
+Eigen::Vector3d SolidRegion::lower() const { return m_impl->lo; }
+Eigen::Vector3d SolidRegion::upper() const { return m_impl->hi; }
+
+}  // namespace pbdwood
