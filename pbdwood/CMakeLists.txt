@@ -51,14 +51,18 @@ target_link_libraries(pbdwood_core PUBLIC pbdwood::wood Eigen3::Eigen OpenMP::Op
 find_package(CGAL CONFIG REQUIRED)
 find_path(GMSH_INCLUDE_DIR gmsh.h REQUIRED)
 find_library(GMSH_LIBRARY gmsh REQUIRED)
+find_path(VORO_INCLUDE_DIR voro++/voro++.hh REQUIRED)
+find_library(VORO_LIBRARY voro++ REQUIRED)
 add_library(pbdwood_mesh STATIC
+  src/pbdwood/mesh/fibre_sampling.cpp
   src/pbdwood/mesh/gmsh_surface.cpp
-  src/pbdwood/mesh/surface_mesh.cpp)
+  src/pbdwood/mesh/surface_mesh.cpp
+  src/pbdwood/mesh/voronoi_cells.cpp)
 add_library(pbdwood::mesh ALIAS pbdwood_mesh)
 set_target_properties(pbdwood_mesh PROPERTIES POSITION_INDEPENDENT_CODE ON)
-target_include_directories(pbdwood_mesh PRIVATE ${GMSH_INCLUDE_DIR})
+target_include_directories(pbdwood_mesh PRIVATE ${GMSH_INCLUDE_DIR} ${VORO_INCLUDE_DIR})
 target_link_libraries(pbdwood_mesh PUBLIC pbdwood::core
-  PRIVATE CGAL::CGAL ${GMSH_LIBRARY} pbdwood_warnings pbdwood_optimise)
+  PRIVATE CGAL::CGAL ${GMSH_LIBRARY} ${VORO_LIBRARY} pbdwood_warnings pbdwood_optimise)
 
 # Writers. The serial HDF5 lives here and never meets deal.II (which uses the MPI HDF5). The VTK
 # XML files (.vtp, .pvd) are written directly (io/vtk_writer.hpp), so nothing links VTK, whose
