@@ -16,6 +16,8 @@ target_sources(pbdwood_core PRIVATE
   src/pbdwood/prep/colouring.cpp
   src/pbdwood/prep/stiffness_mapping.cpp
   src/pbdwood/prep/lattice_builder.cpp
+  src/pbdwood/prep/model_assembly.cpp
+  src/pbdwood/prep/scene_handles.cpp
   src/pbdwood/solver/numerics.cpp
   src/pbdwood/solver/solver.cpp
   src/pbdwood/solver/constraint_forces.cpp
@@ -46,8 +48,8 @@ target_link_libraries(pbdwood_core PUBLIC pbdwood::wood Eigen3::Eigen OpenMP::Op
   PRIVATE CHOLMOD::CHOLMOD $<BUILD_INTERFACE:pbdwood_warnings> $<BUILD_INTERFACE:pbdwood_optimise>)
 
 # Mesh preprocessing: closed surfaces read and checked (CGAL's Polygon Mesh Processing, gmsh's
-# API for .msh), filled with particles and rods. A separate library so that the core stays free of
-# CGAL, GMP and gmsh; the program and the tests link it, and it is not installed.
+# API for .msh), filled with particles and rods (voro++ for the Voronoi cells). A separate library
+# so that the core stays free of CGAL, GMP, gmsh and voro++.
 find_package(CGAL CONFIG REQUIRED)
 find_path(GMSH_INCLUDE_DIR gmsh.h REQUIRED)
 find_library(GMSH_LIBRARY gmsh REQUIRED)
@@ -56,13 +58,15 @@ find_library(VORO_LIBRARY voro++ REQUIRED)
 add_library(pbdwood_mesh STATIC
   src/pbdwood/mesh/fibre_sampling.cpp
   src/pbdwood/mesh/gmsh_surface.cpp
+  src/pbdwood/mesh/sampled_model.cpp
   src/pbdwood/mesh/surface_mesh.cpp
   src/pbdwood/mesh/voronoi_cells.cpp)
 add_library(pbdwood::mesh ALIAS pbdwood_mesh)
-set_target_properties(pbdwood_mesh PROPERTIES POSITION_INDEPENDENT_CODE ON)
+set_target_properties(pbdwood_mesh PROPERTIES EXPORT_NAME mesh POSITION_INDEPENDENT_CODE ON)
 target_include_directories(pbdwood_mesh PRIVATE ${GMSH_INCLUDE_DIR} ${VORO_INCLUDE_DIR})
 target_link_libraries(pbdwood_mesh PUBLIC pbdwood::core
-  PRIVATE CGAL::CGAL ${GMSH_LIBRARY} ${VORO_LIBRARY} pbdwood_warnings pbdwood_optimise)
+  PRIVATE CGAL::CGAL ${GMSH_LIBRARY} ${VORO_LIBRARY} $<BUILD_INTERFACE:pbdwood_warnings>
+  $<BUILD_INTERFACE:pbdwood_optimise>)
 
 # Writers. The serial HDF5 lives here and never meets deal.II (which uses the MPI HDF5). The VTK
 # XML files (.vtp, .pvd) are written directly (io/vtk_writer.hpp), so nothing links VTK, whose
@@ -81,7 +85,7 @@ set(pbdwood_io_installed_hdf5)
 foreach(lib IN LISTS HDF5_C_LIBRARIES)
   list(APPEND pbdwood_io_installed_hdf5 $<INSTALL_INTERFACE:${lib}>)
 endforeach()
-target_link_libraries(pbdwood_io PUBLIC pbdwood::core
+target_link_libraries(pbdwood_io PUBLIC pbdwood::core pbdwood::mesh
   PRIVATE nlohmann_json::nlohmann_json $<BUILD_INTERFACE:HDF5::HDF5> ${pbdwood_io_installed_hdf5}
   $<BUILD_INTERFACE:pbdwood_warnings> $<BUILD_INTERFACE:pbdwood_optimise>)
 
@@ -90,6 +94,6 @@ find_package(CLI11 CONFIG REQUIRED)
 add_executable(pbdwood app/main.cpp app/run_command.cpp)
 target_link_libraries(pbdwood PRIVATE pbdwood::io CLI11::CLI11 pbdwood_warnings pbdwood_optimise)
 
-install(TARGETS pbdwood_core pbdwood_io EXPORT pbdwoodTargets)
+install(TARGETS pbdwood_core pbdwood_mesh pbdwood_io EXPORT pbdwoodTargets)
 install(TARGETS pbdwood RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(DIRECTORY src/pbdwood DESTINATION ${CMAKE_INSTALL_INCLUDEDIR} FILES_MATCHING PATTERN "*.hpp")

@@ -145,19 +145,21 @@ TEST(Cli, RejectsEachKindOfBadScene) {
 
 // What the scene allows but pbdwood cannot fill yet (mesh filling): a mesh geometry,
 // regions by gmsh physical group, non-uniform grain. Each is refused by name.
-TEST(Cli, RefusesWhatNeedsMeshPreprocessing) {
+TEST(Cli, RefusesSurfacesThatBoundNoSolidAndRegionsByGroup) {
   std::ofstream(temp_dir() / "beam.msh") << "$MeshFormat\n2.2 0 8\n$EndMeshFormat\n";
   const std::string mesh = replace(kGood, "{\"type\": \"box\", \"size\": [0.06, 0.02, 0.02]}",
                                    "{\"type\": \"mesh\", \"file\": \"beam.msh\"}");
-  expect_rejected("mesh_geometry.json", mesh, "geometry.type");
+  expect_rejected("mesh_geometry.json", mesh, "geometry.file");
+  // A cube without its top face: not closed.
+  std::ofstream(temp_dir() / "open.obj")
+      << "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 1 1 0\nv 0 0 1\nv 1 0 1\nv 0 1 1\nv 1 1 1\n"
+         "f 1 3 4\nf 1 4 2\nf 1 2 6\nf 1 6 5\nf 3 7 8\nf 3 8 4\nf 1 5 7\nf 1 7 3\n"
+         "f 2 4 8\nf 2 8 6\n";
+  expect_rejected("open_surface.json", replace(mesh, "beam.msh", "open.obj"), "not closed");
   expect_rejected(
       "physical_group.json",
       replace(mesh, "\"box\": [[-1, -1, -1], [0.01, 1, 1]]", "\"physical_group\": \"root\""),
       "supports[0].physical_group");
-  expect_rejected("arc_fibres.json",
-                  replace(kGood, "{\"type\": \"uniform\", \"L\": [1, 0, 0], \"R\": [0, 1, 0]}",
-                          "{\"type\": \"arc\", \"center\": [0, -1, 0], \"axis\": [0, 0, 1]}"),
-                  "fibers.type");
 }
 
 /// No `.NAME.partial-PID` staging sibling of `out` is left in its parent.

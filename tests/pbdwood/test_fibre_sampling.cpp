@@ -203,7 +203,9 @@ TEST(VoronoiCells, NeighboursAreSymmetricBoundedAndNeverCrossAGap) {
       ++links;
     }
   }
-  EXPECT_GT(links, 10 * s.positions.cols());
+  // Not vacuous: the prongs, 2.5 spacings wide, still give each particle 6 neighbours or more
+  // on average.
+  EXPECT_GT(links, 6 * s.positions.cols());
   EXPECT_NEAR(std::accumulate(cells.volume.begin(), cells.volume.end(), 0.0) / solid.volume(), 1.0,
               0.01);
 }

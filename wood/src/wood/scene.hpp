@@ -36,6 +36,7 @@ struct Geometry {
   Type type = Type::box;
   Eigen::Vector3d size = Eigen::Vector3d::Zero();  ///< box: spans from the origin to size [m]
   std::filesystem::path mesh_file;                 ///< mesh: watertight surface/volume mesh
+  double scale = 1.0;  ///< mesh: metres per unit of the file's coordinates
   /// box: axis-aligned boxes of removed material (notches, holes); each has lo < hi on every axis
   /// and overlaps the box with positive volume. fem_reference removes the cells whose centre lies
   /// in one, pbdwood the particles whose lattice position does.
@@ -131,6 +132,8 @@ struct PbdSection {
   /// dt_s and substeps are.
   std::optional<double> damping_per_s;
   std::optional<double> jitter;  ///< lattice jitter as a fraction of spacing, [0, 0.5)
+  /// Seed of the random numbers of the sampling (lattice jitter, mesh filling), >= 0.
+  std::optional<int> seed;
   /// [-] a run is at rest when kinetic energy <= rest_tolerance * elastic energy + 1e-30 J.
   std::optional<double> rest_tolerance;
   std::optional<std::string> solver;  ///< "global" (Newton-CG per step) or "gauss-seidel"

@@ -226,8 +226,12 @@ Geometry parse_geometry(const Context& ctx, const json& v, const std::string& pa
       }
     }
   } else if (type == "mesh") {
-    reject_unknown_keys(ctx, v, path, {"type", "file"});
+    reject_unknown_keys(ctx, v, path, {"type", "file", "scale"});
     g.type = Geometry::Type::mesh;
+    if (const auto scale = check(
+            ctx, optional_number(ctx, v, "scale", path), child(path, "scale"),
+            [](double x) { return x > 0; }, "> 0"))
+      g.scale = *scale;
     const std::string file_path = child(path, "file");
     const fs::path rel = as_string(ctx, require_key(ctx, v, "file", path), file_path);
     if (rel.empty()) fail(ctx, file_path, "must not be empty");
@@ -479,7 +483,7 @@ PbdSection parse_pbd(const Context& ctx, const json& v, const std::string& path)
          "d removed per millisecond is c = -ln(1 - d) / 0.001 s");
   reject_unknown_keys(ctx, v, path,
                       {"preset", "spacing_m", "dt_s", "substeps", "iterations", "damping_per_s",
-                       "jitter", "rest_tolerance", "solver", "mode", "tolerance"});
+                       "jitter", "seed", "rest_tolerance", "solver", "mode", "tolerance"});
   PbdSection p;
   if (const json* preset = find(v, "preset")) {
     p.preset = as_string(ctx, *preset, child(path, "preset"));
@@ -501,6 +505,8 @@ PbdSection parse_pbd(const Context& ctx, const json& v, const std::string& path)
   p.jitter = number(
       "jitter", [](double x) { return x >= 0 && x < 0.5; }, "in [0, 0.5)");
   p.rest_tolerance = number("rest_tolerance", is_positive, "> 0");
+  p.seed = integer(
+      "seed", [](int x) { return x >= 0; }, ">= 0");
   auto choice = [&](const char* key, const char* a, const char* b) -> std::optional<std::string> {
     const json* x = find(v, key);
     if (!x) return std::nullopt;

@@ -11,6 +11,7 @@
 
 #include "pbdwood/io/hdf5_series.hpp"
 #include "pbdwood/io/vtk_writer.hpp"
+#include "pbdwood/mesh/sampled_model.hpp"
 #include "pbdwood/prep/lattice_builder.hpp"
 #include "pbdwood/solver/group_failure.hpp"
 #include "pbdwood/solver/solver.hpp"
@@ -40,7 +41,8 @@ int run_scene(const RunOptions& options) {
   try {
     const wood::Scene scene = wood::load_scene(options.scene);
     const Numerics numerics = resolve_numerics(scene);
-    Model model = build_lattice_model(scene, numerics);
+    Model model = needs_sampling(scene) ? build_sampled_model(scene, numerics)
+                                        : build_lattice_model(scene, numerics);
     wood::StagedDirectory out(options.out);
     Solver solver(model, numerics);
 

@@ -20,10 +20,10 @@ struct FibreSamplingRule {
   static constexpr double seed_distance = 1.0;
   /// A new rod particle deletes the seeds within this distance, and stops at another rod's
   /// particle within it: the least distance between particles of different rods.
-  static constexpr double clearance = 0.6;
+  static constexpr double clearance = 0.8;
   /// Every particle lies at least this far inside the surface along each axis (tested at the six
   /// points x +- margin e_a), so that no Voronoi cell is a sliver cut off by the surface.
-  static constexpr double margin = 0.25;
+  static constexpr double margin = 0.1;
 };
 
 struct FibreSampling {

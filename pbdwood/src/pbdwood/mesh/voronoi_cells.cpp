@@ -100,7 +100,9 @@ VoronoiCells voronoi_cells(const Eigen::Matrix3Xd& x, const SolidRegion& solid,
             ++in_cell;
             in_solid += solid.inside(p);
           }
-      out.volume[i] = in_cell ? c.volume * in_solid / in_cell : 0.0;
+      // The particle lies in its cell and in the solid: at least one sample's share is its, so
+      // that no particle is left without volume (and mass) by the sampling.
+      out.volume[i] = c.volume * std::max(in_solid, 1) / std::max(in_cell, 1);
     }
     for (std::size_t k = 0; k < c.neighbours.size(); ++k) {
       const int j = c.neighbours[k];

@@ -23,4 +23,23 @@ StiffnessSplit default_stiffness_split(const wood::OrthotropicElasticity& e) {
   return s;
 }
 
+Eigen::Vector3d isotropic_group_stiffness(const Eigen::Vector3d& k, const Eigen::Matrix3d& S,
+                                          double mass, double density) {
+  const double s = S.trace() / 3.0;
+  return s > 0 ? Eigen::Vector3d(k * mass / (density * s)) : Eigen::Vector3d::Zero();
+}
+
+Eigen::Vector3d per_axis_group_stiffness(const Eigen::Vector3d& k, const Eigen::Matrix3d& S_fibre,
+                                         double mass, double density) {
+  const Eigen::Vector3d D = S_fibre.diagonal();
+  if ((D.array() > 0).all()) {
+    auto f = [&](int a, int b) { return 4 * D[a] * D[b] / ((D[a] + D[b]) * (D[a] + D[b])); };
+    const double s_LR = (k[0] + k[1]) / f(0, 1), s_LT = (k[0] + k[2]) / f(0, 2);
+    const double n_L = 0.5 * (s_LR + s_LT - (k[1] + k[2]));
+    const Eigen::Vector3d n(n_L, s_LR - n_L, s_LT - n_L);
+    if ((n.array() > 0).all()) return n.cwiseQuotient(D) * (mass / density);
+  }
+  return isotropic_group_stiffness(k, S_fibre, mass, density);
+}
+
 }  // namespace pbdwood

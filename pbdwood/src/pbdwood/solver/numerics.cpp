@@ -72,6 +72,7 @@ Numerics resolve_numerics(const wood::Scene& scene) {
   if (pbd.iterations) n.iterations = *pbd.iterations;
   if (pbd.damping_per_s) n.damping_per_s = *pbd.damping_per_s;
   if (pbd.jitter) n.jitter = *pbd.jitter;
+  if (pbd.seed) n.seed = static_cast<unsigned>(*pbd.seed);
   if (pbd.rest_tolerance) n.rest_tolerance = *pbd.rest_tolerance;
   if (pbd.tolerance) n.tolerance = *pbd.tolerance;
   // A run is counted in frames (long); more than 1e9 of them is a mistake in the scene.

@@ -28,7 +28,8 @@ struct Numerics {
   /// exp(-c t) whatever dt_s and substeps are. Both solvers multiply the velocities of a step of
   /// length h by exp(-c h) in its prediction.
   double damping_per_s = 0.0;
-  double jitter = 0.0;  ///< lattice jitter, fraction of spacing
+  double jitter = 0.0;    ///< lattice jitter, fraction of spacing
+  unsigned seed = 12345;  ///< seed of the sampling's random numbers (jitter, mesh filling)
   /// [-] at rest when kinetic energy <= rest_tolerance * elastic energy + 1e-30 J (Solver::at_rest)
   double rest_tolerance = 1e-6;
   int rotation_iterations = 2;  ///< warm-started rotation extraction sweeps per group projection

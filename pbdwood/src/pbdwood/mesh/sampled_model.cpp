@@ -1,0 +1,165 @@
+#include "pbdwood/mesh/sampled_model.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "pbdwood/mesh/fibre_sampling.hpp"
+#include "pbdwood/mesh/surface_mesh.hpp"
+#include "pbdwood/mesh/voronoi_cells.hpp"
+#include "pbdwood/model/shape_matching_groups.hpp"
+#include "pbdwood/prep/model_assembly.hpp"
+#include "pbdwood/prep/scene_handles.hpp"
+
+namespace pbdwood {
+
+namespace {
+
+/// The box [0, size] as 12 outward triangles.
+SurfaceMesh box_surface(const Eigen::Vector3d& size) {
+  SurfaceMesh m;
+  m.vertices.resize(3, 8);
+  for (int c = 0; c < 8; ++c)
+    m.vertices.col(c) =
+        Eigen::Vector3d((c & 1) * size.x(), ((c >> 1) & 1) * size.y(), ((c >> 2) & 1) * size.z());
+  const int f[12][3] = {{0, 2, 3}, {0, 3, 1}, {4, 5, 7}, {4, 7, 6}, {0, 1, 5}, {0, 5, 4},
+                        {2, 6, 7}, {2, 7, 3}, {0, 4, 6}, {0, 6, 2}, {1, 3, 7}, {1, 7, 5}};
+  m.triangles.resize(3, 12);
+  for (int t = 0; t < 12; ++t) m.triangles.col(t) = Eigen::Vector3i(f[t][0], f[t][1], f[t][2]);
+  return m;
+}
+
+SurfaceMesh scene_surface(const wood::Scene& scene) {
+  const std::string file = scene.file.string();
+  if (scene.geometry.type == wood::Geometry::Type::box) {
+    if (!scene.geometry.cutouts.empty())
+      throw wood::SceneError(file +
+                             ": geometry.cutouts: pbdwood fills a box with cutouts only on the "
+                             "lattice, which needs uniform grain; give the notched shape as a "
+                             "mesh instead");
+    return box_surface(scene.geometry.size);
+  }
+  const std::string where = file + ": geometry.file: " + scene.geometry.mesh_file.string();
+  SurfaceMesh surface =
+      read_surface_mesh(scene.geometry.mesh_file, scene.geometry.scale, file + ": geometry.file");
+  check_closed_surface(surface, where);
+  return surface;
+}
+
+/// Each particle's fibre frame, world from fibre, as a quaternion.
+std::vector<Eigen::Quaterniond> fibre_frames(const wood::FiberField& fibres,
+                                             const Eigen::Matrix3Xd& x, const std::string& file) {
+  std::vector<Eigen::Quaterniond> q(x.cols());
+  for (Eigen::Index i = 0; i < x.cols(); ++i) {
+    try {
+      q[i] = Eigen::Quaterniond(fibres.frame_at(x.col(i))).normalized();
+    } catch (const std::domain_error& e) {
+      throw wood::SceneError(file + ": fibers: " + e.what());
+    }
+  }
+  return q;
+}
+
+}  // namespace
+
+bool needs_sampling(const wood::Scene& scene) {
+  return scene.geometry.type == wood::Geometry::Type::mesh ||
+         scene.fibers.type != wood::FiberField::Type::uniform;
+}
+
+Model build_sampled_model(const wood::Scene& scene, const Numerics& numerics,
+                          SamplingStatistics* statistics) {
+  const std::string file = scene.file.string();
+  for (std::size_t s = 0; s < scene.supports.size(); ++s)
+    if (!scene.supports[s].physical_group.empty())
+      throw wood::SceneError(file + ": supports[" + std::to_string(s) +
+                             "].physical_group: pbdwood selects regions by box only");
+  for (std::size_t l = 0; l < scene.loads.size(); ++l)
+    if (!scene.loads[l].physical_group.empty())
+      throw wood::SceneError(file + ": loads[" + std::to_string(l) +
+                             "].physical_group: pbdwood selects regions by box only");
+  const SolidRegion solid(scene_surface(scene));
+  const double h = numerics.spacing_m;
+  const FibreSampling sampling = sample_fibres(solid, scene.fibers, h, numerics.seed);
+  const int n = static_cast<int>(sampling.positions.cols());
+  if (n < 2)
+    throw wood::SceneError(file + ": pbd.spacing_m: " + std::to_string(h) +
+                           " m leaves fewer than two particles in the solid");
+  const VoronoiCells cells = voronoi_cells(sampling.positions, solid, kMaxGroupMembers - 1);
+
+  Model model;
+  model.material = scene.material;
+  model.gravity = scene.gravity;
+  if (scene.ground) {
+    model.ground.enabled = true;
+    model.ground.normal = scene.ground->normal;
+    model.ground.offset = scene.ground->offset_m;
+  }
+  SampledTopology topology;
+  topology.fibre_frame = fibre_frames(scene.fibers, sampling.positions, file);
+  model.fibre_frame = topology.fibre_frame[0];
+  // The mean cell: one spacing along the rods, the rest of the mean volume across them.
+  const double mean_volume = solid.volume() / n;
+  const double across = std::sqrt(mean_volume / h);
+  model.cell_size = Eigen::Vector3d(h, across, across);
+
+  Particles& p = model.particles;
+  p.resize(n);
+  const double rho = scene.material.density;
+  for (int i = 0; i < n; ++i) {
+    const double volume = cells.volume[i];
+    const double mass = rho * volume;
+    const double radius = 0.5 * std::cbrt(volume);
+    p.rest_x.col(i) = p.x.col(i) = p.x_prev.col(i) = sampling.positions.col(i);
+    p.mass[i] = mass;
+    p.inv_mass[i] = 1.0 / mass;
+    p.radius[i] = radius;
+    p.inv_inertia[i] = 1.0 / (0.4 * mass * radius * radius);  // solid sphere, 2/5 m r^2
+  }
+  add_scene_handles(model, scene, h);
+  topology.members.resize(n);
+  for (int i = 0; i < n; ++i) {
+    topology.members[i].push_back(i);
+    topology.members[i].insert(topology.members[i].end(), cells.neighbours[i].begin(),
+                               cells.neighbours[i].end());
+  }
+  finish_model(model, topology, sampling.rods);
+
+  if (statistics) {
+    SamplingStatistics& s = *statistics;
+    s = SamplingStatistics{};
+    s.particles = n;
+    int on_rods = 0;
+    for (const auto& r : sampling.rods) {
+      if (r.size() < 2) {
+        ++s.unrodded;
+        continue;
+      }
+      ++s.rods;
+      on_rods += static_cast<int>(r.size());
+      for (std::size_t k = 0; k + 1 < r.size(); ++k) {
+        const Eigen::Vector3d a = p.rest_x.col(r[k]), b = p.rest_x.col(r[k + 1]);
+        const Eigen::Vector3d L = scene.fibers.frame_at(0.5 * (a + b)).col(0);
+        const double angle = std::acos(std::min(1.0, std::abs((b - a).normalized().dot(L))));
+        s.mean_edge_angle_rad += angle;
+        s.max_edge_angle_rad = std::max(s.max_edge_angle_rad, angle);
+      }
+    }
+    const int edges = on_rods - s.rods;
+    if (edges > 0) s.mean_edge_angle_rad /= edges;
+    s.mean_rod_particles = s.rods ? static_cast<double>(on_rods) / s.rods : 0.0;
+    s.group_min = kMaxGroupMembers;
+    for (const auto& m : topology.members) {
+      const int size = static_cast<int>(m.size());
+      s.group_min = std::min(s.group_min, size);
+      s.group_max = std::max(s.group_max, size);
+      s.group_mean += size;
+    }
+    s.group_mean /= n;
+    s.clipped_cells = cells.clipped;
+    s.solid_volume_m3 = solid.volume();
+    for (double v : cells.volume) s.cell_volume_m3 += v;
+  }
+  return model;
+}
+
+}  // namespace pbdwood

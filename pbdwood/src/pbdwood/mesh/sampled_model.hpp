@@ -1,0 +1,38 @@
+#pragma once
+// Builds a model from any solid: a mesh geometry's surface (read and checked), or a box filled
+// the same way where its grain is not uniform. Fill and grow places the particles and rods
+// (fibre_sampling.hpp), the clipped Voronoi cells give each particle its volume and its group,
+// the one ring (voronoi_cells.hpp), and finish_model the constraints and their stiffness.
+#include <string>
+
+#include "pbdwood/model/model.hpp"
+#include "pbdwood/solver/numerics.hpp"
+#include "wood/scene.hpp"
+
+namespace pbdwood {
+
+/// What the sampling made, for summary.json and for inspection.
+struct SamplingStatistics {
+  int particles = 0;
+  int rods = 0;      ///< chains of two or more particles
+  int unrodded = 0;  ///< particles on no rod
+  double mean_rod_particles = 0;
+  int group_min = 0, group_max = 0;  ///< members per group, the centre included
+  double group_mean = 0;
+  int clipped_cells = 0;           ///< Voronoi cells the surface crosses
+  double solid_volume_m3 = 0;      ///< enclosed by the surface
+  double cell_volume_m3 = 0;       ///< sum of the clipped cells
+  double mean_edge_angle_rad = 0;  ///< rod edges against the fibre field at their midpoints
+  double max_edge_angle_rad = 0;
+};
+
+/// Throws wood::SceneError naming the scene file and the key for a surface that cannot bound a
+/// solid (mesh/surface_mesh.hpp), regions selected by physical group, cutouts, or a sampling with
+/// fewer than two particles.
+Model build_sampled_model(const wood::Scene& scene, const Numerics& numerics,
+                          SamplingStatistics* statistics = nullptr);
+
+/// True if the scene needs build_sampled_model: a mesh geometry, or grain that is not uniform.
+bool needs_sampling(const wood::Scene& scene);
+
+}  // namespace pbdwood
