@@ -4,6 +4,10 @@ if(PBDWOOD_BUILD_BENCHMARKS)
   add_executable(bench_pbdwood bench_pbdwood.cpp)
   target_link_libraries(bench_pbdwood PRIVATE pbdwood::core benchmark::benchmark pbdwood_warnings
     pbdwood_optimise)
+  # Mesh preprocessing, surface to model: build/benchmarks/bench_prep
+  add_executable(bench_prep bench_prep.cpp)
+  target_link_libraries(bench_prep PRIVATE pbdwood::mesh benchmark::benchmark pbdwood_warnings
+    pbdwood_optimise)
 endif()
 
 # The FE reference on the example cantilever, ~1 M DoFs by default (an MPI driver, not a Google

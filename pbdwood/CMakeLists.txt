@@ -78,6 +78,7 @@ set_target_properties(pbdwood_io PROPERTIES EXPORT_NAME io POSITION_INDEPENDENT_
 target_sources(pbdwood_io PRIVATE
   src/pbdwood/io/vtk_writer.cpp
   src/pbdwood/io/hdf5_series.cpp
+  src/pbdwood/io/prep.cpp
   src/pbdwood/io/run.cpp)
 # Installed, the static library names the HDF5 libraries by path: FindHDF5 (which would give
 # HDF5::HDF5) needs the C language enabled, which a C++ consumer should not have to do.
@@ -91,7 +92,7 @@ target_link_libraries(pbdwood_io PUBLIC pbdwood::core pbdwood::mesh
 
 # The program: one subcommand per file in app/, command line parsed by CLI11 (header-only).
 find_package(CLI11 CONFIG REQUIRED)
-add_executable(pbdwood app/main.cpp app/run_command.cpp)
+add_executable(pbdwood app/main.cpp app/prep_command.cpp app/run_command.cpp)
 target_link_libraries(pbdwood PRIVATE pbdwood::io CLI11::CLI11 pbdwood_warnings pbdwood_optimise)
 
 install(TARGETS pbdwood_core pbdwood_mesh pbdwood_io EXPORT pbdwoodTargets)

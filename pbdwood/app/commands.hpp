@@ -12,4 +12,7 @@ using Action = std::function<int()>;
 /// `pbdwood run SCENE.json --out DIR [--quiet] [--vtk-frames N]`
 void add_run_command(CLI::App& app, Action& action);
 
+/// `pbdwood prep SCENE.json --out DIR [--quiet]`
+void add_prep_command(CLI::App& app, Action& action);
+
 }  // namespace pbdwood::app

@@ -25,6 +25,7 @@ int main(int argc, char** argv) {
   });
   pbdwood::app::Action action;
   pbdwood::app::add_run_command(app, action);
+  pbdwood::app::add_prep_command(app, action);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -162,6 +162,35 @@ TEST(Cli, RefusesSurfacesThatBoundNoSolidAndRegionsByGroup) {
       "supports[0].physical_group");
 }
 
+TEST(Cli, PrepWritesTheSamplingOfASurfaceAndRunSummarisesIt) {
+  // The example's 0.06 x 0.02 x 0.02 m bar as an OBJ surface.
+  std::ofstream(temp_dir() / "bar.obj")
+      << "v 0 0 0\nv 0.06 0 0\nv 0 0.02 0\nv 0.06 0.02 0\nv 0 0 0.02\nv 0.06 0 0.02\n"
+         "v 0 0.02 0.02\nv 0.06 0.02 0.02\n"
+         "f 1 3 4\nf 1 4 2\nf 5 6 8\nf 5 8 7\nf 1 2 6\nf 1 6 5\nf 3 7 8\nf 3 8 4\n"
+         "f 1 5 7\nf 1 7 3\nf 2 4 8\nf 2 8 6\n";
+  const fs::path scene =
+      write_scene("bar.json", replace(kGood, "{\"type\": \"box\", \"size\": [0.06, 0.02, 0.02]}",
+                                      "{\"type\": \"mesh\", \"file\": \"bar.obj\"}"));
+  const fs::path prep = temp_dir() / "prep_bar";
+  const Result r = invoke("prep '" + scene.string() + "' --out '" + prep.string() + "' --quiet");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(r.err, "");
+  for (const char* f : {"particles.vtp", "groups.vtp", "summary.json"})
+    EXPECT_TRUE(fs::is_regular_file(prep / f)) << f;
+  const nlohmann::json s = nlohmann::json::parse(read_all(prep / "summary.json"));
+  EXPECT_EQ(s["builder"], "sampled");
+  EXPECT_GT(s["particles"].get<int>(), 10);
+  EXPECT_EQ(s["sampling"]["particles"], s["particles"]);
+  // The clipped cells of a box fill it (docs/solver.md: to rounding).
+  EXPECT_NEAR(s["sampling"]["cell_volume_m3"].get<double>(), 0.06 * 0.02 * 0.02, 1e-12);
+  const fs::path out = temp_dir() / "run_bar";
+  const Result run_result = run(scene, out);
+  ASSERT_EQ(run_result.exit_code, 0) << run_result.err;
+  const nlohmann::json summary = nlohmann::json::parse(read_all(out / "summary.json"));
+  EXPECT_EQ(summary["sampling"], s["sampling"]) << "run samples the scene as prep does";
+}
+
 /// No `.NAME.partial-PID` staging sibling of `out` is left in its parent.
 void expect_no_staging_left(const fs::path& out) {
   const std::string staging = std::string(".").append(out.filename().string()).append(".partial-");

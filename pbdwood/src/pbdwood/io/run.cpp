@@ -10,9 +10,8 @@
 #include <nlohmann/json.hpp>
 
 #include "pbdwood/io/hdf5_series.hpp"
+#include "pbdwood/io/prep.hpp"
 #include "pbdwood/io/vtk_writer.hpp"
-#include "pbdwood/mesh/sampled_model.hpp"
-#include "pbdwood/prep/lattice_builder.hpp"
 #include "pbdwood/solver/group_failure.hpp"
 #include "pbdwood/solver/solver.hpp"
 #include "wood/exit_codes.hpp"
@@ -41,8 +40,8 @@ int run_scene(const RunOptions& options) {
   try {
     const wood::Scene scene = wood::load_scene(options.scene);
     const Numerics numerics = resolve_numerics(scene);
-    Model model = needs_sampling(scene) ? build_sampled_model(scene, numerics)
-                                        : build_lattice_model(scene, numerics);
+    SamplingStatistics sampling;
+    Model model = build_scene_model(scene, numerics, &sampling);
     wood::StagedDirectory out(options.out);
     Solver solver(model, numerics);
 
@@ -137,6 +136,7 @@ int run_scene(const RunOptions& options) {
                                 {"tolerance", numerics.tolerance}}},
                               {"loads", loads},
                               {"supports", supports}};
+    if (needs_sampling(scene)) summary["sampling"] = sampling_json(sampling);
     {
       // How close the final state is to breaking: each mode's largest index over the groups.
       GroupFailure failure;

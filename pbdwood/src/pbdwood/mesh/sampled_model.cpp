@@ -7,6 +7,7 @@
 #include "pbdwood/mesh/surface_mesh.hpp"
 #include "pbdwood/mesh/voronoi_cells.hpp"
 #include "pbdwood/model/shape_matching_groups.hpp"
+#include "pbdwood/prep/lattice_builder.hpp"
 #include "pbdwood/prep/model_assembly.hpp"
 #include "pbdwood/prep/scene_handles.hpp"
 
@@ -64,6 +65,12 @@ std::vector<Eigen::Quaterniond> fibre_frames(const wood::FiberField& fibres,
 bool needs_sampling(const wood::Scene& scene) {
   return scene.geometry.type == wood::Geometry::Type::mesh ||
          scene.fibers.type != wood::FiberField::Type::uniform;
+}
+
+Model build_scene_model(const wood::Scene& scene, const Numerics& numerics,
+                        SamplingStatistics* statistics) {
+  return needs_sampling(scene) ? build_sampled_model(scene, numerics, statistics)
+                               : build_lattice_model(scene, numerics);
 }
 
 Model build_sampled_model(const wood::Scene& scene, const Numerics& numerics,

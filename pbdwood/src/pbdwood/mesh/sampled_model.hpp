@@ -35,4 +35,9 @@ Model build_sampled_model(const wood::Scene& scene, const Numerics& numerics,
 /// True if the scene needs build_sampled_model: a mesh geometry, or grain that is not uniform.
 bool needs_sampling(const wood::Scene& scene);
 
+/// The model of a scene: sampled where needs_sampling says so (filling in `statistics`), else
+/// the lattice (leaving `statistics` untouched).
+Model build_scene_model(const wood::Scene& scene, const Numerics& numerics,
+                        SamplingStatistics* statistics = nullptr);
+
 }  // namespace pbdwood
