@@ -8,6 +8,7 @@ target_sources(pbdwood_wood PRIVATE
   src/wood/material_json.cpp
   src/wood/species_presets.cpp
   src/wood/scene_json.cpp
+  src/wood/skeleton.cpp
   src/wood/failure_criterion.cpp
   src/wood/staged_directory.cpp)
 target_include_directories(pbdwood_wood PUBLIC

@@ -108,11 +108,10 @@ TEST(FibreSampling, SameSeedSameSamplingOtherSeedAnother) {
 }
 
 TEST(FibreSampling, TheVolumeIsCoveredWithoutHoles) {
-  // Poisson disk sampling that cannot place another seed leaves no point of the solid farther
-  // than the seed distance from a seed, if the point is at least the margin inside; rods only
-  // add particles. A point nearer the surface may be a further sqrt(3) margins away (the
-  // margin is kept along each axis). Bridson's 30 candidates per sample approach that maximal
-  // sampling closely but not exactly, hence 5 % on the first bound.
+  // The bounds of FibreSamplingRule::reach: a point at least the margin inside has a seed within
+  // the seed distance (5 % for Bridson's sampling not being quite maximal), and a rod particle
+  // within the clearance of that seed if a rod deleted it; a point nearer the surface may be a
+  // further sqrt(3) margins away (the margin is kept along each axis).
   using Rule = FibreSamplingRule;
   const SolidRegion solid(test::cylinder_surface(0.03, 0.15, 48));
   const FibreSampling s = sample_fibres(solid, along_x(), kSpacing, 5);
@@ -130,8 +129,10 @@ TEST(FibreSampling, TheVolumeIsCoveredWithoutHoles) {
       }
   std::cout << "  largest distance from a point of the solid to a particle: " << interior / kSpacing
             << " spacings inside, " << near_surface / kSpacing << " near the surface\n";
-  EXPECT_LT(interior, 1.05 * Rule::seed_distance * kSpacing);
-  EXPECT_LT(near_surface, (1.05 * Rule::seed_distance + std::sqrt(3.0) * Rule::margin) * kSpacing);
+  const double bound = 1.05 * Rule::seed_distance + Rule::clearance;
+  EXPECT_LT(interior, bound * kSpacing);
+  EXPECT_LT(near_surface, (bound + std::sqrt(3.0) * Rule::margin) * kSpacing);
+  EXPECT_LE(bound + std::sqrt(3.0) * Rule::margin, Rule::reach);
 }
 
 TEST(VoronoiCells, VolumesSumToTheSolidsWithinOnePercent) {
@@ -139,7 +140,8 @@ TEST(VoronoiCells, VolumesSumToTheSolidsWithinOnePercent) {
        {test::box_surface({0.2, 0.04, 0.04}), test::cylinder_surface(0.03, 0.15, 48)}) {
     const SolidRegion solid(m);
     const FibreSampling s = sample_fibres(solid, along_x(), kSpacing, 5);
-    const VoronoiCells cells = voronoi_cells(s.positions, solid, 31);
+    const VoronoiCells cells =
+        voronoi_cells(s.positions, solid, 31, FibreSamplingRule::reach * kSpacing);
     double sum = 0;
     for (double v : cells.volume) {
       EXPECT_GT(v, 0.0);
@@ -187,7 +189,8 @@ TEST(VoronoiCells, NeighboursAreSymmetricBoundedAndNeverCrossAGap) {
   const SolidRegion solid(fork);
   const FibreSampling s = sample_fibres(solid, along_x(), 0.008, 2);
   const int cap = 24;
-  const VoronoiCells cells = voronoi_cells(s.positions, solid, cap);
+  const VoronoiCells cells =
+      voronoi_cells(s.positions, solid, cap, FibreSamplingRule::reach * 0.008);
   // Prong A is y < w, prong B y > w + g; beyond the base (x > base) only the gap lies between.
   const double w = 0.02, g = 0.02, base = 0.03;
   int links = 0;

@@ -577,6 +577,55 @@ TEST(Scene, ArcFibresFollowCirclesAboutTheAxis) {
   expect_rejected(j.dump(), "fibers.L", "unknown key");
 }
 
+TEST(Scene, SkeletonGeometryAndGrain) {
+  // A fork: a trunk up z and two limbs from its top.
+  json j = valid_scene();
+  j["geometry"] = {{"type", "skeleton"},
+                   {"segments",
+                    {{{"from", {0, 0, 0}}, {"to", {0, 0, 0.5}}, {"radius", {0.04, 0.03}}},
+                     {{"from", {0, 0, 0.5}}, {"to", {0.3, 0, 0.9}}, {"radius", {0.03, 0.015}}},
+                     {{"from", {0, 0, 0.5}}, {"to", {-0.3, 0, 0.9}}, {"radius", {0.03, 0.015}}}}}};
+  j["fibers"] = {{"type", "skeleton"}};
+  const wood::Scene s = wood::parse_scene(j.dump(), k_file);
+  ASSERT_EQ(s.geometry.type, wood::Geometry::Type::skeleton);
+  ASSERT_EQ(s.geometry.skeleton.size(), 3u);
+  EXPECT_DOUBLE_EQ(s.geometry.mesh_size_m, 0.015 / 4);  // the default: the least radius / 4
+  ASSERT_EQ(s.fibers.type, wood::FiberField::Type::skeleton);
+  // Along the trunk, away from the fork: L up, R radial from the pith, a rotation.
+  const Eigen::Matrix3d Q = s.fibers.frame_at({0.02, 0, 0.2});
+  EXPECT_LT((Q.col(0) - Eigen::Vector3d::UnitZ()).norm(), 1e-12);
+  EXPECT_LT((Q.col(1) - Eigen::Vector3d::UnitX()).norm(), 1e-12);
+  EXPECT_LT((Q.transpose() * Q - Eigen::Matrix3d::Identity()).norm(), 1e-12);
+  EXPECT_NEAR(Q.determinant(), 1.0, 1e-12);
+  // Along a limb, a radius past the fork: its own tangent (the trunk's weight is below 1e-15
+  // there, exp(-36)).
+  const Eigen::Vector3d limb = Eigen::Vector3d(0.3, 0, 0.4).normalized();
+  const Eigen::Vector3d on_limb = Eigen::Vector3d(0, 0, 0.5) + 0.3 * limb;
+  EXPECT_LT((s.fibers.frame_at(on_limb).col(0) - limb).norm(), 1e-12);
+  // On the pith R is still normal to L.
+  const Eigen::Matrix3d P = s.fibers.frame_at({0, 0, 0.25});
+  EXPECT_NEAR(P.col(0).dot(P.col(1)), 0.0, 1e-14);
+  EXPECT_NEAR(P.determinant(), 1.0, 1e-12);
+  // At the fork the grain turns continuously: just above the joint on the trunk's axis the two
+  // limbs pull equally, so L stays in the plane of the fork, between them.
+  const Eigen::Vector3d L = s.fibers.frame_at({0, 0, 0.51}).col(0);
+  EXPECT_NEAR(L.y(), 0.0, 1e-12);
+  EXPECT_GT(L.z(), limb.z());
+  // Malformed input, each naming its key.
+  j["geometry"]["segments"][1]["radius"] = {0.03};
+  expect_rejected(j.dump(), "geometry.segments[1].radius", "radius at from");
+  j["geometry"]["segments"][1]["radius"] = {0.03, 0};
+  expect_rejected(j.dump(), "geometry.segments[1].radius", "> 0");
+  j["geometry"]["segments"][1]["radius"] = {0.03, 0.01};
+  j["geometry"]["segments"][2]["to"] = {0, 0, 0.5};
+  expect_rejected(j.dump(), "geometry.segments[2].to", "differ");
+  j["geometry"]["segments"] = json::array();
+  expect_rejected(j.dump(), "geometry.segments", "non-empty");
+  json box = valid_scene();
+  box["fibers"] = {{"type", "skeleton"}};
+  expect_rejected(box.dump(), "fibers.type", "needs geometry.type");
+}
+
 TEST(Scene, PhysicalGroupRegionsOnMeshGeometry) {
   const fs::path dir = fs::temp_directory_path() / ("wood-test-pg-" + std::to_string(::getpid()));
   fs::create_directories(dir);

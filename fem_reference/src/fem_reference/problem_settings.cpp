@@ -48,6 +48,10 @@ ProblemSettings settings_from_scene(const wood::Scene& scene) {
     throw wood::SceneError(where + "fem.degree: the \"matrix_free\" linear solver is built for " +
                            "degrees 1 and 2, got " + std::to_string(s.degree));
 
+  if (scene.geometry.type == wood::Geometry::Type::skeleton)
+    throw wood::SceneError(where +
+                           "geometry.type: fem_reference does not mesh a skeleton; give it a "
+                           "volume mesh of the same shape (geometry.type \"mesh\")");
   if (scene.geometry.type == wood::Geometry::Type::mesh) {
     // The resolution is the .msh file's; a cell density would be silently ignored.
     if (fem.cells_per_m)

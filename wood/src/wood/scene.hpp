@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "wood/material.hpp"
+#include "wood/skeleton.hpp"
 
 namespace wood {
 
@@ -32,11 +33,15 @@ struct Box {
 };
 
 struct Geometry {
-  enum class Type { box, mesh };
+  enum class Type { box, mesh, skeleton };
   Type type = Type::box;
   Eigen::Vector3d size = Eigen::Vector3d::Zero();  ///< box: spans from the origin to size [m]
   std::filesystem::path mesh_file;                 ///< mesh: watertight surface/volume mesh
   double scale = 1.0;  ///< mesh: metres per unit of the file's coordinates
+  /// skeleton: the union of the segments' truncated cones (and a ball at every joint), a branch,
+  /// a fork or a small tree (wood/skeleton.hpp).
+  std::vector<SkeletonSegment> skeleton;
+  double mesh_size_m = 0;  ///< skeleton: target edge length of the generated surface [m]
   /// box: axis-aligned boxes of removed material (notches, holes); each has lo < hi on every axis
   /// and overlaps the box with positive volume. fem_reference removes the cells whose centre lies
   /// in one, pbdwood the particles whose lattice position does.
@@ -52,14 +57,16 @@ struct Geometry {
 ///  - arc: grain following circles about the line through `center` along the unit `axis` (a
 ///    curved branch): at x, with r = x - center minus its component along axis,
 ///    R = r / |r| (radial), L = R x axis (tangent to the circle), T = L x R = axis.
+///  - skeleton: grain along the geometry's skeleton, R radial from its pith (skeleton_frame).
 struct FiberField {
-  enum class Type { uniform, arc };
+  enum class Type { uniform, arc, skeleton };
   Type type = Type::uniform;
   Eigen::Vector3d L = Eigen::Vector3d::UnitX();
   Eigen::Vector3d R = Eigen::Vector3d::UnitY();
   Eigen::Vector3d T = Eigen::Vector3d::UnitZ();
   Eigen::Vector3d center = Eigen::Vector3d::Zero();  ///< arc: a point on the axis [m]
   Eigen::Vector3d axis = Eigen::Vector3d::UnitZ();   ///< arc: unit axis of the circles
+  std::vector<SkeletonSegment> skeleton;  ///< skeleton: the geometry's (wood/skeleton.hpp)
   /// Columns L, R, T: maps fibre-frame components to world components. Throws std::domain_error
   /// for an arc field evaluated on its axis, where the radial direction is undefined.
   Eigen::Matrix3d frame_at(const Eigen::Vector3d& x) const {
@@ -68,6 +75,7 @@ struct FiberField {
       Q << L, R, T;
       return Q;
     }
+    if (type == Type::skeleton) return skeleton_frame(skeleton, x);
     const Eigen::Vector3d d = x - center;
     const Eigen::Vector3d r = d - d.dot(axis) * axis;
     if (!(r.norm() > 1e-12 * (1 + d.norm())))

@@ -243,16 +243,55 @@ Geometry parse_geometry(const Context& ctx, const json& v, const std::string& pa
                " (relative paths are "
                "taken from the scene file's directory)");
     if (!std::ifstream(g.mesh_file)) fail(ctx, file_path, "cannot read " + g.mesh_file.string());
+  } else if (type == "skeleton") {
+    reject_unknown_keys(ctx, v, path, {"type", "segments", "mesh_size_m"});
+    g.type = Geometry::Type::skeleton;
+    const std::string seg_path = child(path, "segments");
+    const json& segs = require_key(ctx, v, "segments", path);
+    if (!segs.is_array() || segs.empty()) fail(ctx, seg_path, "must be a non-empty array");
+    double smallest = std::numeric_limits<double>::infinity();
+    for (std::size_t i = 0; i < segs.size(); ++i) {
+      const std::string sp = seg_path + "[" + std::to_string(i) + "]";
+      require_object(ctx, segs[i], sp);
+      reject_unknown_keys(ctx, segs[i], sp, {"from", "to", "radius"});
+      SkeletonSegment s;
+      s.from = as_vector3(ctx, require_key(ctx, segs[i], "from", sp), child(sp, "from"));
+      s.to = as_vector3(ctx, require_key(ctx, segs[i], "to", sp), child(sp, "to"));
+      if (!((s.to - s.from).norm() > 0)) fail(ctx, child(sp, "to"), "must differ from \"from\"");
+      const std::string rp = child(sp, "radius");
+      const json& r = require_key(ctx, segs[i], "radius", sp);
+      if (!r.is_array() || r.size() != 2 || !r[0].is_number() || !r[1].is_number())
+        fail(ctx, rp, "must be [radius at from, radius at to] in metres");
+      s.radius_from = r[0].get<double>();
+      s.radius_to = r[1].get<double>();
+      if (!(s.radius_from > 0 && s.radius_to > 0)) fail(ctx, rp, "both radii must be > 0");
+      smallest = std::min({smallest, s.radius_from, s.radius_to});
+      g.skeleton.push_back(s);
+    }
+    g.mesh_size_m = smallest / 4;
+    if (const auto size = check(
+            ctx, optional_number(ctx, v, "mesh_size_m", path), child(path, "mesh_size_m"),
+            [](double x) { return x > 0; }, "> 0"))
+      g.mesh_size_m = *size;
   } else {
-    fail(ctx, child(path, "type"), "must be \"box\" or \"mesh\", got " + show(type));
+    fail(ctx, child(path, "type"), "must be \"box\", \"mesh\" or \"skeleton\", got " + show(type));
   }
   return g;
 }
 
-FiberField parse_fibers(const Context& ctx, const json& v, const std::string& path) {
+FiberField parse_fibers(const Context& ctx, const json& v, const std::string& path,
+                        const Geometry& geometry) {
   require_object(ctx, v, path);
   const std::string type = as_string(ctx, require_key(ctx, v, "type", path), child(path, "type"));
   FiberField f;
+  if (type == "skeleton") {
+    reject_unknown_keys(ctx, v, path, {"type"});
+    if (geometry.type != Geometry::Type::skeleton)
+      fail(ctx, child(path, "type"), "\"skeleton\" needs geometry.type \"skeleton\"");
+    f.type = FiberField::Type::skeleton;
+    f.skeleton = geometry.skeleton;
+    return f;
+  }
   auto direction = [&](const char* key) {
     return as_direction(ctx, require_key(ctx, v, key, path), child(path, key));
   };
@@ -266,7 +305,8 @@ FiberField parse_fibers(const Context& ctx, const json& v, const std::string& pa
     return f;
   }
   if (type != "uniform")
-    fail(ctx, child(path, "type"), "must be \"uniform\" or \"arc\", got " + show(type));
+    fail(ctx, child(path, "type"),
+         "must be \"uniform\", \"arc\" or \"skeleton\", got " + show(type));
   reject_unknown_keys(ctx, v, path, {"type", "L", "R"});
   f.L = direction("L");
   f.R = direction("R");
@@ -683,7 +723,7 @@ Scene parse_scene(const std::string& text, const std::filesystem::path& file) {
   s.name = as_string(ctx, require_key(ctx, doc, "name", ""), "name");
   if (s.name.empty()) fail(ctx, "name", "must not be empty");
   s.geometry = parse_geometry(ctx, require_key(ctx, doc, "geometry", ""), "geometry");
-  s.fibers = parse_fibers(ctx, require_key(ctx, doc, "fibers", ""), "fibers");
+  s.fibers = parse_fibers(ctx, require_key(ctx, doc, "fibers", ""), "fibers", s.geometry);
   s.material = parse_material(ctx, require_key(ctx, doc, "material", ""), "material");
 
   const bool mesh = s.geometry.type == Geometry::Type::mesh;

@@ -62,7 +62,7 @@ std::vector<Eigen::Vector3d> poisson_seeds(const SolidRegion& solid, double r, d
     return ok;
   };
   auto accept = [&](const Eigen::Vector3d& x) {
-    if (!far_enough(x) || !inside_with_margin(solid, x, margin)) return false;
+    if (!solid.inside(x) || !far_enough(x) || !inside_with_margin(solid, x, margin)) return false;
     grid.add(static_cast<int>(seeds.size()), x);
     seeds.push_back(x);
     return true;

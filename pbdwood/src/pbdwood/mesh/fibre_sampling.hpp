@@ -24,6 +24,12 @@ struct FibreSamplingRule {
   /// Every particle lies at least this far inside the surface along each axis (tested at the six
   /// points x +- margin e_a), so that no Voronoi cell is a sliver cut off by the surface.
   static constexpr double margin = 0.1;
+  /// A bound on the distance from any point of the solid to its nearest particle. A point at
+  /// least the margin inside had a seed within the seed distance (Poisson disk sampling leaves no
+  /// larger hole, Bridson's 30 candidates nearly so); if a rod deleted that seed, a rod particle
+  /// lies within the clearance of it: 1.8 (1.85 with 5 % for Bridson). Nearer the surface add
+  /// sqrt(3) margins: 2.02.
+  static constexpr double reach = 2.1;
 };
 
 struct FibreSampling {

@@ -2,6 +2,7 @@
 
 #include <gmsh.h>
 
+#include <algorithm>
 #include <unordered_map>
 #include <vector>
 
@@ -20,19 +21,13 @@ struct GmshSession {
   GmshSession(const GmshSession&) = delete;
   GmshSession& operator=(const GmshSession&) = delete;
 };
-}  // namespace
 
-GmshTriangles read_gmsh_triangles(const std::filesystem::path& file, const std::string& where) {
-  GmshSession session;
+/// The type-2 triangles of the current model and the nodes they use.
+GmshTriangles current_triangles(const std::string& where) {
   std::vector<std::size_t> element_tags, node_tags_of_elements, node_tags;
   std::vector<double> coords, parametric;
-  try {
-    gmsh::open(file.string());
-    gmsh::model::mesh::getElementsByType(2, element_tags, node_tags_of_elements);
-    gmsh::model::mesh::getNodes(node_tags, coords, parametric, -1, -1, true, false);
-  } catch (...) {
-    throw wood::SceneError(where + ": gmsh cannot read it as a mesh");
-  }
+  gmsh::model::mesh::getElementsByType(2, element_tags, node_tags_of_elements);
+  gmsh::model::mesh::getNodes(node_tags, coords, parametric, -1, -1, true, false);
   if (element_tags.empty()) throw wood::SceneError(where + ": holds no triangles (gmsh type 2)");
   std::unordered_map<std::size_t, int> index_of_tag;
   std::vector<std::size_t> used;
@@ -56,6 +51,80 @@ GmshTriangles read_gmsh_triangles(const std::filesystem::path& file, const std::
       t.triangles(k, static_cast<Eigen::Index>(f)) =
           index_of_tag.at(node_tags_of_elements[3 * f + k]);
   return t;
+}
+
+}  // namespace
+
+GmshTriangles read_gmsh_triangles(const std::filesystem::path& file, const std::string& where) {
+  GmshSession session;
+  try {
+    gmsh::open(file.string());
+    return current_triangles(where);
+  } catch (const wood::SceneError&) {
+    throw;
+  } catch (...) {
+    throw wood::SceneError(where + ": gmsh cannot read it as a mesh");
+  }
+}
+
+GmshTriangles skeleton_triangles(const std::vector<wood::SkeletonSegment>& segments,
+                                 double mesh_size, const std::string& where) {
+  GmshSession session;
+  gmsh::model::add("skeleton");
+  namespace occ = gmsh::model::occ;
+  gmsh::vectorpair parts;
+  // OpenCASCADE reports failed booleans by throwing; they are the skeleton's fault.
+  try {
+    for (const wood::SkeletonSegment& s : segments) {
+      const Eigen::Vector3d d = s.to - s.from;
+      parts.push_back({3, occ::addCone(s.from.x(), s.from.y(), s.from.z(), d.x(), d.y(), d.z(),
+                                       s.radius_from, s.radius_to)});
+    }
+    // Joints: points where two or more segment ends meet (to 1e-9 of the segment's length).
+    struct Joint {
+      Eigen::Vector3d x;
+      double radius;
+      int ends;
+    };
+    std::vector<Joint> joints;
+    for (const wood::SkeletonSegment& s : segments)
+      for (const auto& [x, r] : {std::pair{s.from, s.radius_from}, std::pair{s.to, s.radius_to}}) {
+        const double tol = 1e-9 * (s.to - s.from).norm();
+        auto it = std::find_if(joints.begin(), joints.end(),
+                               [&](const Joint& j) { return (j.x - x).norm() <= tol; });
+        if (it == joints.end())
+          joints.push_back({x, r, 1});
+        else {
+          it->radius = std::max(it->radius, r);
+          ++it->ends;
+        }
+      }
+    for (const Joint& j : joints)
+      if (j.ends > 1) parts.push_back({3, occ::addSphere(j.x.x(), j.x.y(), j.x.z(), j.radius)});
+    if (parts.size() > 1) {
+      gmsh::vectorpair fused;
+      std::vector<gmsh::vectorpair> map;
+      occ::fuse({parts[0]}, gmsh::vectorpair(parts.begin() + 1, parts.end()), fused, map);
+      if (fused.size() != 1)
+        throw wood::SceneError(where + ": the segments make " + std::to_string(fused.size()) +
+                               " separate solids; every segment must touch another");
+    }
+  } catch (const wood::SceneError&) {
+    throw;
+  } catch (...) {
+    throw wood::SceneError(where + ": gmsh's OpenCASCADE booleans failed on the segments");
+  }
+  try {
+    occ::synchronize();
+    gmsh::option::setNumber("Mesh.MeshSizeMax", mesh_size);
+    gmsh::option::setNumber("Mesh.MeshSizeMin", 0.5 * mesh_size);
+    gmsh::model::mesh::generate(2);
+    return current_triangles(where);
+  } catch (const wood::SceneError&) {
+    throw;
+  } catch (...) {
+    throw wood::SceneError(where + ": gmsh could not mesh the skeleton's surface");
+  }
 }
 
 }  // namespace pbdwood

@@ -1,8 +1,12 @@
 #pragma once
-// The triangles of a gmsh .msh file (element type 2, 3-node triangle), read with the gmsh API.
+// Triangle surfaces through the gmsh API: the triangles of a .msh file (element type 2, 3-node
+// triangle), and the surface of a skeleton's solid built with gmsh's OpenCASCADE kernel.
 #include <Eigen/Core>
 #include <filesystem>
 #include <string>
+#include <vector>
+
+#include "wood/skeleton.hpp"
 
 namespace pbdwood {
 
@@ -15,5 +19,14 @@ struct GmshTriangles {
 /// triangles (types 9, 21, ...) are not read: their corner nodes would be taken as a coarser
 /// surface without saying so, so a file with only those reports that it holds no triangles.
 GmshTriangles read_gmsh_triangles(const std::filesystem::path& file, const std::string& where);
+
+/// The surface of the union of the segments' truncated cones, with a ball at every point where
+/// two or more segments meet (radius: the largest of theirs there), fused into one solid
+/// (OpenCASCADE booleans) and meshed with triangles of edge about `mesh_size` [m]. The ends no
+/// other segment meets stay flat. The triangles are oriented as gmsh leaves them (per CAD
+/// face); orient_outward (surface_mesh.hpp) makes them face out. Throws wood::SceneError
+/// "<where>: ..." if the booleans do not give one solid.
+GmshTriangles skeleton_triangles(const std::vector<wood::SkeletonSegment>& segments,
+                                 double mesh_size, const std::string& where);
 
 }  // namespace pbdwood

@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "pbdwood/mesh/fibre_sampling.hpp"
+#include "pbdwood/mesh/gmsh_surface.hpp"
 #include "pbdwood/mesh/surface_mesh.hpp"
 #include "pbdwood/mesh/voronoi_cells.hpp"
 #include "pbdwood/model/shape_matching_groups.hpp"
@@ -39,6 +40,15 @@ SurfaceMesh scene_surface(const wood::Scene& scene) {
                              "mesh instead");
     return box_surface(scene.geometry.size);
   }
+  if (scene.geometry.type == wood::Geometry::Type::skeleton) {
+    const std::string where = file + ": geometry.segments";
+    const GmshTriangles t =
+        skeleton_triangles(scene.geometry.skeleton, scene.geometry.mesh_size_m, where);
+    SurfaceMesh surface{t.vertices, t.triangles};
+    orient_outward(surface);
+    check_closed_surface(surface, where);
+    return surface;
+  }
   const std::string where = file + ": geometry.file: " + scene.geometry.mesh_file.string();
   SurfaceMesh surface =
       read_surface_mesh(scene.geometry.mesh_file, scene.geometry.scale, file + ": geometry.file");
@@ -63,7 +73,7 @@ std::vector<Eigen::Quaterniond> fibre_frames(const wood::FiberField& fibres,
 }  // namespace
 
 bool needs_sampling(const wood::Scene& scene) {
-  return scene.geometry.type == wood::Geometry::Type::mesh ||
+  return scene.geometry.type != wood::Geometry::Type::box ||
          scene.fibers.type != wood::FiberField::Type::uniform;
 }
 
@@ -91,7 +101,8 @@ Model build_sampled_model(const wood::Scene& scene, const Numerics& numerics,
   if (n < 2)
     throw wood::SceneError(file + ": pbd.spacing_m: " + std::to_string(h) +
                            " m leaves fewer than two particles in the solid");
-  const VoronoiCells cells = voronoi_cells(sampling.positions, solid, kMaxGroupMembers - 1);
+  const VoronoiCells cells =
+      voronoi_cells(sampling.positions, solid, kMaxGroupMembers - 1, FibreSamplingRule::reach * h);
 
   Model model;
   model.material = scene.material;

@@ -6,6 +6,7 @@
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
 #include <CGAL/IO/polygon_soup_io.h>
 #include <CGAL/Polygon_mesh_processing/measure.h>
+#include <CGAL/Polygon_mesh_processing/orient_polygon_soup.h>
 #include <CGAL/Polygon_mesh_processing/orientation.h>
 #include <CGAL/Polygon_mesh_processing/polygon_soup_to_polygon_mesh.h>
 #include <CGAL/Polygon_mesh_processing/repair_polygon_soup.h>
@@ -16,6 +17,7 @@
 #include <algorithm>
 #include <array>
 #include <map>
+#include <optional>
 #include <sstream>
 #include <vector>
 
@@ -221,6 +223,32 @@ SurfaceMesh read_surface_mesh(const std::filesystem::path& file, double scale,
   return from_soup(points, polygons, scale, where);
 }
 
+void orient_outward(SurfaceMesh& s) {
+  std::vector<Point> points;
+  for (Eigen::Index i = 0; i < s.vertices.cols(); ++i)
+    points.emplace_back(s.vertices(0, i), s.vertices(1, i), s.vertices(2, i));
+  std::vector<std::vector<std::size_t>> faces(s.triangles.cols());
+  for (Eigen::Index f = 0; f < s.triangles.cols(); ++f)
+    for (int k = 0; k < 3; ++k) faces[f].push_back(static_cast<std::size_t>(s.triangles(k, f)));
+  const std::size_t n_points = points.size();
+  PMP::orient_polygon_soup(points, faces);
+  // orient_polygon_soup duplicates the points of non-manifold vertices; a generated surface has
+  // none, and check_closed_surface would find them if it did.
+  if (points.size() != n_points || !PMP::is_polygon_soup_a_polygon_mesh(faces)) return;
+  Mesh mesh;
+  PMP::polygon_soup_to_polygon_mesh(points, faces, mesh);
+  if (!CGAL::is_closed(mesh)) return;
+  PMP::orient_to_bound_a_volume(mesh);
+  // Faces keep their indices through the conversion: read the orientation back per face.
+  Eigen::Index f = 0;
+  for (const Mesh::Face_index face : mesh.faces()) {
+    int k = 0;
+    for (const Mesh::Vertex_index v : vertices_around_face(mesh.halfedge(face), mesh))
+      s.triangles(k++, f) = static_cast<int>(static_cast<std::size_t>(v));
+    ++f;
+  }
+}
+
 void check_closed_surface(const SurfaceMesh& s, const std::string& where) {
   if (s.triangles.cols() < 4)
     throw wood::SceneError(where + ": fewer than 4 triangles cannot close a volume");
@@ -242,6 +270,92 @@ void check_closed_surface(const SurfaceMesh& s, const std::string& where) {
   }
 }
 
+/// A grid over the bounding box whose cells the surface does not touch are classified once,
+/// inside or outside, by the parity of the surface crossings along rays through the cell
+/// centres (one ray per column along x): an inside test there is a lookup. Cells the surface's
+/// triangles may touch (their bounding boxes), and whole columns whose ray grazed an edge or lay
+/// in a triangle's plane, are left to the exact test.
+struct InsideGrid {
+  enum : unsigned char { outside = 0, inside = 1, exact = 2 };
+  Eigen::Vector3d lo;
+  double cell = 1;
+  Eigen::Vector3i n = Eigen::Vector3i::Zero();
+  std::vector<unsigned char> state;
+
+  std::size_t index(int i, int j, int k) const {
+    return (static_cast<std::size_t>(k) * n[1] + j) * n[0] + i;
+  }
+  /// outside, inside or exact for the point x.
+  unsigned char at(const Eigen::Vector3d& x) const {
+    const Eigen::Vector3d u = (x - lo) / cell;
+    if ((u.array() < 0).any()) return outside;
+    const int i = static_cast<int>(u.x()), j = static_cast<int>(u.y()), k = static_cast<int>(u.z());
+    if (i >= n[0] || j >= n[1] || k >= n[2]) return outside;
+    return state[index(i, j, k)];
+  }
+};
+
+template <class Tree>
+InsideGrid make_inside_grid(const SurfaceMesh& s, const Tree& tree) {
+  InsideGrid g;
+  const Eigen::Vector3d lo = s.vertices.rowwise().minCoeff(), hi = s.vertices.rowwise().maxCoeff();
+  // About 16 million cells, 16 MB: fine enough that the cells the surface touches are a small
+  // part of a branch a few centimetres across, with rays (one per column) still cast in a
+  // fraction of a second.
+  const Eigen::Vector3d size = (hi - lo).cwiseMax(1e-12 * (hi - lo).norm());
+  g.cell = std::cbrt(size.prod() / 1.6e7);
+  g.lo = lo - Eigen::Vector3d::Constant(g.cell);
+  for (int a = 0; a < 3; ++a) g.n[a] = static_cast<int>(std::ceil(size[a] / g.cell)) + 2;
+  g.state.assign(static_cast<std::size_t>(g.n.prod()), InsideGrid::outside);
+  using Ray = Kernel::Ray_3;
+  using Hit = typename Tree::template Intersection_and_primitive_id<Ray>::Type;
+  std::vector<std::optional<Hit>> hits;
+  std::vector<double> crossings;
+  for (int k = 0; k < g.n[2]; ++k)
+    for (int j = 0; j < g.n[1]; ++j) {
+      const double y = g.lo.y() + (j + 0.5) * g.cell, z = g.lo.z() + (k + 0.5) * g.cell;
+      hits.clear();
+      crossings.clear();
+      tree.all_intersections(Ray(Point(g.lo.x(), y, z), Point(g.lo.x() + 1, y, z)),
+                             std::back_inserter(hits));
+      bool clean = true;
+      for (const auto& h : hits) {
+        const Point* p = h ? boost::get<Point>(&h->first) : nullptr;
+        if (!p) {
+          clean = false;
+          break;
+        }
+        crossings.push_back(p->x());
+      }
+      std::sort(crossings.begin(), crossings.end());
+      // A ray through an edge or a vertex meets two or more triangles at one point.
+      for (std::size_t c = 1; clean && c < crossings.size(); ++c)
+        if (crossings[c] - crossings[c - 1] <= 1e-12 * g.cell) clean = false;
+      clean = clean && crossings.size() % 2 == 0;
+      std::size_t passed = 0;
+      for (int i = 0; i < g.n[0]; ++i) {
+        const double x = g.lo.x() + (i + 0.5) * g.cell;
+        while (passed < crossings.size() && crossings[passed] < x) ++passed;
+        g.state[g.index(i, j, k)] =
+            !clean ? InsideGrid::exact : (passed % 2 ? InsideGrid::inside : InsideGrid::outside);
+      }
+    }
+  for (Eigen::Index f = 0; f < s.triangles.cols(); ++f) {
+    Eigen::Vector3d a = s.vertices.col(s.triangles(0, f)), b = a;
+    for (int v = 1; v < 3; ++v) {
+      a = a.cwiseMin(s.vertices.col(s.triangles(v, f)));
+      b = b.cwiseMax(s.vertices.col(s.triangles(v, f)));
+    }
+    const Eigen::Vector3i c0 = ((a - g.lo) / g.cell).array().floor().cast<int>().max(0).matrix();
+    const Eigen::Vector3i c1 =
+        ((b - g.lo) / g.cell).array().floor().cast<int>().min(g.n.array() - 1).matrix();
+    for (int k = c0.z(); k <= c1.z(); ++k)
+      for (int j = c0.y(); j <= c1.y(); ++j)
+        for (int i = c0.x(); i <= c1.x(); ++i) g.state[g.index(i, j, k)] = InsideGrid::exact;
+  }
+  return g;
+}
+
 struct SolidRegion::Impl {
   using Primitive = CGAL::AABB_face_graph_triangle_primitive<Mesh>;
   using Tree = CGAL::AABB_tree<CGAL::AABB_traits<Kernel, Primitive>>;
@@ -249,6 +363,7 @@ struct SolidRegion::Impl {
   Tree tree;
   using Side = CGAL::Side_of_triangle_mesh<Mesh, Kernel, CGAL::Default, Tree>;
   std::unique_ptr<Side> side;
+  InsideGrid grid;
   double volume = 0;
   Eigen::Vector3d lo, hi;
 };
@@ -263,6 +378,7 @@ SolidRegion::SolidRegion(const SurfaceMesh& s) : m_impl(std::make_unique<Impl>()
   // The tree builds its distance-query search structure on the first query: build it here, so
   // that concurrent queries only read.
   d.tree.squared_distance(Point(0, 0, 0));
+  d.grid = make_inside_grid(s, d.tree);
   d.volume = PMP::volume(d.mesh);
   d.lo = s.vertices.rowwise().minCoeff();
   d.hi = s.vertices.rowwise().maxCoeff();
@@ -273,6 +389,8 @@ SolidRegion::SolidRegion(SolidRegion&&) noexcept = default;
 SolidRegion& SolidRegion::operator=(SolidRegion&&) noexcept = default;
 
 bool SolidRegion::inside(const Eigen::Vector3d& x) const {
+  const unsigned char cell = m_impl->grid.at(x);
+  if (cell != InsideGrid::exact) return cell == InsideGrid::inside;
   return (*m_impl->side)(Point(x.x(), x.y(), x.z())) == CGAL::ON_BOUNDED_SIDE;
 }
 

@@ -28,6 +28,12 @@ struct SurfaceMesh {
 SurfaceMesh read_surface_mesh(const std::filesystem::path& file, double scale,
                               const std::string& field);
 
+/// Makes the triangles of a generated surface face outward where its patches come oriented apart
+/// (gmsh orients each CAD face by its own parametrisation): CGAL's orient_polygon_soup, then
+/// orient_to_bound_a_volume. Triangles keep their order. A file's surface is not passed through
+/// this: an inconsistent file is refused, not repaired.
+void orient_outward(SurfaceMesh& mesh);
+
 /// Rejects a surface that cannot bound a solid: a degenerate triangle (zero area), a boundary edge
 /// (not closed), an edge of more than two triangles or a vertex whose triangles form more than
 /// one fan (not manifold), two triangles that traverse their shared edge the same way

@@ -9,6 +9,9 @@ namespace pbdwood {
 
 namespace {
 
+/// The neighbour id voro++ reports for a face of the reach cube (its walls are -1 to -6).
+constexpr int kReachFace = -7;
+
 struct RawCell {
   double volume = 0;
   std::vector<int> neighbours;     ///< voro++'s, negative for the container's walls
@@ -18,7 +21,8 @@ struct RawCell {
 
 /// Every cell of the points, bounded by the box [lo, hi] that holds them and the solid: the walls
 /// cut nothing from the solid, and the cells that reach the surface stay small.
-std::vector<RawCell> raw_cells(const Eigen::Matrix3Xd& x, Eigen::Vector3d lo, Eigen::Vector3d hi) {
+std::vector<RawCell> raw_cells(const Eigen::Matrix3Xd& x, Eigen::Vector3d lo, Eigen::Vector3d hi,
+                               double reach) {
   const Eigen::Index n = x.cols();
   const Eigen::Vector3d pad = Eigen::Vector3d::Constant(1e-9 * (hi - lo).norm());
   lo = lo.cwiseMin(x.rowwise().minCoeff()) - pad;
@@ -36,6 +40,14 @@ std::vector<RawCell> raw_cells(const Eigen::Matrix3Xd& x, Eigen::Vector3d lo, Ei
   voro::voronoicell_neighbor c;
   if (loop.start()) do {
       if (!con.compute_cell(c, loop)) continue;
+      // The cube of half-width `reach` about the particle: beyond it lies no material of this
+      // cell (every point of the solid is nearer than that to some particle).
+      for (int a = 0; a < 3; ++a)
+        for (double sign : {-1.0, 1.0}) {
+          double normal[3] = {0, 0, 0};
+          normal[a] = 2 * sign * reach;
+          c.nplane(normal[0], normal[1], normal[2], kReachFace);
+        }
       RawCell& r = cells[loop.pid()];
       double px, py, pz;
       loop.pos(px, py, pz);
@@ -55,10 +67,10 @@ bool segment_inside(const SolidRegion& solid, const Eigen::Vector3d& a, const Ei
 
 }  // namespace
 
-VoronoiCells voronoi_cells(const Eigen::Matrix3Xd& x, const SolidRegion& solid,
-                           int max_neighbours) {
+VoronoiCells voronoi_cells(const Eigen::Matrix3Xd& x, const SolidRegion& solid, int max_neighbours,
+                           double reach) {
   const int n = static_cast<int>(x.cols());
-  const std::vector<RawCell> cells = raw_cells(x, solid.lower(), solid.upper());
+  const std::vector<RawCell> cells = raw_cells(x, solid.lower(), solid.upper(), reach);
   VoronoiCells out;
   out.volume.assign(n, 0.0);
   std::vector<char> crossed(n, 0);

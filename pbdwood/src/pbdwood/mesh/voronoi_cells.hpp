@@ -24,7 +24,11 @@ struct VoronoiCells {
   static constexpr int kClipSamples = 8;
 };
 
+/// `reach` [m] bounds every cell by the cube of that half-width about its particle; it must be at
+/// least the largest distance from a point of the solid to its nearest particle (for fill and
+/// grow, FibreSamplingRule::reach), so that no material is cut off. Cells that reach out of a
+/// thin solid then stay small, and their clipped volume is sampled finely.
 VoronoiCells voronoi_cells(const Eigen::Matrix3Xd& positions, const SolidRegion& solid,
-                           int max_neighbours);
+                           int max_neighbours, double reach);
 
 }  // namespace pbdwood
