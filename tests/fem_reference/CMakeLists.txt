@@ -89,7 +89,8 @@ pbdwood_fem_test(fem_rotation_tests test_rotation.cpp)
 add_test(NAME fem.rotation COMMAND fem_rotation_tests)
 set_tests_properties(fem.rotation PROPERTIES LABELS "fem;physics" TIMEOUT 120)
 
-# gmsh volume meshes (hexahedra), generated at build time from the committed .geo files.
+# gmsh volume meshes (hexahedra and tetrahedra), generated at build time from the committed .geo
+# files.
 find_program(PBDWOOD_GMSH gmsh REQUIRED)
 set(PBDWOOD_FEM_MESH_DIR ${CMAKE_CURRENT_BINARY_DIR}/meshes)
 set(pbdwood_fem_meshes)
@@ -115,13 +116,24 @@ pbdwood_gmsh_mesh(cantilever_n2_rotated.msh cantilever.geo -setnumber n 2 -setnu
 foreach(n 1 2 4 8)
   pbdwood_gmsh_mesh(quarter_ring_n${n}.msh quarter_ring.geo -setnumber n ${n})
 endforeach()
+# Linear tetrahedra of the cantilever: n = 4 for the Timoshenko check, n = 2 for the 2-rank run.
+pbdwood_gmsh_mesh(cantilever_tet_n2.msh cantilever_tet.geo -setnumber n 2)
+pbdwood_gmsh_mesh(cantilever_tet_n4.msh cantilever_tet.geo -setnumber n 4)
+pbdwood_gmsh_mesh(mixed_hex_tet.msh mixed_hex_tet.geo)
 add_custom_target(pbdwood_fem_test_meshes DEPENDS ${pbdwood_fem_meshes})
+target_compile_definitions(fem_cantilever_tests PRIVATE
+  PBDWOOD_FEM_MESH_DIR="${PBDWOOD_FEM_MESH_DIR}")
+add_dependencies(fem_cantilever_tests pbdwood_fem_test_meshes)
 
 pbdwood_fem_test(fem_mesh_tests test_mesh.cpp)
 target_compile_definitions(fem_mesh_tests PRIVATE PBDWOOD_FEM_MESH_DIR="${PBDWOOD_FEM_MESH_DIR}")
 add_dependencies(fem_mesh_tests pbdwood_fem_test_meshes)
-add_test(NAME fem.mesh COMMAND fem_mesh_tests --gtest_filter=-*Sweep*)
+add_test(NAME fem.mesh COMMAND fem_mesh_tests --gtest_filter=-*Sweep*:GmshMeshMpi.*)
 set_tests_properties(fem.mesh PROPERTIES LABELS "fem;physics" TIMEOUT 300)
+# A tetrahedral mesh with physical-group supports: 2 ranks against 1.
+add_test(NAME fem.mesh_mpi
+  COMMAND ${PBDWOOD_FEM_MPIEXEC} $<TARGET_FILE:fem_mesh_tests> --gtest_filter=GmshMeshMpi.*)
+set_tests_properties(fem.mesh_mpi PROPERTIES LABELS "fem;mpi;physics" TIMEOUT 120)
 
 pbdwood_fem_test(fem_curved_branch_tests test_curved_branch.cpp)
 target_compile_definitions(fem_curved_branch_tests PRIVATE

@@ -5,6 +5,8 @@
 // depth, prints the error per mesh and the observed rate, and extrapolates (Richardson) to the
 // converged FE answer, whose distance from Timoshenko is the end effect of clamping every DoF of
 // the root face (warping and Poisson contraction suppressed there), not a discretisation error.
+// Cantilever.TetrahedralMeshWithinOnePercentOfTimoshenko asserts the same on an unstructured
+// tetrahedral gmsh mesh of the beam (P2 tetrahedra).
 #include <deal.II/base/mpi.h>
 #include <gtest/gtest.h>
 
@@ -57,6 +59,24 @@ TEST(Cantilever, WithinOnePercentOfTimoshenko) {
     std::cout << "  40x4x4 Q2: tip " << r.deflection << " m, Timoshenko " << reference
               << " m, error " << 100 * error << " %, " << r.run.linear_iterations
               << " CG iterations\n";
+  EXPECT_LT(std::abs(error), 0.01);
+}
+
+// The same scene and reference on P2 tetrahedra (FE_SimplexP(2), QGaussSimplex(3)): the beam of
+// meshes/cantilever_tet.geo with n = 4, unstructured linear tetrahedra of target edge 12.5 mm
+// (4 through the depth, 1071 vertices, 5000 cells, 22 872 DoFs). Clamp and end-face traction are
+// the box scene's (boxes at x = 0 and x = 0.5, the tip a uniform traction on the end face).
+TEST(Cantilever, TetrahedralMeshWithinOnePercentOfTimoshenko) {
+  wood::Scene scene = fem_test::cantilever();
+  scene.geometry.type = wood::Geometry::Type::mesh;
+  scene.geometry.mesh_file = std::string(PBDWOOD_FEM_MESH_DIR) + "/cantilever_tet_n4.msh";
+  const double reference = fem_test::timoshenko_tip_deflection(scene, 50.0);
+  const TipResult r = solve(scene, 0);
+  const double error = r.deflection / reference - 1;
+  if (root())
+    std::cout << "  tetrahedra (" << r.run.cells << " cells, " << r.run.dofs << " DoFs) P2: tip "
+              << r.deflection << " m, Timoshenko " << reference << " m, error " << 100 * error
+              << " %, " << r.run.linear_iterations << " CG iterations\n";
   EXPECT_LT(std::abs(error), 0.01);
 }
 

@@ -5,7 +5,10 @@
 //    Timoshenko's within 1 %.
 //  - Rotation invariance at an arbitrary angle: the same beam meshed rotated by 0.7 rad about
 //    (1, 2, 3), with grain, load and gravity rotated alike, gives the rotated response.
-//  - Bad physical-group names are refused naming the file and key.
+//  - Bad physical-group names are refused naming the file and key; so are a mesh that mixes
+//    hexahedra and tetrahedra, and the matrix-free solver on tetrahedra.
+//  - A tetrahedral mesh with physical-group supports gives the same answer on 2 ranks as on 1
+//    (GmshMeshMpi.*, run under mpirun -np 2 by fem.mesh_mpi).
 #include <deal.II/base/mpi.h>
 #include <gtest/gtest.h>
 
@@ -167,4 +170,79 @@ TEST(GmshMesh, UnknownPhysicalGroupIsRefusedNamingFileAndKey) {
   // The resolution of a mesh geometry is the file's.
   s.fem->cells_per_m = 100;
   EXPECT_THROW(settings_from_scene(s), wood::SceneError);
+}
+
+// A mesh of hexahedra and tetrahedra together (meshes/mixed_hex_tet.geo) is bad input: one
+// SceneError naming the scene file and geometry.file, before anything is solved.
+TEST(GmshMesh, MixedHexahedraAndTetrahedraAreRefusedNamingFileAndField) {
+  const wood::Scene s =
+      mesh_scene_file("mixed_hex_tet", "mixed_hex_tet.msh", uniform_fibers({1, 0, 0}, {0, 1, 0}),
+                      {0, 0, -1}, {0, 0, 0});
+  try {
+    OrthotropicProblem<3> problem(s, settings_from_scene(s), MPI_COMM_WORLD);
+    problem.run();
+    FAIL() << "accepted a mesh of mixed cell kinds";
+  } catch (const wood::SceneError& e) {
+    const std::string msg = e.what();
+    EXPECT_EQ(msg.rfind(s.file.string() + ": geometry.file: ", 0), 0u) << msg;
+    EXPECT_NE(msg.find("mixed_hex_tet.msh mixes cell kinds"), std::string::npos) << msg;
+    EXPECT_NE(msg.find("Hex"), std::string::npos) << "names the kinds found: " << msg;
+    EXPECT_NE(msg.find("Tet"), std::string::npos) << "names the kinds found: " << msg;
+  }
+}
+
+// The matrix-free back-end is built on hexahedra (sum factorisation): a tetrahedral mesh with
+// fem.linear_solver "matrix_free" is refused naming that setting.
+TEST(GmshMesh, MatrixFreeSolverRefusesTetrahedraNamingTheSetting) {
+  const wood::Scene s =
+      mesh_scene_file("cantilever_tet_n2_matrix_free", "cantilever_tet_n2.msh",
+                      uniform_fibers({1, 0, 0}, {0, 1, 0}), {0, 0, -50}, {0, 0, 0});
+  ProblemSettings settings = settings_from_scene(s);
+  settings.linear.method = "matrix_free";
+  settings.damage = false;
+  try {
+    OrthotropicProblem<3> problem(s, settings, MPI_COMM_WORLD);
+    problem.run();
+    FAIL() << "matrix-free solve accepted a tetrahedral mesh";
+  } catch (const wood::SceneError& e) {
+    const std::string msg = e.what();
+    EXPECT_EQ(msg.rfind(s.file.string() + ": fem.linear_solver: ", 0), 0u) << msg;
+    EXPECT_NE(msg.find("tetrahedral"), std::string::npos) << msg;
+  }
+}
+
+// Run under mpirun -np 2: a tetrahedral mesh (meshes/cantilever_tet.geo, n = 2: 188 vertices,
+// P2) clamped and loaded through its physical groups "root" and "tip", distributed over 2 ranks
+// (METIS partition, parallel::fullydistributed::Triangulation) and solved on rank 0 alone, gives
+// the same tip displacement and root reaction to solver tolerance (CG to 1e-12 relative
+// residual; bound 1e-8, as for the hexahedral meshes), and the root holds the load.
+TEST(GmshMeshMpi, TetrahedralMeshOnTwoRanksMatchesOneRank) {
+  const unsigned int ranks = dealii::Utilities::MPI::n_mpi_processes(MPI_COMM_WORLD);
+  ASSERT_GE(ranks, 2u) << "run this test under mpirun -np 2";
+  const Eigen::Vector3d F(0, 0, -50);
+  const wood::Scene s = mesh_scene_file("cantilever_tet_n2", "cantilever_tet_n2.msh",
+                                        uniform_fibers({1, 0, 0}, {0, 1, 0}), F, {0, 0, 0});
+  const auto tip_and_root = [&](MPI_Comm comm) {
+    ProblemSettings settings = settings_from_scene(s);
+    settings.damage = false;
+    settings.linear.relative_tolerance = 1e-12;
+    OrthotropicProblem<3> problem(s, settings, comm);
+    const RunResult r = problem.run();
+    Eigen::Matrix<double, 6, 1> out;
+    out << r.handle("tip").displacement_m.back(), r.handle("root").reaction_force_N.back();
+    return out;
+  };
+  const Eigen::Matrix<double, 6, 1> distributed = tip_and_root(MPI_COMM_WORLD);
+  Eigen::Matrix<double, 6, 1> serial = Eigen::Matrix<double, 6, 1>::Zero();
+  if (root()) serial = tip_and_root(MPI_COMM_SELF);
+  MPI_Bcast(serial.data(), 6, MPI_DOUBLE, 0, MPI_COMM_WORLD);
+  const Eigen::Vector3d u_d = distributed.head<3>(), u_s = serial.head<3>();
+  const Eigen::Vector3d f_d = distributed.tail<3>(), f_s = serial.tail<3>();
+  EXPECT_LT((u_d - u_s).norm(), 1e-8 * u_s.norm());
+  EXPECT_LT((f_d - f_s).norm(), 1e-8 * f_s.norm());
+  EXPECT_LT((f_d + F).norm(), 1e-6 * F.norm());
+  EXPECT_GT(-u_s[2], 0.0);
+  if (root())
+    std::cout << "  tetrahedra, tip z: " << ranks << " ranks " << u_d[2] << " m, 1 rank " << u_s[2]
+              << " m, relative difference " << (u_d - u_s).norm() / u_s.norm() << '\n';
 }

@@ -1,8 +1,10 @@
 #include "fem_reference/mesh_from_scene.hpp"
 
+#include <deal.II/base/mpi.h>
 #include <deal.II/grid/grid_generator.h>
 #include <deal.II/grid/grid_in.h>
 #include <deal.II/grid/grid_tools.h>
+#include <deal.II/grid/tria_description.h>
 
 #include <algorithm>
 #include <cmath>
@@ -10,6 +12,7 @@
 #include <limits>
 #include <set>
 #include <sstream>
+#include <stdexcept>
 #include <vector>
 
 #include "fem_reference/region_geometry.hpp"
@@ -44,8 +47,8 @@ std::map<std::string, PhysicalGroup> read_physical_names(const std::filesystem::
   return groups;
 }
 
-void read_gmsh_mesh(dealii::Triangulation<3>& tria, const std::filesystem::path& msh,
-                    const std::string& scene_file) {
+CellKind read_gmsh_mesh(dealii::Triangulation<3>& tria, const std::filesystem::path& msh,
+                        const std::string& scene_file) {
   std::ifstream in(msh);
   if (!in) throw wood::SceneError(scene_file + ": geometry.file: cannot read " + msh.string());
   dealii::GridIn<3> grid_in;
@@ -56,11 +59,28 @@ void read_gmsh_mesh(dealii::Triangulation<3>& tria, const std::filesystem::path&
     std::string what = e.what();
     for (char& c : what)
       if (c == '\n') c = ' ';
-    throw wood::SceneError(scene_file + ": geometry.file: " + msh.string() +
-                           " is not a hexahedral MSH 2.2/4.1 mesh deal.II can read (" + what + ")");
+    throw wood::SceneError(
+        scene_file + ": geometry.file: " + msh.string() +
+        " is not a hexahedral or tetrahedral MSH 2.2/4.1 mesh deal.II can read (" + what + ")");
   }
   if (tria.n_active_cells() == 0)
-    throw wood::SceneError(scene_file + ": geometry.file: " + msh.string() + " has no hexahedra");
+    throw wood::SceneError(scene_file + ": geometry.file: " + msh.string() +
+                           " has no volume cells");
+  if (tria.all_reference_cells_are_hyper_cube()) return CellKind::hexahedra;
+  const auto kinds = tria.get_reference_cells();
+  if (kinds.size() == 1 && kinds[0] == dealii::ReferenceCells::Tetrahedron)
+    return CellKind::tetrahedra;
+  std::string names;
+  for (const auto& k : kinds) names += (names.empty() ? "" : ", ") + k.to_string();
+  throw wood::SceneError(scene_file + ": geometry.file: " + msh.string() + " mixes cell kinds (" +
+                         names +
+                         "); fem_reference takes a mesh of hexahedra only or of tetrahedra only");
+}
+
+CellKind scene_cell_kind(const wood::Scene& scene) {
+  if (scene.geometry.type != wood::Geometry::Type::mesh) return CellKind::hexahedra;
+  dealii::Triangulation<3> serial;
+  return read_gmsh_mesh(serial, scene.geometry.mesh_file, scene.file.string());
 }
 
 namespace {
@@ -144,6 +164,18 @@ void distort_interior(dealii::Triangulation<3>& tria, const Eigen::Vector3d& siz
       tria);
 }
 
+// Bounding box over the coarse vertices (every rank of a p4est mesh holds the whole coarse mesh;
+// a fully distributed one is passed here as the serial mesh it was made from).
+void set_bounding_box(SceneMesh& mesh, const dealii::Triangulation<3>& tria) {
+  mesh.lo = Eigen::Vector3d::Constant(std::numeric_limits<double>::max());
+  mesh.hi = -mesh.lo;
+  for (const auto& v : tria.get_vertices()) {
+    mesh.lo = mesh.lo.cwiseMin(to_eigen(v));
+    mesh.hi = mesh.hi.cwiseMax(to_eigen(v));
+  }
+  mesh.extent = (mesh.hi - mesh.lo).maxCoeff();
+}
+
 }  // namespace
 
 SceneMesh make_mesh(dealii::Triangulation<3>& tria, const wood::Scene& scene,
@@ -159,16 +191,28 @@ SceneMesh make_mesh(dealii::Triangulation<3>& tria, const wood::Scene& scene,
   } else {
     make_box_with_cutouts(tria, scene, reps);
   }
-  // Bounding box over the coarse vertices (every rank holds the whole coarse mesh).
-  mesh.lo = Eigen::Vector3d::Constant(std::numeric_limits<double>::max());
-  mesh.hi = -mesh.lo;
-  for (const auto& v : tria.get_vertices()) {
-    mesh.lo = mesh.lo.cwiseMin(to_eigen(v));
-    mesh.hi = mesh.hi.cwiseMax(to_eigen(v));
-  }
-  mesh.extent = (mesh.hi - mesh.lo).maxCoeff();
+  set_bounding_box(mesh, tria);
   if (!from_file && interior_distortion > 0)
     distort_interior(tria, scene.geometry.size, reps, interior_distortion);
+  return mesh;
+}
+
+SceneMesh make_tetrahedral_mesh(dealii::parallel::fullydistributed::Triangulation<3>& tria,
+                                const wood::Scene& scene) {
+  SceneMesh mesh;
+  dealii::Triangulation<3> serial;
+  if (scene.geometry.type != wood::Geometry::Type::mesh ||
+      read_gmsh_mesh(serial, scene.geometry.mesh_file, scene.file.string()) != CellKind::tetrahedra)
+    throw std::logic_error("make_tetrahedral_mesh: the scene's mesh is not tetrahedral");
+  mesh.groups = read_physical_names(scene.geometry.mesh_file, scene.file.string());
+  set_bounding_box(mesh, serial);
+  // The same METIS partition on every rank (the serial mesh and METIS are deterministic); the
+  // description of each rank's part carries the material and boundary ids of its cells.
+  const MPI_Comm comm = tria.get_communicator();
+  dealii::GridTools::partition_triangulation(dealii::Utilities::MPI::n_mpi_processes(comm), serial);
+  tria.create_triangulation(
+      dealii::TriangulationDescription::Utilities::create_description_from_triangulation(serial,
+                                                                                         comm));
   return mesh;
 }
 

@@ -3,9 +3,13 @@
 #include <deal.II/base/mpi.h>
 #include <deal.II/base/timer.h>
 #include <deal.II/base/utilities.h>
+#include <deal.II/distributed/fully_distributed_tria.h>
 #include <deal.II/dofs/dof_tools.h>
 #include <deal.II/fe/fe_q.h>
+#include <deal.II/fe/fe_simplex_p.h>
 #include <deal.II/fe/fe_values.h>
+#include <deal.II/fe/mapping_fe.h>
+#include <deal.II/fe/mapping_q1.h>
 #include <deal.II/lac/full_matrix.h>
 #include <deal.II/lac/vector.h>
 
@@ -23,6 +27,56 @@ namespace fem_reference {
 
 using namespace dealii;
 
+namespace {
+
+// QGaussSimplex has rules for 1 to 4 points per direction; FE_SimplexP on tetrahedra takes
+// degrees 1 and 2 (the degrees whose support points deal.II 9.4 defines in 3D).
+constexpr unsigned int k_max_simplex_degree = 2;
+constexpr unsigned int k_max_simplex_points = 4;
+
+// The scene's cell kind, and the settings that a tetrahedral mesh does not take.
+CellKind checked_cell_kind(const wood::Scene& scene, const ProblemSettings& settings) {
+  const CellKind kind = scene_cell_kind(scene);
+  if (kind == CellKind::hexahedra) return kind;
+  const std::string where = scene.file.string() + ": ";
+  const std::string mesh = scene.geometry.mesh_file.string();
+  if (settings.linear.method == "matrix_free")
+    throw wood::SceneError(where +
+                           "fem.linear_solver: \"matrix_free\" takes hexahedral meshes "
+                           "only, and geometry.file " +
+                           mesh + " is tetrahedral; use \"amg\"");
+  if (settings.degree < 1 || settings.degree > k_max_simplex_degree)
+    throw wood::SceneError(where + "fem.degree: tetrahedral meshes (geometry.file " + mesh +
+                           ") take degrees 1 to " + std::to_string(k_max_simplex_degree));
+  return kind;
+}
+
+std::unique_ptr<parallel::DistributedTriangulationBase<3>> make_triangulation(CellKind kind,
+                                                                              MPI_Comm comm) {
+  if (kind == CellKind::tetrahedra)
+    return std::make_unique<parallel::fullydistributed::Triangulation<3>>(comm);
+  return std::make_unique<parallel::distributed::Triangulation<3>>(comm);
+}
+
+std::unique_ptr<FiniteElement<3>> scalar_element(CellKind kind, unsigned int degree) {
+  if (kind == CellKind::tetrahedra) return std::make_unique<FE_SimplexP<3>>(degree);
+  return std::make_unique<FE_Q<3>>(degree);
+}
+
+std::unique_ptr<Mapping<3>> make_mapping(CellKind kind) {
+  if (kind == CellKind::tetrahedra) return std::make_unique<MappingFE<3>>(FE_SimplexP<3>(1));
+  return std::make_unique<MappingQ1<3>>();
+}
+
+// The Gauss rule of n points per direction on the cells (d = 3) or faces (d = 2).
+template <int d>
+Quadrature<d> quadrature(CellKind kind, unsigned int n) {
+  if (kind == CellKind::tetrahedra) return QGaussSimplex<d>(std::min(n, k_max_simplex_points));
+  return QGauss<d>(n);
+}
+
+}  // namespace
+
 template <int dim>
 OrthotropicProblem<dim>::OrthotropicProblem(const wood::Scene& scene, ProblemSettings settings,
                                             MPI_Comm comm, VerificationHooks hooks)
@@ -32,14 +86,18 @@ OrthotropicProblem<dim>::OrthotropicProblem(const wood::Scene& scene, ProblemSet
       m_hooks(std::move(hooks)),
       m_pcout(std::cout, m_settings.progress && Utilities::MPI::this_mpi_process(comm) == 0),
       m_wall(comm, true),
-      m_triangulation(comm),
-      m_fe(FE_Q<dim>(m_settings.degree), dim),
-      m_dof_handler(m_triangulation),
+      m_cell_kind(checked_cell_kind(m_scene, m_settings)),
+      m_triangulation(make_triangulation(m_cell_kind, comm)),
+      m_fe(*scalar_element(m_cell_kind, m_settings.degree), dim),
+      m_dof_handler(*m_triangulation),
+      m_mapping(make_mapping(m_cell_kind)),
       // Gauss with degree+1 points per direction integrates the stiffness of an affine cell
-      // exactly, and is the standard choice for FE_Q(degree) (step-8).
-      m_quadrature(m_settings.degree + 1),
-      m_face_quadrature(m_settings.degree + 1),
-      m_disc{comm, m_mapping, m_dof_handler, m_quadrature, m_face_quadrature},
+      // exactly, and is the standard choice for FE_Q(degree) (step-8); QGaussSimplex(degree + 1)
+      // is exact to polynomial degree 2 degree + 1 on a tetrahedron, more than the degree
+      // 2 (degree - 1) of the stiffness integrand of an affine P(degree) cell.
+      m_quadrature(quadrature<dim>(m_cell_kind, m_settings.degree + 1)),
+      m_face_quadrature(quadrature<dim - 1>(m_cell_kind, m_settings.degree + 1)),
+      m_disc{comm, *m_mapping, m_dof_handler, m_quadrature, m_face_quadrature},
       m_handles(m_scene, m_hooks, m_disc),
       m_output(m_settings.output_dir, m_settings.degree, m_disc) {}
 
@@ -52,7 +110,7 @@ RunResult OrthotropicProblem<dim>::run() {
   setup_quadrature_point_history();
   m_result.setup_s = m_wall.wall_time();
   m_result.dofs = m_dof_handler.n_dofs();
-  m_result.cells = m_triangulation.n_global_active_cells();
+  m_result.cells = m_triangulation->n_global_active_cells();
   m_result.ranks = Utilities::MPI::n_mpi_processes(m_comm);
   m_result.load_steps = m_settings.load_steps;
 
@@ -83,7 +141,11 @@ RunResult OrthotropicProblem<dim>::run() {
 
 template <int dim>
 void OrthotropicProblem<dim>::make_grid() {
-  m_mesh = make_mesh(m_triangulation, m_scene, m_settings.cells, m_hooks.interior_distortion);
+  if (m_cell_kind == CellKind::tetrahedra)
+    m_mesh = make_tetrahedral_mesh(
+        static_cast<parallel::fullydistributed::Triangulation<dim>&>(*m_triangulation), m_scene);
+  else
+    m_mesh = make_mesh(*m_triangulation, m_scene, m_settings.cells, m_hooks.interior_distortion);
   m_box = BoxMembership(m_mesh.extent);
 }
 
@@ -108,7 +170,7 @@ void OrthotropicProblem<dim>::setup_system() {
   // back-end sizes its operator for the whole run from the homogeneous constraints.
   make_constraints(0.0, 0.0, false);
   m_backend =
-      make_linear_backend(m_settings.linear, {m_comm, m_mapping, m_dof_handler, m_locally_owned,
+      make_linear_backend(m_settings.linear, {m_comm, *m_mapping, m_dof_handler, m_locally_owned,
                                               m_locally_relevant, centre(), m_scene, m_pcout});
   m_backend->reinit(m_constraints);
   m_newton = std::make_unique<NewtonIteration>(
@@ -196,7 +258,7 @@ template <int dim>
 void OrthotropicProblem<dim>::setup_quadrature_point_history() {
   m_model = damage_model(m_scene, m_settings, *m_backend);
   m_result.damage = m_model.damage;
-  FEValues<dim> fe_values(m_mapping, m_fe, m_quadrature, update_quadrature_points);
+  FEValues<dim> fe_values(*m_mapping, m_fe, m_quadrature, update_quadrature_points);
   FrameStiffness stiffness(m_scene);
   MaterialPointSurvey survey;
   survey.cells_in_elastic_region.assign(m_settings.elastic_regions.size(), 0);
@@ -322,7 +384,7 @@ template <int dim>
 void OrthotropicProblem<dim>::commit_history() {
   // The step converged: its trial history (from the last evaluation, at the converged state)
   // becomes the committed one.
-  for (const auto& cell : m_triangulation.active_cell_iterators())
+  for (const auto& cell : m_triangulation->active_cell_iterators())
     if (cell->is_locally_owned())
       for (auto& d : m_qp_data.get_data(cell)) d->committed = d->trial;
 }
@@ -330,7 +392,7 @@ void OrthotropicProblem<dim>::commit_history() {
 template <int dim>
 double OrthotropicProblem<dim>::damage_increment() const {
   double largest = 0;
-  for (const auto& cell : m_triangulation.active_cell_iterators())
+  for (const auto& cell : m_triangulation->active_cell_iterators())
     if (cell->is_locally_owned())
       for (const auto& d : m_qp_data.get_data(cell))
         for (int m = 0; m < n_modes; ++m)
@@ -386,11 +448,11 @@ void OrthotropicProblem<dim>::assemble_system(const double time, const double lo
   bool any_damage = false;
   double energy = 0;
   FEValues<dim> fe_values(
-      m_mapping, m_fe, m_quadrature,
+      *m_mapping, m_fe, m_quadrature,
       update_values | update_gradients | update_quadrature_points | update_JxW_values);
-  FEFaceValues<dim> fe_face_values(m_mapping, m_fe, m_face_quadrature,
+  FEFaceValues<dim> fe_face_values(*m_mapping, m_fe, m_face_quadrature,
                                    update_values | update_JxW_values);
-  FEFaceValues<dim> fe_face_points(m_mapping, m_fe, m_face_quadrature,
+  FEFaceValues<dim> fe_face_points(*m_mapping, m_fe, m_face_quadrature,
                                    update_values | update_quadrature_points | update_JxW_values);
   const unsigned int n_dofs = m_fe.n_dofs_per_cell();
   FullMatrix<double> cell_matrix(n_dofs, n_dofs);
@@ -466,7 +528,7 @@ void OrthotropicProblem<dim>::record_energies(const double time, const double lo
   record.elastic_energy_J = m_energy;
   record.dissipated_energy_J = work - m_energy;
   std::array<double, 3> dmax{{0, 0, 0}}, crush{{0, 0, 0}};
-  for (const auto& cell : m_triangulation.active_cell_iterators())
+  for (const auto& cell : m_triangulation->active_cell_iterators())
     if (cell->is_locally_owned())
       for (const auto& d : m_qp_data.get_data(cell))
         for (std::size_t m = 0; m < 3; ++m) {
@@ -484,7 +546,7 @@ void OrthotropicProblem<dim>::record_energies(const double time, const double lo
 
 template <int dim>
 FieldStatistics OrthotropicProblem<dim>::field_statistics_of(const bool from_trial) const {
-  FEValues<dim> fe_values(m_mapping, m_fe, m_quadrature, update_gradients | update_JxW_values);
+  FEValues<dim> fe_values(*m_mapping, m_fe, m_quadrature, update_gradients | update_JxW_values);
   std::vector<SymmetricTensor<2, dim>> strains(m_quadrature.size());
   const FEValuesExtractors::Vector u(0);
   FieldStatistics s;
@@ -522,9 +584,9 @@ template <int dim>
 DisplacementError OrthotropicProblem<dim>::displacement_error(
     const std::function<Eigen::Vector3d(const Eigen::Vector3d&)>& exact) const {
   const Quadrature<dim> support_q(m_fe.get_unit_support_points());
-  FEValues<dim> at_nodes(m_mapping, m_fe, support_q, update_quadrature_points);
-  const QGauss<dim> fine(m_settings.degree + 3);
-  FEValues<dim> fe_values(m_mapping, m_fe, fine,
+  FEValues<dim> at_nodes(*m_mapping, m_fe, support_q, update_quadrature_points);
+  const Quadrature<dim> fine = quadrature<dim>(m_cell_kind, m_settings.degree + 3);
+  FEValues<dim> fe_values(*m_mapping, m_fe, fine,
                           update_values | update_quadrature_points | update_JxW_values);
   std::vector<types::global_dof_index> dofs(m_fe.n_dofs_per_cell());
   std::vector<Tensor<1, dim>> u_q(fine.size());
@@ -557,7 +619,7 @@ DisplacementError OrthotropicProblem<dim>::displacement_error(
 
 template <int dim>
 Eigen::Matrix3d OrthotropicProblem<dim>::mean_displacement_gradient(const wood::Box& box) const {
-  FEValues<dim> fe_values(m_mapping, m_fe, m_quadrature,
+  FEValues<dim> fe_values(*m_mapping, m_fe, m_quadrature,
                           update_gradients | update_quadrature_points | update_JxW_values);
   std::vector<Tensor<2, dim>> grads(m_quadrature.size());
   Tensor<2, dim> sum;

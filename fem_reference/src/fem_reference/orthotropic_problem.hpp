@@ -1,8 +1,8 @@
 #pragma once
 // Quasi-static small-strain orthotropic solid on a hexahedral mesh (structured for the scene's box,
-// or a gmsh volume mesh, see mesh_from_scene.hpp), distributed with p4est, solved by Newton's
-// method over load steps under load/displacement control (deal.II step-8/step-18/step-40/step-44
-// lineage). The class wires the parts together:
+// or a gmsh volume mesh; distributed with p4est) or a tetrahedral gmsh mesh (fully distributed),
+// see mesh_from_scene.hpp, solved by Newton's method over load steps under load/displacement
+// control (deal.II step-8/step-18/step-40/step-44 lineage). The class wires the parts together:
 //   mesh_from_scene.hpp     the mesh
 //   handles.hpp             supports and loads: selection, constraints, loads, measurement
 //   scene_checks.hpp        the scene against the damage model and the linear back-end
@@ -16,9 +16,10 @@
 #include <deal.II/base/quadrature_lib.h>
 #include <deal.II/base/timer.h>
 #include <deal.II/distributed/tria.h>
+#include <deal.II/distributed/tria_base.h>
 #include <deal.II/dofs/dof_handler.h>
 #include <deal.II/fe/fe_system.h>
-#include <deal.II/fe/mapping_q1.h>
+#include <deal.II/fe/mapping.h>
 #include <deal.II/lac/affine_constraints.h>
 #include <deal.II/lac/petsc_vector.h>
 
@@ -106,12 +107,18 @@ class OrthotropicProblem : private EquilibriumSystem {
   dealii::ConditionalOStream m_pcout;
   dealii::Timer m_wall;  // since the start of run()
 
-  dealii::parallel::distributed::Triangulation<dim> m_triangulation;
+  // The discretisation follows the file's cell kind (scene_cell_kind):
+  //   hexahedra:  p4est, FESystem(FE_Q(degree), 3), MappingQ1, QGauss(degree + 1) in cells and
+  //               on faces;
+  //   tetrahedra: parallel::fullydistributed, FESystem(FE_SimplexP(degree), 3),
+  //               MappingFE(FE_SimplexP(1)), QGaussSimplex(degree + 1) in cells and on faces.
+  const CellKind m_cell_kind;
+  std::unique_ptr<dealii::parallel::DistributedTriangulationBase<dim>> m_triangulation;
   dealii::FESystem<dim> m_fe;
   dealii::DoFHandler<dim> m_dof_handler;
-  dealii::MappingQ1<dim> m_mapping;
-  dealii::QGauss<dim> m_quadrature;
-  dealii::QGauss<dim - 1> m_face_quadrature;
+  std::unique_ptr<dealii::Mapping<dim>> m_mapping;
+  dealii::Quadrature<dim> m_quadrature;
+  dealii::Quadrature<dim - 1> m_face_quadrature;
   Discretisation m_disc;  // references to the objects above
   SceneMesh m_mesh;       // physical groups and bounding box
   BoxMembership m_box;
