@@ -64,8 +64,10 @@ TEST(Cantilever, WithinOnePercentOfTimoshenko) {
 
 // The same scene and reference on P2 tetrahedra (FE_SimplexP(2), QGaussSimplex(3)): the beam of
 // meshes/cantilever_tet.geo with n = 4, unstructured linear tetrahedra of target edge 12.5 mm
-// (4 through the depth, 1071 vertices, 5000 cells, 22 872 DoFs). Clamp and end-face traction are
-// the box scene's (boxes at x = 0 and x = 0.5, the tip a uniform traction on the end face).
+// (4 through the depth, 1071 vertices, 3571 cells, 19 746 DoFs; 1.5 s alone on 1 core). Clamp and
+// end-face traction are the box scene's (boxes at x = 0 and x = 0.5, the tip a uniform traction on
+// the end face). Measured -0.173 %; n = 2, 3, 8 give -0.43, -0.19, -0.154 %, towards the
+// hexahedra's converged -0.149 % (the clamp end effect).
 TEST(Cantilever, TetrahedralMeshWithinOnePercentOfTimoshenko) {
   wood::Scene scene = fem_test::cantilever();
   scene.geometry.type = wood::Geometry::Type::mesh;
@@ -75,8 +77,9 @@ TEST(Cantilever, TetrahedralMeshWithinOnePercentOfTimoshenko) {
   const double error = r.deflection / reference - 1;
   if (root())
     std::cout << "  tetrahedra (" << r.run.cells << " cells, " << r.run.dofs << " DoFs) P2: tip "
-              << r.deflection << " m, Timoshenko " << reference << " m, error " << 100 * error
-              << " %, " << r.run.linear_iterations << " CG iterations\n";
+              << std::setprecision(8) << r.deflection << " m, Timoshenko " << reference
+              << " m, error " << std::setprecision(4) << 100 * error << " %, "
+              << r.run.linear_iterations << " CG iterations\n";
   EXPECT_LT(std::abs(error), 0.01);
 }
 
