@@ -7,6 +7,8 @@
 //    (1, 2, 3), with grain, load and gravity rotated alike, gives the rotated response.
 //  - Bad physical-group names are refused naming the file and key; so are a mesh that mixes
 //    hexahedra and tetrahedra, and the matrix-free solver on tetrahedra.
+//  - A tetrahedral mesh damages and writes the run's files (ParaView series, curves.h5,
+//    summary.json) as a hexahedral one does.
 //  - A tetrahedral mesh with physical-group supports gives the same answer on 2 ranks as on 1
 //    (GmshMeshMpi.*, run under mpirun -np 2 by fem.mesh_mpi).
 #include <deal.II/base/mpi.h>
@@ -16,9 +18,13 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <iterator>
 #include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
 
 #include "fem_reference/orthotropic_problem.hpp"
+#include "fem_reference/run_output.hpp"
 #include "fem_test_scenes.hpp"
 #include "fem_test_solve.hpp"
 
@@ -245,4 +251,56 @@ TEST(GmshMeshMpi, TetrahedralMeshOnTwoRanksMatchesOneRank) {
   if (root())
     std::cout << "  tetrahedra, tip z: " << ranks << " ranks " << u_d[2] << " m, 1 rank " << u_s[2]
               << " m, relative difference " << (u_d - u_s).norm() / u_s.norm() << '\n';
+}
+
+// The damage model and the files of a run on tetrahedra: the sitka-spruce cantilever of
+// cantilever_tet.geo (n = 2, 422 cells, P2) clamped at its "root" group and bent by a prescribed
+// tip displacement (physical group "tip") of 5 mm, then 10 mm. The first step is elastic; in the
+// second the outer fibres pass the tensile strength (measured: fibre-tension damage 0.34, 1.7 J
+// dissipated, reaction 2515 -> 4754 N), so the reaction falls below twice the first step's, energy
+// is dissipated, and the ParaView series (quadratic tetrahedra, one record per step), curves.h5
+// and summary.json are written.
+TEST(GmshMesh, TetrahedralMeshDamagesAndWritesTheRunsFiles) {
+  const nlohmann::json j = {
+      {"name", "cantilever_tet_n2_damage"},
+      {"geometry", {{"type", "mesh"}, {"file", "cantilever_tet_n2.msh"}}},
+      {"fibers", uniform_fibers({1, 0, 0}, {0, 1, 0})},
+      {"material", {{"preset", "sitka-spruce"}}},
+      {"supports", {{{"name", "root"}, {"type", "clamp"}, {"physical_group", "root"}}}},
+      {"loads",
+       {{{"name", "tip"},
+         {"type", "displacement"},
+         {"physical_group", "tip"},
+         {"value", {0, 0, -0.01}},
+         {"ramp_s", 1.0}}}},
+      {"gravity", {0, 0, 0}},
+      {"end_time_s", 1.0},
+      {"fem", {{"degree", 2}, {"load_steps", 2}}}};
+  const fs::path file = k_mesh_dir / "cantilever_tet_n2_damage.json";
+  const fs::path out = k_mesh_dir / "cantilever_tet_n2_damage_out";
+  if (root()) std::ofstream(file) << j.dump(2);
+  MPI_Barrier(MPI_COMM_WORLD);
+  const wood::Scene s = wood::load_scene(file);
+  const RunResult r = run_to_directory(s, settings_from_scene(s), out, MPI_COMM_WORLD);
+  ASSERT_FALSE(r.stopped) << r.stop_message;
+  ASSERT_EQ(r.steps.size(), 3u);
+  EXPECT_EQ(r.cells, 422u);
+  EXPECT_TRUE(r.damage);
+  EXPECT_EQ(r.steps[1].max_damage, 0.0);
+  EXPECT_GT(r.steps[2].max_mode_damage[0], 0.1);
+  EXPECT_GT(r.steps[2].dissipated_energy_J, 0.1);
+  const std::vector<Eigen::Vector3d>& F = r.handle("tip").reaction_force_N;
+  EXPECT_LT(std::abs(F[2][2]), 2 * std::abs(F[1][2]) * 0.99);
+  for (const char* f : {"series.pvd", "curves.h5", "summary.json", "solution_0002.pvtu"})
+    EXPECT_TRUE(fs::exists(out / f)) << f;
+  if (root()) {
+    std::ifstream vtu(out / "solution_0002.0.vtu");
+    const std::string text((std::istreambuf_iterator<char>(vtu)), std::istreambuf_iterator<char>());
+    // Degree 2: each tetrahedron is written as one quadratic tetrahedron of 10 points.
+    EXPECT_NE(text.find("NumberOfPoints=\"4220\" NumberOfCells=\"422\""), std::string::npos);
+    EXPECT_NE(text.find("Name=\"d_ft\""), std::string::npos);
+    std::cout << "  tetrahedra, damage: max d_ft " << r.steps[2].max_mode_damage[0]
+              << ", dissipated " << r.steps[2].dissipated_energy_J << " J, tip reaction " << F[1][2]
+              << " -> " << F[2][2] << " N\n";
+  }
 }
