@@ -10,7 +10,7 @@ namespace fem_reference {
 struct Discretisation {
   MPI_Comm comm;
   const dealii::Mapping<3>& mapping;
-  const dealii::DoFHandler<3>& dof_handler;  ///< FESystem(FE_Q(degree), 3)
+  const dealii::DoFHandler<3>& dof_handler;  ///< FESystem(FE_Q or FE_SimplexP(degree), 3)
   const dealii::Quadrature<3>& quadrature;   ///< cell quadrature of assembly and history
   const dealii::Quadrature<2>& face_quadrature;
 };
