@@ -5,7 +5,12 @@
 //    Timoshenko's within 1 %.
 //  - Rotation invariance at an arbitrary angle: the same beam meshed rotated by 0.7 rad about
 //    (1, 2, 3), with grain, load and gravity rotated alike, gives the rotated response.
-//  - Bad physical-group names are refused naming the file and key.
+//  - Bad physical-group names are refused naming the file and key; so are a mesh that mixes
+//    hexahedra and tetrahedra, and the matrix-free solver on tetrahedra.
+//  - A tetrahedral mesh damages and writes the run's files (ParaView series, curves.h5,
+//    summary.json) as a hexahedral one does.
+//  - A tetrahedral mesh with physical-group supports gives the same answer on 2 ranks as on 1
+//    (GmshMeshMpi.*, run under mpirun -np 2 by fem.mesh_mpi).
 #include <deal.II/base/mpi.h>
 #include <gtest/gtest.h>
 
@@ -13,9 +18,13 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <iterator>
 #include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
 
 #include "fem_reference/orthotropic_problem.hpp"
+#include "fem_reference/run_output.hpp"
 #include "fem_test_scenes.hpp"
 #include "fem_test_solve.hpp"
 
@@ -167,4 +176,131 @@ TEST(GmshMesh, UnknownPhysicalGroupIsRefusedNamingFileAndKey) {
   // The resolution of a mesh geometry is the file's.
   s.fem->cells_per_m = 100;
   EXPECT_THROW(settings_from_scene(s), wood::SceneError);
+}
+
+// A mesh of hexahedra and tetrahedra together (meshes/mixed_hex_tet.geo) is bad input: one
+// SceneError naming the scene file and geometry.file, before anything is solved.
+TEST(GmshMesh, MixedHexahedraAndTetrahedraAreRefusedNamingFileAndField) {
+  const wood::Scene s =
+      mesh_scene_file("mixed_hex_tet", "mixed_hex_tet.msh", uniform_fibers({1, 0, 0}, {0, 1, 0}),
+                      {0, 0, -1}, {0, 0, 0});
+  try {
+    OrthotropicProblem<3> problem(s, settings_from_scene(s), MPI_COMM_WORLD);
+    problem.run();
+    FAIL() << "accepted a mesh of mixed cell kinds";
+  } catch (const wood::SceneError& e) {
+    const std::string msg = e.what();
+    EXPECT_EQ(msg.rfind(s.file.string() + ": geometry.file: ", 0), 0u) << msg;
+    EXPECT_NE(msg.find("mixed_hex_tet.msh mixes cell kinds"), std::string::npos) << msg;
+    EXPECT_NE(msg.find("Hex"), std::string::npos) << "names the kinds found: " << msg;
+    EXPECT_NE(msg.find("Tet"), std::string::npos) << "names the kinds found: " << msg;
+  }
+}
+
+// The matrix-free back-end is built on hexahedra (sum factorisation): a tetrahedral mesh with
+// fem.linear_solver "matrix_free" is refused naming that setting.
+TEST(GmshMesh, MatrixFreeSolverRefusesTetrahedraNamingTheSetting) {
+  const wood::Scene s =
+      mesh_scene_file("cantilever_tet_n2_matrix_free", "cantilever_tet_n2.msh",
+                      uniform_fibers({1, 0, 0}, {0, 1, 0}), {0, 0, -50}, {0, 0, 0});
+  ProblemSettings settings = settings_from_scene(s);
+  settings.linear.method = "matrix_free";
+  settings.damage = false;
+  try {
+    OrthotropicProblem<3> problem(s, settings, MPI_COMM_WORLD);
+    problem.run();
+    FAIL() << "matrix-free solve accepted a tetrahedral mesh";
+  } catch (const wood::SceneError& e) {
+    const std::string msg = e.what();
+    EXPECT_EQ(msg.rfind(s.file.string() + ": fem.linear_solver: ", 0), 0u) << msg;
+    EXPECT_NE(msg.find("tetrahedral"), std::string::npos) << msg;
+  }
+}
+
+// Run under mpirun -np 2: a tetrahedral mesh (meshes/cantilever_tet.geo, n = 2: 188 vertices,
+// P2) clamped and loaded through its physical groups "root" and "tip", distributed over 2 ranks
+// (METIS partition, parallel::fullydistributed::Triangulation) and solved on rank 0 alone, gives
+// the same tip displacement and root reaction to solver tolerance (CG to 1e-12 relative
+// residual; bound 1e-8, as for the hexahedral meshes), and the root holds the load.
+TEST(GmshMeshMpi, TetrahedralMeshOnTwoRanksMatchesOneRank) {
+  const unsigned int ranks = dealii::Utilities::MPI::n_mpi_processes(MPI_COMM_WORLD);
+  ASSERT_GE(ranks, 2u) << "run this test under mpirun -np 2";
+  const Eigen::Vector3d F(0, 0, -50);
+  const wood::Scene s = mesh_scene_file("cantilever_tet_n2", "cantilever_tet_n2.msh",
+                                        uniform_fibers({1, 0, 0}, {0, 1, 0}), F, {0, 0, 0});
+  const auto tip_and_root = [&](MPI_Comm comm) {
+    ProblemSettings settings = settings_from_scene(s);
+    settings.damage = false;
+    settings.linear.relative_tolerance = 1e-12;
+    OrthotropicProblem<3> problem(s, settings, comm);
+    const RunResult r = problem.run();
+    Eigen::Matrix<double, 6, 1> out;
+    out << r.handle("tip").displacement_m.back(), r.handle("root").reaction_force_N.back();
+    return out;
+  };
+  const Eigen::Matrix<double, 6, 1> distributed = tip_and_root(MPI_COMM_WORLD);
+  Eigen::Matrix<double, 6, 1> serial = Eigen::Matrix<double, 6, 1>::Zero();
+  if (root()) serial = tip_and_root(MPI_COMM_SELF);
+  MPI_Bcast(serial.data(), 6, MPI_DOUBLE, 0, MPI_COMM_WORLD);
+  const Eigen::Vector3d u_d = distributed.head<3>(), u_s = serial.head<3>();
+  const Eigen::Vector3d f_d = distributed.tail<3>(), f_s = serial.tail<3>();
+  EXPECT_LT((u_d - u_s).norm(), 1e-8 * u_s.norm());
+  EXPECT_LT((f_d - f_s).norm(), 1e-8 * f_s.norm());
+  EXPECT_LT((f_d + F).norm(), 1e-6 * F.norm());
+  EXPECT_GT(-u_s[2], 0.0);
+  if (root())
+    std::cout << "  tetrahedra, tip z: " << ranks << " ranks " << u_d[2] << " m, 1 rank " << u_s[2]
+              << " m, relative difference " << (u_d - u_s).norm() / u_s.norm() << '\n';
+}
+
+// The damage model and the files of a run on tetrahedra: the sitka-spruce cantilever of
+// cantilever_tet.geo (n = 2, 422 cells, P2) clamped at its "root" group and bent by a prescribed
+// tip displacement (physical group "tip") of 5 mm, then 10 mm. The first step is elastic; in the
+// second the outer fibres pass the tensile strength (measured: fibre-tension damage 0.34, 1.7 J
+// dissipated, reaction 2515 -> 4754 N), so the reaction falls below twice the first step's, energy
+// is dissipated, and the ParaView series (quadratic tetrahedra, one record per step), curves.h5
+// and summary.json are written.
+TEST(GmshMesh, TetrahedralMeshDamagesAndWritesTheRunsFiles) {
+  const nlohmann::json j = {
+      {"name", "cantilever_tet_n2_damage"},
+      {"geometry", {{"type", "mesh"}, {"file", "cantilever_tet_n2.msh"}}},
+      {"fibers", uniform_fibers({1, 0, 0}, {0, 1, 0})},
+      {"material", {{"preset", "sitka-spruce"}}},
+      {"supports", {{{"name", "root"}, {"type", "clamp"}, {"physical_group", "root"}}}},
+      {"loads",
+       {{{"name", "tip"},
+         {"type", "displacement"},
+         {"physical_group", "tip"},
+         {"value", {0, 0, -0.01}},
+         {"ramp_s", 1.0}}}},
+      {"gravity", {0, 0, 0}},
+      {"end_time_s", 1.0},
+      {"fem", {{"degree", 2}, {"load_steps", 2}}}};
+  const fs::path file = k_mesh_dir / "cantilever_tet_n2_damage.json";
+  const fs::path out = k_mesh_dir / "cantilever_tet_n2_damage_out";
+  if (root()) std::ofstream(file) << j.dump(2);
+  MPI_Barrier(MPI_COMM_WORLD);
+  const wood::Scene s = wood::load_scene(file);
+  const RunResult r = run_to_directory(s, settings_from_scene(s), out, MPI_COMM_WORLD);
+  ASSERT_FALSE(r.stopped) << r.stop_message;
+  ASSERT_EQ(r.steps.size(), 3u);
+  EXPECT_EQ(r.cells, 422u);
+  EXPECT_TRUE(r.damage);
+  EXPECT_EQ(r.steps[1].max_damage, 0.0);
+  EXPECT_GT(r.steps[2].max_mode_damage[0], 0.1);
+  EXPECT_GT(r.steps[2].dissipated_energy_J, 0.1);
+  const std::vector<Eigen::Vector3d>& F = r.handle("tip").reaction_force_N;
+  EXPECT_LT(std::abs(F[2][2]), 2 * std::abs(F[1][2]) * 0.99);
+  for (const char* f : {"series.pvd", "curves.h5", "summary.json", "solution_0002.pvtu"})
+    EXPECT_TRUE(fs::exists(out / f)) << f;
+  if (root()) {
+    std::ifstream vtu(out / "solution_0002.0.vtu");
+    const std::string text((std::istreambuf_iterator<char>(vtu)), std::istreambuf_iterator<char>());
+    // Degree 2: each tetrahedron is written as one quadratic tetrahedron of 10 points.
+    EXPECT_NE(text.find("NumberOfPoints=\"4220\" NumberOfCells=\"422\""), std::string::npos);
+    EXPECT_NE(text.find("Name=\"d_ft\""), std::string::npos);
+    std::cout << "  tetrahedra, damage: max d_ft " << r.steps[2].max_mode_damage[0]
+              << ", dissipated " << r.steps[2].dissipated_energy_J << " J, tip reaction " << F[1][2]
+              << " -> " << F[2][2] << " N\n";
+  }
 }
