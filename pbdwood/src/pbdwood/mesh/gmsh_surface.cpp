@@ -3,6 +3,7 @@
 #include <gmsh.h>
 
 #include <algorithm>
+#include <limits>
 #include <unordered_map>
 #include <vector>
 
@@ -53,6 +54,49 @@ GmshTriangles current_triangles(const std::string& where) {
   return t;
 }
 
+/// Distance between the segments p1 + s d1 and p2 + t d2, s, t in [0, 1] (Ericson, Real-Time
+/// Collision Detection, 2005, sec. 5.1.9: the closest points of the lines, clamped to the
+/// segments in turn). Neither segment is degenerate (the scene reader refuses from == to).
+double segment_distance(const Eigen::Vector3d& p1, const Eigen::Vector3d& q1,
+                        const Eigen::Vector3d& p2, const Eigen::Vector3d& q2) {
+  const Eigen::Vector3d d1 = q1 - p1, d2 = q2 - p2, r = p1 - p2;
+  const double a = d1.squaredNorm(), e = d2.squaredNorm(), f = d2.dot(r);
+  const double c = d1.dot(r), b = d1.dot(d2), denom = a * e - b * b;
+  double s = denom > 0 ? std::clamp((b * f - c * e) / denom, 0.0, 1.0) : 0.0;
+  double t = (b * s + f) / e;
+  if (t < 0) {
+    t = 0;
+    s = std::clamp(-c / a, 0.0, 1.0);
+  } else if (t > 1) {
+    t = 1;
+    s = std::clamp((b - c) / a, 0.0, 1.0);
+  }
+  return ((p1 + s * d1) - (p2 + t * d2)).norm();
+}
+
+/// The number of separate solids the cones make: two touch where their axes come within the
+/// sum of their largest radii.
+int solid_count(const std::vector<wood::SkeletonSegment>& segments) {
+  const std::size_t n = segments.size();
+  std::vector<std::size_t> parent(n);
+  for (std::size_t i = 0; i < n; ++i) parent[i] = i;
+  auto root = [&](std::size_t i) {
+    while (parent[i] != i) i = parent[i] = parent[parent[i]];
+    return i;
+  };
+  for (std::size_t i = 0; i < n; ++i)
+    for (std::size_t j = i + 1; j < n; ++j) {
+      const auto& a = segments[i];
+      const auto& b = segments[j];
+      const double reach =
+          std::max(a.radius_from, a.radius_to) + std::max(b.radius_from, b.radius_to);
+      if (segment_distance(a.from, a.to, b.from, b.to) <= reach) parent[root(i)] = root(j);
+    }
+  int count = 0;
+  for (std::size_t i = 0; i < n; ++i) count += root(i) == i;
+  return count;
+}
+
 }  // namespace
 
 GmshTriangles read_gmsh_triangles(const std::filesystem::path& file, const std::string& where) {
@@ -69,6 +113,9 @@ GmshTriangles read_gmsh_triangles(const std::filesystem::path& file, const std::
 
 GmshTriangles skeleton_triangles(const std::vector<wood::SkeletonSegment>& segments,
                                  double mesh_size, const std::string& where) {
+  if (const int solids = solid_count(segments); solids != 1)
+    throw wood::SceneError(where + ": the segments make " + std::to_string(solids) +
+                           " separate solids; every segment must touch another");
   GmshSession session;
   gmsh::model::add("skeleton");
   namespace occ = gmsh::model::occ;
