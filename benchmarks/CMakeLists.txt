@@ -8,6 +8,7 @@ if(PBDWOOD_BUILD_BENCHMARKS)
   add_executable(bench_prep bench_prep.cpp)
   target_link_libraries(bench_prep PRIVATE pbdwood::mesh benchmark::benchmark pbdwood_warnings
     pbdwood_optimise)
+  target_compile_definitions(bench_prep PRIVATE PBDWOOD_SCENES_DIR="${PROJECT_SOURCE_DIR}/scenes")
 endif()
 
 # The FE reference on the example cantilever, ~1 M DoFs by default (an MPI driver, not a Google

@@ -394,7 +394,7 @@ const Case k_cases[] = {
   // value rules
   {"end_time_zero", [](json& j) { j["end_time_s"] = 0; }, "end_time_s", "must be > 0"},
   {"end_time_negative", [](json& j) { j["end_time_s"] = -1; }, "end_time_s", "must be > 0"},
-  {"geometry_type_unknown", [](json& j) { j["geometry"]["type"] = "sphere"; }, "geometry.type", "\"box\" or \"mesh\""},
+  {"geometry_type_unknown", [](json& j) { j["geometry"]["type"] = "sphere"; }, "geometry.type", "\"box\", \"mesh\" or \"skeleton\""},
   {"box_size_zero", [](json& j) { j["geometry"]["size"][2] = 0; }, "geometry.size[2]", "must be > 0"},
   {"box_size_negative", [](json& j) { j["geometry"]["size"][0] = -1; }, "geometry.size[0]", "must be > 0"},
   {"mesh_missing", [](json& j) { j["geometry"] = {{"type", "mesh"}, {"file", "no-such.msh"}}; }, "geometry.file", "no such file"},
