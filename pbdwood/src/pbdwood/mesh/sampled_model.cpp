@@ -16,20 +16,6 @@ namespace pbdwood {
 
 namespace {
 
-/// The box [0, size] as 12 outward triangles.
-SurfaceMesh box_surface(const Eigen::Vector3d& size) {
-  SurfaceMesh m;
-  m.vertices.resize(3, 8);
-  for (int c = 0; c < 8; ++c)
-    m.vertices.col(c) =
-        Eigen::Vector3d((c & 1) * size.x(), ((c >> 1) & 1) * size.y(), ((c >> 2) & 1) * size.z());
-  const int f[12][3] = {{0, 2, 3}, {0, 3, 1}, {4, 5, 7}, {4, 7, 6}, {0, 1, 5}, {0, 5, 4},
-                        {2, 6, 7}, {2, 7, 3}, {0, 4, 6}, {0, 6, 2}, {1, 3, 7}, {1, 7, 5}};
-  m.triangles.resize(3, 12);
-  for (int t = 0; t < 12; ++t) m.triangles.col(t) = Eigen::Vector3i(f[t][0], f[t][1], f[t][2]);
-  return m;
-}
-
 SurfaceMesh scene_surface(const wood::Scene& scene) {
   const std::string file = scene.file.string();
   if (scene.geometry.type == wood::Geometry::Type::box) {
@@ -104,14 +90,7 @@ Model build_sampled_model(const wood::Scene& scene, const Numerics& numerics,
   const VoronoiCells cells =
       voronoi_cells(sampling.positions, solid, kMaxGroupMembers - 1, FibreSamplingRule::reach * h);
 
-  Model model;
-  model.material = scene.material;
-  model.gravity = scene.gravity;
-  if (scene.ground) {
-    model.ground.enabled = true;
-    model.ground.normal = scene.ground->normal;
-    model.ground.offset = scene.ground->offset_m;
-  }
+  Model model = scene_model_base(scene);
   SampledTopology topology;
   topology.fibre_frame = fibre_frames(scene.fibers, sampling.positions, file);
   model.fibre_frame = topology.fibre_frame[0];

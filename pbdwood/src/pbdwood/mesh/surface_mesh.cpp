@@ -223,6 +223,19 @@ SurfaceMesh read_surface_mesh(const std::filesystem::path& file, double scale,
   return from_soup(points, polygons, scale, where);
 }
 
+SurfaceMesh box_surface(const Eigen::Vector3d& size, const Eigen::Vector3d& lo) {
+  SurfaceMesh m;
+  m.vertices.resize(3, 8);
+  for (int c = 0; c < 8; ++c)
+    m.vertices.col(c) = lo + Eigen::Vector3d((c & 1) * size.x(), ((c >> 1) & 1) * size.y(),
+                                             ((c >> 2) & 1) * size.z());
+  const int f[12][3] = {{0, 2, 3}, {0, 3, 1}, {4, 5, 7}, {4, 7, 6}, {0, 1, 5}, {0, 5, 4},
+                        {2, 6, 7}, {2, 7, 3}, {0, 4, 6}, {0, 6, 2}, {1, 3, 7}, {1, 7, 5}};
+  m.triangles.resize(3, 12);
+  for (int t = 0; t < 12; ++t) m.triangles.col(t) = Eigen::Vector3i(f[t][0], f[t][1], f[t][2]);
+  return m;
+}
+
 void orient_outward(SurfaceMesh& s) {
   std::vector<Point> points;
   for (Eigen::Index i = 0; i < s.vertices.cols(); ++i)

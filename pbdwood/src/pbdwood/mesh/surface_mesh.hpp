@@ -28,6 +28,10 @@ struct SurfaceMesh {
 SurfaceMesh read_surface_mesh(const std::filesystem::path& file, double scale,
                               const std::string& field);
 
+/// The box [lo, lo + size] as 12 outward triangles.
+SurfaceMesh box_surface(const Eigen::Vector3d& size,
+                        const Eigen::Vector3d& lo = Eigen::Vector3d::Zero());
+
 /// Makes the triangles of a generated surface face outward where its patches come oriented apart
 /// (gmsh orients each CAD face by its own parametrisation): CGAL's orient_polygon_soup, then
 /// orient_to_bound_a_volume. Triangles keep their order. A file's surface is not passed through

@@ -17,14 +17,7 @@ Model build_lattice_model(const wood::Scene& scene, const Numerics& numerics) {
     throw wood::SceneError(file +
                            ": geometry: the lattice fills only boxes with uniform grain; this "
                            "scene needs build_sampled_model (pbdwood/mesh/sampled_model.hpp)");
-  Model model;
-  model.material = scene.material;
-  model.gravity = scene.gravity;
-  if (scene.ground) {
-    model.ground.enabled = true;
-    model.ground.normal = scene.ground->normal;
-    model.ground.offset = scene.ground->offset_m;
-  }
+  Model model = scene_model_base(scene);
   const Eigen::Matrix3d F = scene.fibers.frame_at(Eigen::Vector3d::Zero());
   const Eigen::Vector3d size = scene.geometry.size;
 

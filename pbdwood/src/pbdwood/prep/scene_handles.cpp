@@ -11,6 +11,18 @@ std::string region_key(const char* list, std::size_t i) {
 }
 }  // namespace
 
+Model scene_model_base(const wood::Scene& scene) {
+  Model model;
+  model.material = scene.material;
+  model.gravity = scene.gravity;
+  if (scene.ground) {
+    model.ground.enabled = true;
+    model.ground.normal = scene.ground->normal;
+    model.ground.offset = scene.ground->offset_m;
+  }
+  return model;
+}
+
 void add_scene_handles(Model& model, const wood::Scene& scene, double spacing_m) {
   const std::string file = scene.file.string();
   Particles& p = model.particles;
