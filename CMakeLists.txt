@@ -19,6 +19,8 @@ include(cmake/pbdwood_options.cmake)
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(nlohmann_json 3.10 REQUIRED)
+# k-d tree of the sampled fibre fields (wood/fibre_samples.cpp); header-only, private to wood.
+find_package(nanoflann REQUIRED)
 
 # The fuzz build is its own build tree: the scene library instrumented for libFuzzer and the fuzz
 # target, nothing else (ctest -L fuzz).

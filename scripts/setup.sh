@@ -15,12 +15,13 @@ shift || true
 # file with. pbdwood writes its VTK files itself: libvtk9-dev cannot be installed beside it (it
 # depends on python3-vtk9, which conflicts with python3-paraview). libexpat1-dev: the writer's
 # unit test parses the files back with expat. libcgal-dev (with GMP and MPFR, its exact arithmetic)
-# and voro++-dev: mesh preprocessing (pbdwood/src/pbdwood/mesh/).
+# and voro++-dev: mesh preprocessing (pbdwood/src/pbdwood/mesh/). libnanoflann-dev: the k-d tree
+# of sampled fibre fields (wood/fibre_samples.cpp).
 packages=(build-essential cmake libeigen3-dev nlohmann-json3-dev libgtest-dev libgmock-dev
   libbenchmark-dev libhdf5-dev libdeal.ii-dev openmpi-bin gmsh libgmsh-dev
   libopenblas0-serial libsuitesparse-dev python3-matplotlib python3-h5py clang-format
   libexpat1-dev paraview python3-paraview libcli11-dev clang-14 libclang-rt-14-dev
-  libcgal-dev libgmp-dev libmpfr-dev voro++-dev)
+  libcgal-dev libgmp-dev libmpfr-dev voro++-dev libnanoflann-dev)
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

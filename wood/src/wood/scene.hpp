@@ -7,11 +7,13 @@
 #include <algorithm>
 #include <array>
 #include <filesystem>
+#include <memory>
 #include <optional>
 #include <stdexcept>
 #include <string>
 #include <vector>
 
+#include "wood/fibre_samples.hpp"
 #include "wood/material.hpp"
 #include "wood/skeleton.hpp"
 
@@ -58,8 +60,10 @@ struct Geometry {
 ///    curved branch): at x, with r = x - center minus its component along axis,
 ///    R = r / |r| (radial), L = R x axis (tangent to the circle), T = L x R = axis.
 ///  - skeleton: grain along the geometry's skeleton, R radial from its pith (skeleton_frame).
+///  - file: frames sampled at points, read from a CSV or legacy VTK file and interpolated
+///    (fibre_file.hpp, fibre_samples.hpp).
 struct FiberField {
-  enum class Type { uniform, arc, skeleton };
+  enum class Type { uniform, arc, skeleton, file };
   Type type = Type::uniform;
   Eigen::Vector3d L = Eigen::Vector3d::UnitX();
   Eigen::Vector3d R = Eigen::Vector3d::UnitY();
@@ -67,8 +71,11 @@ struct FiberField {
   Eigen::Vector3d center = Eigen::Vector3d::Zero();  ///< arc: a point on the axis [m]
   Eigen::Vector3d axis = Eigen::Vector3d::UnitZ();   ///< arc: unit axis of the circles
   std::vector<SkeletonSegment> skeleton;  ///< skeleton: the geometry's (wood/skeleton.hpp)
+  std::filesystem::path file;             ///< file: the samples' file, resolved
+  std::shared_ptr<const FibreSamples> samples;  ///< file: the samples, read and checked
   /// Columns L, R, T: maps fibre-frame components to world components. Throws std::domain_error
-  /// for an arc field evaluated on its axis, where the radial direction is undefined.
+  /// for an arc field evaluated on its axis, where the radial direction is undefined, and for
+  /// samples whose weighted directions cancel at x.
   Eigen::Matrix3d frame_at(const Eigen::Vector3d& x) const {
     Eigen::Matrix3d Q;
     if (type == Type::uniform) {
@@ -76,6 +83,7 @@ struct FiberField {
       return Q;
     }
     if (type == Type::skeleton) return skeleton_frame(skeleton, x);
+    if (type == Type::file) return samples->frame_at(x);
     const Eigen::Vector3d d = x - center;
     const Eigen::Vector3d r = d - d.dot(axis) * axis;
     if (!(r.norm() > 1e-12 * (1 + d.norm())))

@@ -14,6 +14,7 @@
 #include <string_view>
 #include <type_traits>
 
+#include "wood/fibre_file.hpp"
 #include "wood/scene.hpp"
 
 namespace wood {
@@ -195,6 +196,22 @@ std::optional<T> check(const Context& ctx, std::optional<T> x, const std::string
 // ---------------------------------------------------------------------------------------------
 // Sections
 
+/// The existing, readable regular file named by `obj.file`, a relative path taken from the scene
+/// file's directory.
+fs::path input_file(const Context& ctx, const json& obj, const std::string& path) {
+  const std::string file_path = child(path, "file");
+  const fs::path rel = as_string(ctx, require_key(ctx, obj, "file", path), file_path);
+  if (rel.empty()) fail(ctx, file_path, "must not be empty");
+  const fs::path file = rel.is_absolute() ? rel : ctx.dir / rel;
+  std::error_code ec;
+  if (!fs::is_regular_file(file, ec))
+    fail(ctx, file_path,
+         "no such file: " + file.string() +
+             " (relative paths are taken from the scene file's directory)");
+  if (!std::ifstream(file)) fail(ctx, file_path, "cannot read " + file.string());
+  return file;
+}
+
 Geometry parse_geometry(const Context& ctx, const json& v, const std::string& path) {
   require_object(ctx, v, path);
   const std::string type = as_string(ctx, require_key(ctx, v, "type", path), child(path, "type"));
@@ -232,17 +249,7 @@ Geometry parse_geometry(const Context& ctx, const json& v, const std::string& pa
             ctx, optional_number(ctx, v, "scale", path), child(path, "scale"),
             [](double x) { return x > 0; }, "> 0"))
       g.scale = *scale;
-    const std::string file_path = child(path, "file");
-    const fs::path rel = as_string(ctx, require_key(ctx, v, "file", path), file_path);
-    if (rel.empty()) fail(ctx, file_path, "must not be empty");
-    g.mesh_file = rel.is_absolute() ? rel : ctx.dir / rel;
-    std::error_code ec;
-    if (!fs::is_regular_file(g.mesh_file, ec))
-      fail(ctx, file_path,
-           "no such file: " + g.mesh_file.string() +
-               " (relative paths are "
-               "taken from the scene file's directory)");
-    if (!std::ifstream(g.mesh_file)) fail(ctx, file_path, "cannot read " + g.mesh_file.string());
+    g.mesh_file = input_file(ctx, v, path);
   } else if (type == "skeleton") {
     reject_unknown_keys(ctx, v, path, {"type", "segments", "mesh_size_m"});
     g.type = Geometry::Type::skeleton;
@@ -304,9 +311,22 @@ FiberField parse_fibers(const Context& ctx, const json& v, const std::string& pa
     f.axis = direction("axis");
     return f;
   }
+  if (type == "file") {
+    reject_unknown_keys(ctx, v, path, {"type", "file", "scale", "R"});
+    f.type = FiberField::Type::file;
+    f.file = input_file(ctx, v, path);
+    FibreFileOptions options;
+    if (const auto scale = check(
+            ctx, optional_number(ctx, v, "scale", path), child(path, "scale"),
+            [](double x) { return x > 0; }, "> 0"))
+      options.scale = *scale;
+    if (v.contains("R")) options.radial_reference = direction("R");
+    f.samples = read_fibre_file(f.file, options, ctx.file + ": " + child(path, "file") + ": ");
+    return f;
+  }
   if (type != "uniform")
     fail(ctx, child(path, "type"),
-         "must be \"uniform\", \"arc\" or \"skeleton\", got " + show(type));
+         "must be \"uniform\", \"arc\", \"skeleton\" or \"file\", got " + show(type));
   reject_unknown_keys(ctx, v, path, {"type", "L", "R"});
   f.L = direction("L");
   f.R = direction("R");
