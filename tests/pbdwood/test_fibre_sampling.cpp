@@ -3,6 +3,8 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <filesystem>
+#include <fstream>
 #include <cmath>
 #include <iostream>
 #include <numeric>
@@ -10,8 +12,10 @@
 #include "mesh_fixtures.hpp"
 #include "pbdwood/mesh/fibre_sampling.hpp"
 #include "pbdwood/mesh/voronoi_cells.hpp"
+#include "wood/fibre_file.hpp"
 
 using namespace pbdwood;
+namespace fs = std::filesystem;
 
 namespace {
 
@@ -93,6 +97,40 @@ TEST(FibreSampling, CurvedGrainIsFollowedWithinTheMidpointRuleError) {
     }
     EXPECT_LT(hi - lo, 0.1 * kSpacing);
   }
+}
+
+TEST(FibreSampling, GrainReadFromAFileIsFollowed) {
+  // The arc grain written as samples every 5 mm (a CSV) and read back: the rods follow the
+  // interpolated field as closely as they follow a procedural one (the midpoint rule's error,
+  // under 1e-3 rad), and the procedural arc itself to within the interpolation's first-order
+  // error, h_samples |grad L| = 0.005 / 0.15 = 0.033 rad at worst, a fraction of it on average.
+  const fs::path dir = fs::temp_directory_path() / "pbdwood-fibre-file";
+  fs::create_directories(dir);
+  const wood::FiberField procedural = arc_field();
+  {
+    std::ofstream csv(dir / "arc.csv");
+    csv.precision(17);
+    csv << "x,y,z,Lx,Ly,Lz,Rx,Ry,Rz\n";
+    for (double x = -0.01; x <= 0.111; x += 0.005)
+      for (double y = -0.01; y <= 0.051; y += 0.005)
+        for (double z = -0.01; z <= 0.051; z += 0.005) {
+          const Eigen::Matrix3d Q = procedural.frame_at({x, y, z});
+          csv << x << "," << y << "," << z;
+          for (int c = 0; c < 2; ++c)
+            for (int a = 0; a < 3; ++a) csv << "," << Q(a, c);
+          csv << "\n";
+        }
+  }
+  wood::FiberField from_file;
+  from_file.type = wood::FiberField::Type::file;
+  from_file.samples = wood::read_fibre_file(dir / "arc.csv", {}, "test: ");
+  const SolidRegion solid(test::box_surface({0.1, 0.04, 0.04}));
+  const FibreSampling s = sample_fibres(solid, from_file, kSpacing, 3);
+  const double own = mean_edge_angle(s, from_file), truth = mean_edge_angle(s, procedural);
+  std::cout << "  rod edges against the file's field " << own << " rad, against the arc " << truth
+            << " rad\n";
+  EXPECT_LT(own, 1e-3);
+  EXPECT_LT(truth, 0.5 * 0.005 / 0.15);
 }
 
 TEST(FibreSampling, SameSeedSameSamplingOtherSeedAnother) {

@@ -237,6 +237,9 @@ TEST(FibreFile, EachRejectionNamesTheFileTheLineAndTheProblem) {
   EXPECT_NE(error_of(write(dir / "along.csv", "x,y,z,Lx,Ly,Lz\n0,0,0,2,0,0\n"), along)
                 .find("line 2: L lies along fibers.R"),
             std::string::npos);
+  EXPECT_NE(error_of(write(dir / "both.csv", head + "0,0,0,1,0,0,0,1,0\n"), along)
+                .find("holds R, and fibers.R gives another"),
+            std::string::npos);
   EXPECT_NE(error_of(dir / "missing.csv").find("cannot be read"), std::string::npos);
 }
 

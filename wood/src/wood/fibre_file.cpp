@@ -300,6 +300,12 @@ std::shared_ptr<const FibreSamples> read_fibre_file(const std::filesystem::path&
   const Reader r(file, where);
   std::ifstream in(file);
   if (!in) r.fail("cannot be read");
+  // Samples are read whole into memory; a file beyond this is not a fibre field (and a special
+  // file such as /proc/kcore reports an absurd size).
+  constexpr std::uintmax_t kLargest = std::uintmax_t{1} << 30;
+  std::error_code ec;
+  if (const auto bytes = std::filesystem::file_size(file, ec); !ec && bytes > kLargest)
+    r.fail("is " + std::to_string(bytes) + " bytes, more than the 1 GiB a fibre file may have");
   std::string ext = file.extension().string();
   std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
   RawSamples raw;
@@ -311,6 +317,8 @@ std::shared_ptr<const FibreSamples> read_fibre_file(const std::filesystem::path&
     r.fail("unknown extension '" + ext + "' (.csv or legacy .vtk)");
   const Eigen::Index n = static_cast<Eigen::Index>(raw.line.size());
   if (n == 0) r.fail("holds no samples");
+  if (raw.has_R && options.radial_reference)
+    r.fail("holds R, and fibers.R gives another; remove one of them");
   if (!raw.has_R && !options.radial_reference)
     r.fail("has no R (Rx, Ry, Rz or a point array R), and fibers.R gives no reference direction");
   Eigen::Matrix3Xd x(3, n), L(3, n), R(3, n);
