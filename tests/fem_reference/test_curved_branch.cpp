@@ -45,6 +45,7 @@
 
 #include <cmath>
 #include <filesystem>
+#include <fstream>
 #include <iomanip>
 #include <iostream>
 #include <numbers>
@@ -53,6 +54,7 @@
 
 #include "fem_reference/orthotropic_problem.hpp"
 #include "fem_test_scenes.hpp"
+#include "wood/fibre_file.hpp"
 #include "wood/material.hpp"
 
 using namespace fem_reference;
@@ -250,4 +252,50 @@ TEST(CurvedBranchSweep, ConvergesUnderRefinement) {
   for (std::size_t i = 2; i < d.size(); ++i)
     EXPECT_LT(std::abs(d[i] - d[i - 1]), std::abs(d[i - 1] - d[i - 2]));
   EXPECT_LT(std::abs(extrapolated / reference - 1), 0.01);
+}
+
+// The same ring with its grain read from a file: the arc frame sampled every 5 mm (a CSV,
+// wood/fibre_file.hpp) and interpolated at the quadrature points. The interpolation's angle
+// error is first order, about h / r = 0.005 / 0.275 ~ 0.02 rad at worst between samples (far less
+// on average), and a rotation delta of the grain in the bending plane changes the compliance
+// 1/E(delta) by about delta^2 (E_L / G_LR - 2 nu_LR) ~ 16 delta^2 (Lekhnitskii's off-axis
+// modulus): under 1e-3 even at the worst angle everywhere. Tolerance 0.2 %.
+TEST(CurvedBranch, GrainReadFromAFileGivesTheSameDeflection) {
+  const fs::path csv = fs::temp_directory_path() / "fem-curved-branch-grain.csv";
+  wood::Scene scene = branch_scene(2);
+  if (root()) {
+    std::ofstream out(csv);
+    out.precision(17);
+    out << "x,y,z,Lx,Ly,Lz,Rx,Ry,Rz\n";
+    for (double x = -0.01; x <= k_R + k_t; x += 0.005)
+      for (double y = -0.01; y <= k_R + k_t; y += 0.005)
+        for (double z = -0.005; z <= k_w + 0.005; z += 0.005) {
+          // The ring and one sample spacing about it (away from the arc's axis).
+          if (std::abs(std::hypot(x, y) - k_R) > k_t / 2 + 0.01) continue;
+          const Eigen::Matrix3d Q = scene.fibers.frame_at({x, y, z});
+          out << x << "," << y << "," << z;
+          for (int c = 0; c < 2; ++c)
+            for (int a = 0; a < 3; ++a) out << "," << Q(a, c);
+          out << "\n";
+        }
+  }
+  MPI_Barrier(MPI_COMM_WORLD);
+  const double procedural = solve(2).along_force;
+  wood::FiberField sampled;
+  sampled.type = wood::FiberField::Type::file;
+  sampled.file = csv;
+  sampled.samples = wood::read_fibre_file(csv, {}, "test: ");
+  scene.fibers = sampled;
+  ProblemSettings s = settings_from_scene(scene);
+  s.degree = 2;
+  s.load_steps = 1;
+  s.damage = false;
+  s.linear.relative_tolerance = 1e-12;
+  OrthotropicProblem<3> problem(scene, s, MPI_COMM_WORLD);
+  const double from_file = problem.run().handle("tip").displacement_m.back().dot(k_force.normalized());
+  if (root())
+    std::cout << "  grain from the file: tip along F " << from_file << " m, arc " << procedural
+              << " m (" << std::showpos << 100 * (from_file / procedural - 1) << std::noshowpos
+              << " %)\n";
+  EXPECT_NEAR(from_file / procedural, 1.0, 0.002);
 }
