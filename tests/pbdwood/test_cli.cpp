@@ -176,8 +176,15 @@ TEST(Cli, PrepWritesTheSamplingOfASurfaceAndRunSummarisesIt) {
   const Result r = invoke("prep '" + scene.string() + "' --out '" + prep.string() + "' --quiet");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_EQ(r.err, "");
-  for (const char* f : {"particles.vtp", "groups.vtp", "summary.json"})
+  for (const char* f : {"particles.vtp", "groups.vtp", "summary.json", "surface.stl"})
     EXPECT_TRUE(fs::is_regular_file(prep / f)) << f;
+  // The surface it sampled, 12 triangles of the bar (ASCII STL: one "facet" per triangle).
+  const std::string stl = read_all(prep / "surface.stl");
+  std::size_t facets = 0;
+  for (std::size_t at = stl.find("facet normal"); at != std::string::npos;
+       at = stl.find("facet normal", at + 1))
+    ++facets;
+  EXPECT_EQ(facets, 12u);
   const nlohmann::json s = nlohmann::json::parse(read_all(prep / "summary.json"));
   EXPECT_EQ(s["builder"], "sampled");
   EXPECT_GT(s["particles"].get<int>(), 10);

@@ -191,3 +191,37 @@ TEST(SampledCantilever, StlBoxDeflectsAsTheLatticeBox) {
             << sampled / lattice << "\n";
   EXPECT_NEAR(sampled / lattice, 1.0, 0.05);
 }
+
+TEST(SampledCantilever, GeneratedBeamAndItsStlGiveTheSameSamplingAndDeflection) {
+  // A tapered round beam from the skeleton generator (gmsh), and the same surface exported as an STL
+  // (write_surface_stl, as `pbdwood prep` writes surface.stl) and read back as a mesh file: the
+  // points come back to the last bit, so the sampling is the same particle for particle and the
+  // deflection the same to rounding (the issue asks for 5 %; 1e-9 holds).
+  const std::string generator =
+      R"({"type": "skeleton", "mesh_size_m": 0.005,
+          "segments": [{"from": [0, 0.025, 0.025], "to": [0.5, 0.025, 0.025],
+                        "radius": [0.027, 0.023]}]})";
+  SamplingStatistics generated, exported;
+  const double a = cantilever_deflection(generator, &generated);
+  fs::create_directories(kDir);
+  const fs::path stl = kDir / "round-beam.stl";
+  write_surface_stl(scene_surface(scene_from(generator, R"("supports": [], "loads": [],
+                                                            "end_time_s": 1)")),
+                    stl);
+  const double b =
+      cantilever_deflection(R"({"type": "mesh", "file": ")" + stl.string() + R"("})", &exported);
+  std::cout << "  generated round beam: " << generated.particles << " particles, "
+            << generated.rods << " rods, deflection " << a << " m; from its STL: "
+            << exported.particles << " particles, " << exported.rods << " rods, " << b << " m\n";
+  EXPECT_EQ(generated.particles, exported.particles);
+  EXPECT_EQ(generated.rods, exported.rods);
+  EXPECT_EQ(generated.unrodded, exported.unrodded);
+  EXPECT_EQ(generated.group_min, exported.group_min);
+  EXPECT_EQ(generated.group_max, exported.group_max);
+  EXPECT_EQ(generated.clipped_cells, exported.clipped_cells);
+  EXPECT_NEAR(generated.group_mean, exported.group_mean, 1e-12);
+  EXPECT_NEAR(exported.solid_volume_m3 / generated.solid_volume_m3, 1.0, 1e-12);
+  EXPECT_NEAR(exported.cell_volume_m3 / generated.cell_volume_m3, 1.0, 1e-12);
+  EXPECT_NEAR(exported.mean_edge_angle_rad, generated.mean_edge_angle_rad, 1e-12);
+  EXPECT_NEAR(b / a, 1.0, 1e-9);
+}

@@ -4,8 +4,10 @@
 #include <cstdio>
 #include <fstream>
 #include <iostream>
+#include <optional>
 
 #include "pbdwood/io/vtk_writer.hpp"
+#include "pbdwood/prep/lattice_builder.hpp"
 #include "wood/exit_codes.hpp"
 #include "wood/staged_directory.hpp"
 
@@ -80,12 +82,18 @@ int prep_scene(const PrepOptions& options) {
     const wood::Scene scene = wood::load_scene(options.scene);
     const Numerics numerics = resolve_numerics(scene);
     SamplingStatistics stats;
-    const Model model = build_scene_model(scene, numerics, &stats);
+    // A sampled solid's checked surface is written too (surface.stl): a generator's surface can
+    // be given to other tools, or back to pbdwood as a mesh file.
+    std::optional<SurfaceMesh> surface;
+    if (needs_sampling(scene)) surface = scene_surface(scene);
+    const Model model = surface ? build_sampled_model(scene, *surface, numerics, &stats)
+                                : build_lattice_model(scene, numerics);
     const double seconds =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     wood::StagedDirectory out(options.out);
     write_vtp(out.staging() / "particles.vtp", particles_poly_data(model));
     write_vtp(out.staging() / "groups.vtp", groups_poly_data(model));
+    if (surface) write_surface_stl(*surface, out.staging() / "surface.stl");
     nlohmann::json summary = {{"scene", scene.name},
                               {"scene_file", scene.file.string()},
                               {"builder", needs_sampling(scene) ? "sampled" : "lattice"},

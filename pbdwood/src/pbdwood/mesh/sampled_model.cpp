@@ -14,8 +14,6 @@
 
 namespace pbdwood {
 
-namespace {
-
 SurfaceMesh scene_surface(const wood::Scene& scene) {
   const std::string file = scene.file.string();
   if (scene.geometry.type == wood::Geometry::Type::box) {
@@ -42,6 +40,8 @@ SurfaceMesh scene_surface(const wood::Scene& scene) {
   return surface;
 }
 
+namespace {
+
 /// Each particle's fibre frame, world from fibre, as a quaternion.
 std::vector<Eigen::Quaterniond> fibre_frames(const wood::FiberField& fibres,
                                              const Eigen::Matrix3Xd& x, const std::string& file) {
@@ -54,6 +54,19 @@ std::vector<Eigen::Quaterniond> fibre_frames(const wood::FiberField& fibres,
     }
   }
   return q;
+}
+
+/// Regions by physical group are refused before any surface is made (pbdwood selects by box).
+void check_box_regions(const wood::Scene& scene) {
+  const std::string file = scene.file.string();
+  for (std::size_t s = 0; s < scene.supports.size(); ++s)
+    if (!scene.supports[s].physical_group.empty())
+      throw wood::SceneError(file + ": supports[" + std::to_string(s) +
+                             "].physical_group: pbdwood selects regions by box only");
+  for (std::size_t l = 0; l < scene.loads.size(); ++l)
+    if (!scene.loads[l].physical_group.empty())
+      throw wood::SceneError(file + ": loads[" + std::to_string(l) +
+                             "].physical_group: pbdwood selects regions by box only");
 }
 
 }  // namespace
@@ -71,16 +84,15 @@ Model build_scene_model(const wood::Scene& scene, const Numerics& numerics,
 
 Model build_sampled_model(const wood::Scene& scene, const Numerics& numerics,
                           SamplingStatistics* statistics) {
+  check_box_regions(scene);
+  return build_sampled_model(scene, scene_surface(scene), numerics, statistics);
+}
+
+Model build_sampled_model(const wood::Scene& scene, const SurfaceMesh& surface,
+                          const Numerics& numerics, SamplingStatistics* statistics) {
+  check_box_regions(scene);
   const std::string file = scene.file.string();
-  for (std::size_t s = 0; s < scene.supports.size(); ++s)
-    if (!scene.supports[s].physical_group.empty())
-      throw wood::SceneError(file + ": supports[" + std::to_string(s) +
-                             "].physical_group: pbdwood selects regions by box only");
-  for (std::size_t l = 0; l < scene.loads.size(); ++l)
-    if (!scene.loads[l].physical_group.empty())
-      throw wood::SceneError(file + ": loads[" + std::to_string(l) +
-                             "].physical_group: pbdwood selects regions by box only");
-  const SolidRegion solid(scene_surface(scene));
+  const SolidRegion solid(surface);
   const double h = numerics.spacing_m;
   const FibreSampling sampling = sample_fibres(solid, scene.fibers, h, numerics.seed);
   const int n = static_cast<int>(sampling.positions.cols());

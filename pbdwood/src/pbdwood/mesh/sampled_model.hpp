@@ -5,6 +5,7 @@
 // the one ring (voronoi_cells.hpp), and finish_model the constraints and their stiffness.
 #include <string>
 
+#include "pbdwood/mesh/surface_mesh.hpp"
 #include "pbdwood/model/model.hpp"
 #include "pbdwood/solver/numerics.hpp"
 #include "wood/scene.hpp"
@@ -26,11 +27,21 @@ struct SamplingStatistics {
   double max_edge_angle_rad = 0;
 };
 
+/// The closed surface of the scene's solid, checked (check_closed_surface): a box's, a skeleton's
+/// (made by gmsh, oriented outward) or a mesh file's (read, never repaired). Throws
+/// wood::SceneError naming the scene file and the key for a surface that cannot bound a solid,
+/// and for a box with cutouts (sampled only as a mesh).
+SurfaceMesh scene_surface(const wood::Scene& scene);
+
 /// Throws wood::SceneError naming the scene file and the key for a surface that cannot bound a
-/// solid (mesh/surface_mesh.hpp), regions selected by physical group, cutouts, or a sampling with
-/// fewer than two particles.
+/// solid (scene_surface), regions selected by physical group, or a sampling with fewer than two
+/// particles.
 Model build_sampled_model(const wood::Scene& scene, const Numerics& numerics,
                           SamplingStatistics* statistics = nullptr);
+
+/// The same on the scene's surface made beforehand by scene_surface (to write it out as well).
+Model build_sampled_model(const wood::Scene& scene, const SurfaceMesh& surface,
+                          const Numerics& numerics, SamplingStatistics* statistics = nullptr);
 
 /// True if the scene needs build_sampled_model: a mesh geometry, or grain that is not uniform.
 bool needs_sampling(const wood::Scene& scene);

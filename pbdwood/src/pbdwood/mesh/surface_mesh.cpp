@@ -4,6 +4,7 @@
 #include <CGAL/AABB_traits.h>
 #include <CGAL/AABB_tree.h>
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
+#include <CGAL/IO/STL.h>
 #include <CGAL/IO/polygon_soup_io.h>
 #include <CGAL/Polygon_mesh_processing/measure.h>
 #include <CGAL/Polygon_mesh_processing/orient_polygon_soup.h>
@@ -221,6 +222,20 @@ SurfaceMesh read_surface_mesh(const std::filesystem::path& file, double scale,
   if (polygons.empty()) throw wood::SceneError(where + ": holds no triangles");
   PMP::merge_duplicate_points_in_polygon_soup(points, polygons);
   return from_soup(points, polygons, scale, where);
+}
+
+void write_surface_stl(const SurfaceMesh& s, const std::filesystem::path& file) {
+  std::vector<Point> points;
+  std::vector<std::array<std::size_t, 3>> triangles;
+  for (Eigen::Index i = 0; i < s.vertices.cols(); ++i)
+    points.emplace_back(s.vertices(0, i), s.vertices(1, i), s.vertices(2, i));
+  for (Eigen::Index f = 0; f < s.triangles.cols(); ++f)
+    triangles.push_back({static_cast<std::size_t>(s.triangles(0, f)),
+                         static_cast<std::size_t>(s.triangles(1, f)),
+                         static_cast<std::size_t>(s.triangles(2, f))});
+  if (!CGAL::IO::write_STL(file.string(), points, triangles,
+                           CGAL::parameters::use_binary_mode(false).stream_precision(17)))
+    throw std::runtime_error(file.string() + ": cannot write");
 }
 
 SurfaceMesh box_surface(const Eigen::Vector3d& size, const Eigen::Vector3d& lo) {

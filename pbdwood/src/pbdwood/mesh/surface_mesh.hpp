@@ -28,6 +28,11 @@ struct SurfaceMesh {
 SurfaceMesh read_surface_mesh(const std::filesystem::path& file, double scale,
                               const std::string& field);
 
+/// Writes the surface as an ASCII STL with every coordinate to 17 significant digits, so that
+/// reading it back (read_surface_mesh) gives the same points to the last bit. Throws
+/// std::runtime_error naming the file if it cannot be written.
+void write_surface_stl(const SurfaceMesh& mesh, const std::filesystem::path& file);
+
 /// The box [lo, lo + size] as 12 outward triangles.
 SurfaceMesh box_surface(const Eigen::Vector3d& size,
                         const Eigen::Vector3d& lo = Eigen::Vector3d::Zero());
