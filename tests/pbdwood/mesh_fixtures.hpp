@@ -2,6 +2,9 @@
 // Closed triangle surfaces for the mesh preprocessing tests, built in memory.
 #include <Eigen/Core>
 #include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <string>
 #include <vector>
 
 #include "pbdwood/mesh/surface_mesh.hpp"
@@ -37,6 +40,26 @@ inline SurfaceMesh cylinder_surface(double radius, double length, int segments, 
   m.triangles.resize(3, static_cast<Eigen::Index>(t.size()));
   for (std::size_t i = 0; i < t.size(); ++i) m.triangles.col(static_cast<Eigen::Index>(i)) = t[i];
   return m;
+}
+
+/// Writes `m` as a gmsh MSH 2.2 ASCII surface whose triangle f belongs to the physical surface
+/// names[group[f]] (one elementary entity per group, tag = physical tag = index + 1).
+inline void write_msh_with_groups(const std::filesystem::path& file, const SurfaceMesh& m,
+                                  const std::vector<int>& group,
+                                  const std::vector<std::string>& names) {
+  std::ofstream f(file);
+  f.precision(17);
+  f << "$MeshFormat\n2.2 0 8\n$EndMeshFormat\n$PhysicalNames\n" << names.size() << "\n";
+  for (std::size_t g = 0; g < names.size(); ++g) f << "2 " << g + 1 << " \"" << names[g] << "\"\n";
+  f << "$EndPhysicalNames\n$Nodes\n" << m.vertices.cols() << "\n";
+  for (Eigen::Index i = 0; i < m.vertices.cols(); ++i)
+    f << i + 1 << " " << m.vertices(0, i) << " " << m.vertices(1, i) << " " << m.vertices(2, i)
+      << "\n";
+  f << "$EndNodes\n$Elements\n" << m.triangles.cols() << "\n";
+  for (Eigen::Index t = 0; t < m.triangles.cols(); ++t)
+    f << t + 1 << " 2 2 " << group[t] + 1 << " " << group[t] + 1 << " " << m.triangles(0, t) + 1
+      << " " << m.triangles(1, t) + 1 << " " << m.triangles(2, t) + 1 << "\n";
+  f << "$EndElements\n";
 }
 
 }  // namespace pbdwood::test

@@ -143,8 +143,8 @@ TEST(Cli, RejectsEachKindOfBadScene) {
                   "pbd.dt_s");
 }
 
-// What the scene allows but pbdwood cannot fill yet (mesh filling): a mesh geometry,
-// regions by gmsh physical group, non-uniform grain. Each is refused by name.
+// Surfaces that bound no solid, and regions by a physical group the surface does not have: each
+// is refused by name.
 TEST(Cli, RefusesSurfacesThatBoundNoSolidAndRegionsByGroup) {
   std::ofstream(temp_dir() / "beam.msh") << "$MeshFormat\n2.2 0 8\n$EndMeshFormat\n";
   const std::string mesh = replace(kGood, "{\"type\": \"box\", \"size\": [0.06, 0.02, 0.02]}",
@@ -156,10 +156,17 @@ TEST(Cli, RefusesSurfacesThatBoundNoSolidAndRegionsByGroup) {
          "f 1 3 4\nf 1 4 2\nf 1 2 6\nf 1 6 5\nf 3 7 8\nf 3 8 4\nf 1 5 7\nf 1 7 3\n"
          "f 2 4 8\nf 2 8 6\n";
   expect_rejected("open_surface.json", replace(mesh, "beam.msh", "open.obj"), "not closed");
-  expect_rejected(
-      "physical_group.json",
-      replace(mesh, "\"box\": [[-1, -1, -1], [0.01, 1, 1]]", "\"physical_group\": \"root\""),
-      "supports[0].physical_group");
+  // A group the surface does not have (an OBJ has none).
+  std::ofstream(temp_dir() / "bar_without_groups.obj")
+      << "v 0 0 0\nv 0.06 0 0\nv 0 0.02 0\nv 0.06 0.02 0\nv 0 0 0.02\nv 0.06 0 0.02\n"
+         "v 0 0.02 0.02\nv 0.06 0.02 0.02\n"
+         "f 1 3 4\nf 1 4 2\nf 5 6 8\nf 5 8 7\nf 1 2 6\nf 1 6 5\nf 3 7 8\nf 3 8 4\n"
+         "f 1 5 7\nf 1 7 3\nf 2 4 8\nf 2 8 6\n";
+  expect_rejected("physical_group.json",
+                  replace(replace(mesh, "beam.msh", "bar_without_groups.obj"),
+                          "\"box\": [[-1, -1, -1], [0.01, 1, 1]]", "\"physical_group\": \"root\""),
+                  "supports[0].physical_group: the surface has no physical surface \"root\" (it "
+                  "has none)");
 }
 
 TEST(Cli, PrepWritesTheSamplingOfASurfaceAndRunSummarisesIt) {

@@ -3,10 +3,12 @@
 // same box built as a lattice.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
 
+#include "mesh_fixtures.hpp"
 #include "pbdwood/constraints/cosserat.hpp"
 #include "pbdwood/constraints/shape_matching.hpp"
 #include "pbdwood/mesh/sampled_model.hpp"
@@ -224,4 +226,67 @@ TEST(SampledCantilever, GeneratedBeamAndItsStlGiveTheSameSamplingAndDeflection) 
   EXPECT_NEAR(exported.cell_volume_m3 / generated.cell_volume_m3, 1.0, 1e-12);
   EXPECT_NEAR(exported.mean_edge_angle_rad, generated.mean_edge_angle_rad, 1e-12);
   EXPECT_NEAR(b / a, 1.0, 1e-9);
+}
+
+TEST(SampledCantilever, RegionsByPhysicalSurfaceHoldTheParticlesTheFacesBound) {
+  // The example cantilever as a gmsh surface with physical surfaces "root" (x = 0), "tip"
+  // (x = 0.5) and "sides". Clamped and loaded by group, it takes the particles whose Voronoi
+  // cells the end faces bound (the layer next to each face; fill and grow keeps particles at
+  // least a tenth of a spacing inside). The deflection matches the same beam clamped and loaded
+  // through 1 cm boxes within 5 %: the clamp holds the particles within 1 cm of the root in one
+  // case and the first layer in the other, a difference of rotation at the root of order h / L.
+  const Eigen::Vector3d size(0.5, 0.05, 0.05);
+  const SurfaceMesh box = test::box_surface(size);
+  std::vector<int> group(box.triangles.cols(), 2);
+  for (Eigen::Index t = 0; t < box.triangles.cols(); ++t) {
+    const double x0 = box.vertices(0, box.triangles(0, t));
+    bool flat = true;
+    for (int k = 1; k < 3; ++k) flat = flat && box.vertices(0, box.triangles(k, t)) == x0;
+    if (flat) group[t] = x0 == 0 ? 0 : 1;
+  }
+  fs::create_directories(kDir);
+  const fs::path msh = kDir / "beam-groups.msh";
+  test::write_msh_with_groups(msh, box, group, {"root", "tip", "sides"});
+  const std::string geometry = R"({"type": "mesh", "file": ")" + msh.string() + R"("})";
+  const wood::Scene scene = scene_from(
+      geometry, R"("supports": [{"name": "root", "type": "clamp", "physical_group": "root"}],
+                   "loads": [{"name": "tip", "type": "force", "physical_group": "tip",
+                              "value": [0, 0, -50], "ramp_s": 0.02}],
+                   "end_time_s": 1, "pbd": {"mode": "static", "dt_s": 1, "spacing_m": 0.01})");
+  const Numerics n = resolve_numerics(scene);
+  Model m = build_sampled_model(scene, n);
+  const double h = n.spacing_m;
+  for (int k = 0; k < 2; ++k) {
+    const std::vector<int>& sel = m.handles[k].particles;
+    const double face = k == 0 ? 0.0 : size.x();
+    ASSERT_GT(sel.size(), 10u);
+    // Every chosen particle is near its face; every particle very near the face is chosen.
+    for (int i : sel) EXPECT_LT(std::abs(m.particles.rest_x(0, i) - face), 1.5 * h) << i;
+    for (int i = 0; i < m.particles.size(); ++i) {
+      if (std::abs(m.particles.rest_x(0, i) - face) < 0.3 * h) {
+        EXPECT_TRUE(std::binary_search(sel.begin(), sel.end(), i)) << i;
+      }
+    }
+  }
+  Solver solver(m, n);
+  while (solver.time() < scene.end_time_s - 0.5 * n.dt_s) solver.step();
+  EXPECT_EQ(solver.convergence().unconverged_steps, 0);
+  const double by_group = -solver.handle_state(1).displacement.z();
+  const double by_box = cantilever_deflection(geometry, nullptr);
+  std::cout << "  clamped and loaded by physical surface: " << by_group << " m; by 1 cm boxes: "
+            << by_box << " m; ratio " << by_group / by_box << "\n";
+  EXPECT_NEAR(by_group / by_box, 1.0, 0.05);
+
+  const wood::Scene unknown = scene_from(
+      geometry, R"("supports": [{"name": "root", "type": "clamp", "physical_group": "base"}],
+                   "loads": [], "end_time_s": 1, "pbd": {"spacing_m": 0.01})");
+  try {
+    build_sampled_model(unknown, resolve_numerics(unknown));
+    ADD_FAILURE() << "an unknown group was accepted";
+  } catch (const wood::SceneError& e) {
+    EXPECT_NE(std::string(e.what()).find("supports[0].physical_group: the surface has no physical "
+                                         "surface \"base\" (it has: root, sides, tip)"),
+              std::string::npos)
+        << e.what();
+  }
 }

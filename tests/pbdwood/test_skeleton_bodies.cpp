@@ -41,7 +41,7 @@ TEST(SkeletonSurface, OneSegmentIsAClosedFrustumOfItsVolume) {
   // gmsh's triangles of edge r/10 put n above 60: under 0.2 %; 1 % allowed.
   const wood::SkeletonSegment s{{0, 0, 0}, {0, 0.1, 0.3}, 0.03, 0.02};
   const GmshTriangles t = skeleton_triangles({s}, 0.002, "test");
-  SurfaceMesh m{t.vertices, t.triangles};
+  SurfaceMesh m{t.vertices, t.triangles, t.groups};
   orient_outward(m);
   ASSERT_NO_THROW(check_closed_surface(m, "frustum"));
   const double h = (s.to - s.from).norm();

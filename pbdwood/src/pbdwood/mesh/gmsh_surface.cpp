@@ -51,6 +51,29 @@ GmshTriangles current_triangles(const std::string& where) {
     for (int k = 0; k < 3; ++k)
       t.triangles(k, static_cast<Eigen::Index>(f)) =
           index_of_tag.at(node_tags_of_elements[3 * f + k]);
+  // Named physical surfaces: the triangles of each of their entities.
+  std::unordered_map<std::size_t, int> triangle_of_tag;
+  for (std::size_t f = 0; f < element_tags.size(); ++f)
+    triangle_of_tag.emplace(element_tags[f], static_cast<int>(f));
+  gmsh::vectorpair physical;
+  gmsh::model::getPhysicalGroups(physical, 2);
+  for (const auto& [dim, tag] : physical) {
+    std::string name;
+    gmsh::model::getPhysicalName(dim, tag, name);
+    if (name.empty()) continue;
+    std::vector<int> entities;
+    gmsh::model::getEntitiesForPhysicalGroup(dim, tag, entities);
+    std::vector<int>& members = t.groups[name];
+    for (int entity : entities) {
+      std::vector<std::size_t> tags, nodes;
+      gmsh::model::mesh::getElementsByType(2, tags, nodes, entity);
+      for (std::size_t e : tags)
+        if (const auto it = triangle_of_tag.find(e); it != triangle_of_tag.end())
+          members.push_back(it->second);
+    }
+    std::sort(members.begin(), members.end());
+    members.erase(std::unique(members.begin(), members.end()), members.end());
+  }
   return t;
 }
 

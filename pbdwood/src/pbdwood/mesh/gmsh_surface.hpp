@@ -3,6 +3,7 @@
 // triangle), and the surface of a skeleton's solid built with gmsh's OpenCASCADE kernel.
 #include <Eigen/Core>
 #include <filesystem>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -13,6 +14,8 @@ namespace pbdwood {
 struct GmshTriangles {
   Eigen::Matrix3Xd vertices;   ///< the nodes that triangles use, in file units
   Eigen::Matrix3Xi triangles;  ///< indices into vertices
+  /// The named physical surfaces (dimension 2): name -> indices into `triangles`, ascending.
+  std::map<std::string, std::vector<int>> groups;
 };
 
 /// Throws wood::SceneError "<where>: <problem>" if gmsh cannot read the file. Higher-order

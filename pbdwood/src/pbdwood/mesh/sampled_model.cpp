@@ -5,6 +5,7 @@
 
 #include "pbdwood/mesh/fibre_sampling.hpp"
 #include "pbdwood/mesh/gmsh_surface.hpp"
+#include "pbdwood/mesh/point_grid.hpp"
 #include "pbdwood/mesh/surface_mesh.hpp"
 #include "pbdwood/mesh/voronoi_cells.hpp"
 #include "pbdwood/model/shape_matching_groups.hpp"
@@ -28,7 +29,7 @@ SurfaceMesh scene_surface(const wood::Scene& scene) {
     const std::string where = file + ": geometry.segments";
     const GmshTriangles t =
         skeleton_triangles(scene.geometry.skeleton, scene.geometry.mesh_size_m, where);
-    SurfaceMesh surface{t.vertices, t.triangles};
+    SurfaceMesh surface{t.vertices, t.triangles, t.groups};
     orient_outward(surface);
     check_closed_surface(surface, where);
     return surface;
@@ -56,17 +57,47 @@ std::vector<Eigen::Quaterniond> fibre_frames(const wood::FiberField& fibres,
   return q;
 }
 
-/// Regions by physical group are refused before any surface is made (pbdwood selects by box).
-void check_box_regions(const wood::Scene& scene) {
-  const std::string file = scene.file.string();
-  for (std::size_t s = 0; s < scene.supports.size(); ++s)
-    if (!scene.supports[s].physical_group.empty())
-      throw wood::SceneError(file + ": supports[" + std::to_string(s) +
-                             "].physical_group: pbdwood selects regions by box only");
-  for (std::size_t l = 0; l < scene.loads.size(); ++l)
-    if (!scene.loads[l].physical_group.empty())
-      throw wood::SceneError(file + ": loads[" + std::to_string(l) +
-                             "].physical_group: pbdwood selects regions by box only");
+/// The particles whose Voronoi cells the triangles `faces` of the surface touch: the nearest
+/// particle to each of a set of points spread over every triangle (the centroids of its
+/// subdivision into n^2 similar triangles, n such that their edges are under a quarter spacing).
+/// What fem_reference takes for a physical surface, the nodes of its faces, is here the particles
+/// the faces bound. Every point of the solid lies within FibreSamplingRule::reach spacings of a
+/// particle, so the search radius always finds one.
+std::vector<int> particles_on_faces(const SurfaceMesh& surface, const std::vector<int>& faces,
+                                    const Eigen::Matrix3Xd& x, double h) {
+  PointGrid grid(x.rowwise().minCoeff(), x.rowwise().maxCoeff(), h);
+  for (Eigen::Index i = 0; i < x.cols(); ++i) grid.add(static_cast<int>(i), x.col(i));
+  const double radius = FibreSamplingRule::reach * h;
+  std::vector<char> chosen(x.cols(), 0);
+  auto nearest = [&](const Eigen::Vector3d& q) {
+    int best = -1;
+    double best_d2 = radius * radius;
+    grid.for_each_near(q, radius, [&](int i) {
+      const double d2 = (x.col(i) - q).squaredNorm();
+      if (d2 <= best_d2) {
+        best_d2 = d2;
+        best = i;
+      }
+    });
+    if (best >= 0) chosen[best] = 1;
+  };
+  for (int f : faces) {
+    const Eigen::Vector3d a = surface.vertices.col(surface.triangles(0, f));
+    const Eigen::Vector3d b = surface.vertices.col(surface.triangles(1, f));
+    const Eigen::Vector3d c = surface.vertices.col(surface.triangles(2, f));
+    const double longest = std::max({(b - a).norm(), (c - b).norm(), (a - c).norm()});
+    const int n = std::max(1, static_cast<int>(std::ceil(longest / (0.25 * h))));
+    const auto at = [&](double u, double v) { return a + (u / n) * (b - a) + (v / n) * (c - a); };
+    for (int i = 0; i < n; ++i)
+      for (int j = 0; i + j < n; ++j) {
+        nearest(at(i + 1.0 / 3, j + 1.0 / 3));
+        if (i + j + 1 < n) nearest(at(i + 2.0 / 3, j + 2.0 / 3));
+      }
+  }
+  std::vector<int> out;
+  for (Eigen::Index i = 0; i < x.cols(); ++i)
+    if (chosen[i]) out.push_back(static_cast<int>(i));
+  return out;
 }
 
 }  // namespace
@@ -84,13 +115,11 @@ Model build_scene_model(const wood::Scene& scene, const Numerics& numerics,
 
 Model build_sampled_model(const wood::Scene& scene, const Numerics& numerics,
                           SamplingStatistics* statistics) {
-  check_box_regions(scene);
   return build_sampled_model(scene, scene_surface(scene), numerics, statistics);
 }
 
 Model build_sampled_model(const wood::Scene& scene, const SurfaceMesh& surface,
                           const Numerics& numerics, SamplingStatistics* statistics) {
-  check_box_regions(scene);
   const std::string file = scene.file.string();
   const SolidRegion solid(surface);
   const double h = numerics.spacing_m;
@@ -124,7 +153,17 @@ Model build_sampled_model(const wood::Scene& scene, const SurfaceMesh& surface,
     p.radius[i] = radius;
     p.inv_inertia[i] = 1.0 / (0.4 * mass * radius * radius);  // solid sphere, 2/5 m r^2
   }
-  add_scene_handles(model, scene, h);
+  add_scene_handles(model, scene, h, [&](const std::string& group, const std::string& key) {
+    const auto it = surface.face_groups.find(group);
+    if (it == surface.face_groups.end()) {
+      std::string names;
+      for (const auto& [name, faces] : surface.face_groups)
+        names += (names.empty() ? "" : ", ") + name;
+      throw wood::SceneError(key + ": the surface has no physical surface \"" + group + "\" (" +
+                             (names.empty() ? "it has none" : "it has: " + names) + ")");
+    }
+    return particles_on_faces(surface, it->second, p.rest_x, h);
+  });
   topology.members.resize(n);
   for (int i = 0; i < n; ++i) {
     topology.members[i].push_back(i);

@@ -33,8 +33,10 @@ struct SamplingStatistics {
 /// and for a box with cutouts (sampled only as a mesh).
 SurfaceMesh scene_surface(const wood::Scene& scene);
 
-/// Throws wood::SceneError naming the scene file and the key for a surface that cannot bound a
-/// solid (scene_surface), regions selected by physical group, or a sampling with fewer than two
+/// A region named by `physical_group` holds the particles whose Voronoi cells touch the faces of
+/// that physical surface of the surface file (a gmsh .msh). Throws wood::SceneError naming the
+/// scene file and the key for a surface that cannot bound a solid (scene_surface), a physical
+/// group the surface does not have (listing those it has), or a sampling with fewer than two
 /// particles.
 Model build_sampled_model(const wood::Scene& scene, const Numerics& numerics,
                           SamplingStatistics* statistics = nullptr);

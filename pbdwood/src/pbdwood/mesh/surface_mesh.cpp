@@ -199,8 +199,10 @@ SurfaceMesh read_surface_mesh(const std::filesystem::path& file, double scale,
                  [](unsigned char c) { return std::tolower(c); });
   std::vector<Point> points;
   std::vector<std::vector<std::size_t>> polygons;
+  std::map<std::string, std::vector<int>> groups;
   if (ext == ".msh") {
-    const GmshTriangles t = read_gmsh_triangles(file, where);
+    GmshTriangles t = read_gmsh_triangles(file, where);
+    groups = std::move(t.groups);
     for (Eigen::Index i = 0; i < t.vertices.cols(); ++i)
       points.emplace_back(t.vertices(0, i), t.vertices(1, i), t.vertices(2, i));
     for (Eigen::Index f = 0; f < t.triangles.cols(); ++f)
@@ -220,8 +222,10 @@ SurfaceMesh read_surface_mesh(const std::filesystem::path& file, double scale,
                            "\": use .stl, .obj, .off, .ply or .msh");
   }
   if (polygons.empty()) throw wood::SceneError(where + ": holds no triangles");
-  PMP::merge_duplicate_points_in_polygon_soup(points, polygons);
-  return from_soup(points, polygons, scale, where);
+  PMP::merge_duplicate_points_in_polygon_soup(points, polygons);  // keeps the polygons' order
+  SurfaceMesh mesh = from_soup(points, polygons, scale, where);
+  mesh.face_groups = std::move(groups);
+  return mesh;
 }
 
 void write_surface_stl(const SurfaceMesh& s, const std::filesystem::path& file) {

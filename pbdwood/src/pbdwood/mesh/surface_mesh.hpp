@@ -8,8 +8,10 @@
 // here from the triangle list so that a rejection can say how many edges fail and show one.
 #include <Eigen/Core>
 #include <filesystem>
+#include <map>
 #include <memory>
 #include <string>
+#include <vector>
 
 namespace pbdwood {
 
@@ -18,6 +20,8 @@ namespace pbdwood {
 struct SurfaceMesh {
   Eigen::Matrix3Xd vertices;
   Eigen::Matrix3Xi triangles;
+  /// Named physical surfaces of a gmsh file: name -> indices into `triangles`, ascending.
+  std::map<std::string, std::vector<int>> face_groups;
 };
 
 /// Reads a triangle surface and multiplies its coordinates by `scale`. The format is chosen by the
