@@ -292,7 +292,8 @@ TEST(CurvedBranch, GrainReadFromAFileGivesTheSameDeflection) {
   s.damage = false;
   s.linear.relative_tolerance = 1e-12;
   OrthotropicProblem<3> problem(scene, s, MPI_COMM_WORLD);
-  const double from_file = problem.run().handle("tip").displacement_m.back().dot(k_force.normalized());
+  const double from_file =
+      problem.run().handle("tip").displacement_m.back().dot(k_force.normalized());
   if (root())
     std::cout << "  grain from the file: tip along F " << from_file << " m, arc " << procedural
               << " m (" << std::showpos << 100 * (from_file / procedural - 1) << std::noshowpos

@@ -195,8 +195,8 @@ TEST(SampledCantilever, StlBoxDeflectsAsTheLatticeBox) {
 }
 
 TEST(SampledCantilever, GeneratedBeamAndItsStlGiveTheSameSamplingAndDeflection) {
-  // A tapered round beam from the skeleton generator (gmsh), and the same surface exported as an STL
-  // (write_surface_stl, as `pbdwood prep` writes surface.stl) and read back as a mesh file: the
+  // A tapered round beam from the skeleton generator (gmsh), and the same surface exported as an
+  // STL (write_surface_stl, as `pbdwood prep` writes surface.stl) and read back as a mesh file: the
   // points come back to the last bit, so the sampling is the same particle for particle and the
   // deflection the same to rounding (the issue asks for 5 %; 1e-9 holds).
   const std::string generator =
@@ -212,9 +212,9 @@ TEST(SampledCantilever, GeneratedBeamAndItsStlGiveTheSameSamplingAndDeflection) 
                     stl);
   const double b =
       cantilever_deflection(R"({"type": "mesh", "file": ")" + stl.string() + R"("})", &exported);
-  std::cout << "  generated round beam: " << generated.particles << " particles, "
-            << generated.rods << " rods, deflection " << a << " m; from its STL: "
-            << exported.particles << " particles, " << exported.rods << " rods, " << b << " m\n";
+  std::cout << "  generated round beam: " << generated.particles << " particles, " << generated.rods
+            << " rods, deflection " << a << " m; from its STL: " << exported.particles
+            << " particles, " << exported.rods << " rods, " << b << " m\n";
   EXPECT_EQ(generated.particles, exported.particles);
   EXPECT_EQ(generated.rods, exported.rods);
   EXPECT_EQ(generated.unrodded, exported.unrodded);
@@ -273,8 +273,8 @@ TEST(SampledCantilever, RegionsByPhysicalSurfaceHoldTheParticlesTheFacesBound) {
   EXPECT_EQ(solver.convergence().unconverged_steps, 0);
   const double by_group = -solver.handle_state(1).displacement.z();
   const double by_box = cantilever_deflection(geometry, nullptr);
-  std::cout << "  clamped and loaded by physical surface: " << by_group << " m; by 1 cm boxes: "
-            << by_box << " m; ratio " << by_group / by_box << "\n";
+  std::cout << "  clamped and loaded by physical surface: " << by_group
+            << " m; by 1 cm boxes: " << by_box << " m; ratio " << by_group / by_box << "\n";
   EXPECT_NEAR(by_group / by_box, 1.0, 0.05);
 
   const wood::Scene unknown = scene_from(

@@ -19,9 +19,10 @@ namespace {
 namespace fs = std::filesystem;
 
 fs::path scratch() {
-  const fs::path dir = fs::temp_directory_path() /
-                       ("wood-fibre-" + std::to_string(::testing::UnitTest::GetInstance()->random_seed()) +
-                        "-" + ::testing::UnitTest::GetInstance()->current_test_info()->name());
+  const fs::path dir =
+      fs::temp_directory_path() /
+      ("wood-fibre-" + std::to_string(::testing::UnitTest::GetInstance()->random_seed()) + "-" +
+       ::testing::UnitTest::GetInstance()->current_test_info()->name());
   fs::create_directories(dir);
   return dir;
 }
@@ -63,7 +64,7 @@ double angle(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
 }
 
 std::shared_ptr<const wood::FibreSamples> read(const fs::path& file,
-                                                const wood::FibreFileOptions& options = {}) {
+                                               const wood::FibreFileOptions& options = {}) {
   return wood::read_fibre_file(file, options, "scene.json: fibers.file: ");
 }
 
@@ -82,9 +83,10 @@ std::string error_of(const fs::path& file, const wood::FibreFileOptions& options
 TEST(FibreFile, UniformGrainIsReproducedExactlyEverywhere) {
   // Shepard weights are normalised, so equal samples give themselves back: to rounding.
   const Eigen::Vector3d L = Eigen::Vector3d(1, 1, 0).normalized(), R = Eigen::Vector3d::UnitZ();
-  const auto field = read(write(scratch() / "u.csv",
-                                grid_csv({0, 0, 0}, {0.2, 0.1, 0.1}, 0.05,
-                                         [&](const Eigen::Vector3d&) { return Frame{L, R}; })));
+  const auto field = read(write(
+      scratch() / "u.csv", grid_csv({0, 0, 0}, {0.2, 0.1, 0.1}, 0.05, [&](const Eigen::Vector3d&) {
+        return Frame{L, R};
+      })));
   std::mt19937 rng(7);
   std::uniform_real_distribution<double> u(-0.1, 0.3);
   for (int i = 0; i < 200; ++i) {
@@ -116,9 +118,8 @@ TEST(FibreFile, CurvedGrainConvergesAtFirstOrder) {
   const fs::path dir = scratch();
   std::vector<double> worst;
   for (double h : {0.04, 0.02}) {
-    const auto field =
-        read(write(dir / (h > 0.03 ? "coarse.csv" : "fine.csv"),
-                   grid_csv({0.1, 0.1, -0.1}, {0.5, 0.5, 0.1}, h, arc)));
+    const auto field = read(write(dir / (h > 0.03 ? "coarse.csv" : "fine.csv"),
+                                  grid_csv({0.1, 0.1, -0.1}, {0.5, 0.5, 0.1}, h, arc)));
     std::mt19937 rng(11);
     std::uniform_real_distribution<double> u(0.2, 0.4), w(-0.05, 0.05);
     double e = 0;
@@ -246,8 +247,7 @@ TEST(FibreFile, EachRejectionNamesTheFileTheLineAndTheProblem) {
 TEST(FibreFile, SceneNamesTheFileRelativeToItself) {
   const fs::path dir = scratch();
   fs::create_directories(dir / "data");
-  write(dir / "data" / "grain.csv",
-        grid_csv({0.2, 0.1, 0}, {0.4, 0.3, 0.1}, 0.05, arc));
+  write(dir / "data" / "grain.csv", grid_csv({0.2, 0.1, 0}, {0.4, 0.3, 0.1}, 0.05, arc));
   const std::string scene = R"({
     "name": "t",
     "geometry": {"type": "box", "size": [1, 0.1, 0.1]},
@@ -264,9 +264,8 @@ TEST(FibreFile, SceneNamesTheFileRelativeToItself) {
 
   auto error = [&](const std::string& fibers) {
     std::string text = scene;
-    text.replace(text.find(R"({"type": "file")"), text.find("},\n    \"material\"") -
-                                                          text.find(R"({"type": "file")") + 1,
-                 fibers);
+    text.replace(text.find(R"({"type": "file")"),
+                 text.find("},\n    \"material\"") - text.find(R"({"type": "file")") + 1, fibers);
     try {
       wood::load_scene(write(dir / "bad.json", text));
     } catch (const wood::SceneError& e) {

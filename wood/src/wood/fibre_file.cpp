@@ -88,7 +88,8 @@ RawSamples read_csv(const Reader& r, std::istream& in) {
                  std::to_string(header.size()),
              line);
     auto read = [&](std::vector<double>& to, const char* a, const char* b, const char* c) {
-      for (const char* name : {a, b, c}) to.push_back(r.number(fields[column.at(name)], line, name));
+      for (const char* name : {a, b, c})
+        to.push_back(r.number(fields[column.at(name)], line, name));
     };
     read(raw.x, "x", "y", "z");
     read(raw.L, "Lx", "Ly", "Lz");
@@ -185,15 +186,15 @@ RawSamples read_vtk(const Reader& r, std::istream& in) {
   const auto take = [&](const std::string& name, std::size_t components, std::size_t tuples,
                         int line) {
     std::vector<double>* into = nullptr;
-    if (point_data && components == 3 && (name == "L" || name == "R"))
-      into = name == "L" ? &L : &R;
+    if (point_data && components == 3 && (name == "L" || name == "R")) into = name == "L" ? &L : &R;
     if (into && !into->empty()) r.fail("a second point array '" + name + "'", line);
     tok.numbers(components * tuples, "the values of '" + name + "'", into);
   };
   while (!tok.done()) {
     const int line = tok.line();
     std::string key = tok.next("a section");
-    std::transform(key.begin(), key.end(), key.begin(), [](unsigned char c) { return std::toupper(c); });
+    std::transform(key.begin(), key.end(), key.begin(),
+                   [](unsigned char c) { return std::toupper(c); });
     if (key == "DATASET") {
       const std::string type = tok.next("the dataset type");
       if (type == "STRUCTURED_POINTS" || type == "RECTILINEAR_GRID")
@@ -215,7 +216,8 @@ RawSamples read_vtk(const Reader& r, std::istream& in) {
       if (peek == "OFFSETS") {  // the 5.1 layout: offsets, then connectivity
         tok.rest_of_line();
         tok.numbers(n, "an offset", nullptr);
-        if (tok.next("CONNECTIVITY") != "CONNECTIVITY") r.fail("OFFSETS without CONNECTIVITY", line);
+        if (tok.next("CONNECTIVITY") != "CONNECTIVITY")
+          r.fail("OFFSETS without CONNECTIVITY", line);
         tok.rest_of_line();
         tok.numbers(size, "a connectivity entry", nullptr);
       } else {
@@ -307,7 +309,8 @@ std::shared_ptr<const FibreSamples> read_fibre_file(const std::filesystem::path&
   if (const auto bytes = std::filesystem::file_size(file, ec); !ec && bytes > kLargest)
     r.fail("is " + std::to_string(bytes) + " bytes, more than the 1 GiB a fibre file may have");
   std::string ext = file.extension().string();
-  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
+  std::transform(ext.begin(), ext.end(), ext.begin(),
+                 [](unsigned char c) { return std::tolower(c); });
   RawSamples raw;
   if (ext == ".csv")
     raw = read_csv(r, in);
@@ -328,7 +331,8 @@ std::shared_ptr<const FibreSamples> read_fibre_file(const std::filesystem::path&
     const Eigen::Vector3d l(raw.L.data() + 3 * i);
     if (!(l.norm() > 0)) r.fail("L is zero", line);
     L.col(i) = l.normalized();
-    Eigen::Vector3d rr = raw.has_R ? Eigen::Vector3d(raw.R.data() + 3 * i) : *options.radial_reference;
+    Eigen::Vector3d rr =
+        raw.has_R ? Eigen::Vector3d(raw.R.data() + 3 * i) : *options.radial_reference;
     if (!(rr.norm() > 0)) r.fail("R is zero", line);
     rr.normalize();
     const double c = std::abs(rr.dot(L.col(i)));

@@ -28,9 +28,9 @@ struct FibreFileOptions {
 constexpr double kFibreFrameCosine = 0.1;
 
 /// Throws wood::SceneError "<where><file>[ line N]: <problem>" for an unreadable file, an unknown
-/// extension, a missing column or section, R in both the file and the options, a malformed or non-finite number, a zero L or R, an R
-/// not normal to L (kFibreFrameCosine), no R and no reference (or a reference along some L), or a
-/// file with no samples.
+/// extension, a missing column or section, R in both the file and the options, a malformed or
+/// non-finite number, a zero L or R, an R not normal to L (kFibreFrameCosine), no R and no
+/// reference (or a reference along some L), or a file with no samples.
 std::shared_ptr<const FibreSamples> read_fibre_file(const std::filesystem::path& file,
                                                     const FibreFileOptions& options,
                                                     const std::string& where);

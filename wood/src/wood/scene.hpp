@@ -70,8 +70,8 @@ struct FiberField {
   Eigen::Vector3d T = Eigen::Vector3d::UnitZ();
   Eigen::Vector3d center = Eigen::Vector3d::Zero();  ///< arc: a point on the axis [m]
   Eigen::Vector3d axis = Eigen::Vector3d::UnitZ();   ///< arc: unit axis of the circles
-  std::vector<SkeletonSegment> skeleton;  ///< skeleton: the geometry's (wood/skeleton.hpp)
-  std::filesystem::path file;             ///< file: the samples' file, resolved
+  std::vector<SkeletonSegment> skeleton;        ///< skeleton: the geometry's (wood/skeleton.hpp)
+  std::filesystem::path file;                   ///< file: the samples' file, resolved
   std::shared_ptr<const FibreSamples> samples;  ///< file: the samples, read and checked
   /// Columns L, R, T: maps fibre-frame components to world components. Throws std::domain_error
   /// for an arc field evaluated on its axis, where the radial direction is undefined, and for

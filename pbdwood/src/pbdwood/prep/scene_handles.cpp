@@ -42,10 +42,9 @@ void add_scene_handles(Model& model, const wood::Scene& scene, double spacing_m,
         if (b.contains(p.rest_x.col(i))) sel.push_back(i);
     }
     if (sel.empty())
-      throw wood::SceneError(file + ": " +
-                             region_key(list, index, group.empty() ? "box" : "physical_group") +
-                             ": the region selects no particle at spacing " +
-                             std::to_string(spacing_m) + " m");
+      throw wood::SceneError(
+          file + ": " + region_key(list, index, group.empty() ? "box" : "physical_group") +
+          ": the region selects no particle at spacing " + std::to_string(spacing_m) + " m");
     return sel;
   };
   for (std::size_t s = 0; s < scene.supports.size(); ++s) {
