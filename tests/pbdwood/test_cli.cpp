@@ -143,6 +143,15 @@ TEST(Cli, RejectsEachKindOfBadScene) {
                   "pbd.dt_s");
 }
 
+/// The example's 0.06 x 0.02 x 0.02 m bar as an OBJ surface in temp_dir().
+void write_bar_obj(const std::string& name) {
+  std::ofstream(temp_dir() / name)
+      << "v 0 0 0\nv 0.06 0 0\nv 0 0.02 0\nv 0.06 0.02 0\nv 0 0 0.02\nv 0.06 0 0.02\n"
+         "v 0 0.02 0.02\nv 0.06 0.02 0.02\n"
+         "f 1 3 4\nf 1 4 2\nf 5 6 8\nf 5 8 7\nf 1 2 6\nf 1 6 5\nf 3 7 8\nf 3 8 4\n"
+         "f 1 5 7\nf 1 7 3\nf 2 4 8\nf 2 8 6\n";
+}
+
 // Surfaces that bound no solid, and regions by a physical group the surface does not have: each
 // is refused by name.
 TEST(Cli, RefusesSurfacesThatBoundNoSolidAndRegionsByGroup) {
@@ -157,11 +166,7 @@ TEST(Cli, RefusesSurfacesThatBoundNoSolidAndRegionsByGroup) {
          "f 2 4 8\nf 2 8 6\n";
   expect_rejected("open_surface.json", replace(mesh, "beam.msh", "open.obj"), "not closed");
   // A group the surface does not have (an OBJ has none).
-  std::ofstream(temp_dir() / "bar_without_groups.obj")
-      << "v 0 0 0\nv 0.06 0 0\nv 0 0.02 0\nv 0.06 0.02 0\nv 0 0 0.02\nv 0.06 0 0.02\n"
-         "v 0 0.02 0.02\nv 0.06 0.02 0.02\n"
-         "f 1 3 4\nf 1 4 2\nf 5 6 8\nf 5 8 7\nf 1 2 6\nf 1 6 5\nf 3 7 8\nf 3 8 4\n"
-         "f 1 5 7\nf 1 7 3\nf 2 4 8\nf 2 8 6\n";
+  write_bar_obj("bar_without_groups.obj");
   expect_rejected("physical_group.json",
                   replace(replace(mesh, "beam.msh", "bar_without_groups.obj"),
                           "\"box\": [[-1, -1, -1], [0.01, 1, 1]]", "\"physical_group\": \"root\""),
@@ -170,12 +175,7 @@ TEST(Cli, RefusesSurfacesThatBoundNoSolidAndRegionsByGroup) {
 }
 
 TEST(Cli, PrepWritesTheSamplingOfASurfaceAndRunSummarisesIt) {
-  // The example's 0.06 x 0.02 x 0.02 m bar as an OBJ surface.
-  std::ofstream(temp_dir() / "bar.obj")
-      << "v 0 0 0\nv 0.06 0 0\nv 0 0.02 0\nv 0.06 0.02 0\nv 0 0 0.02\nv 0.06 0 0.02\n"
-         "v 0 0.02 0.02\nv 0.06 0.02 0.02\n"
-         "f 1 3 4\nf 1 4 2\nf 5 6 8\nf 5 8 7\nf 1 2 6\nf 1 6 5\nf 3 7 8\nf 3 8 4\n"
-         "f 1 5 7\nf 1 7 3\nf 2 4 8\nf 2 8 6\n";
+  write_bar_obj("bar.obj");
   const fs::path scene =
       write_scene("bar.json", replace(kGood, "{\"type\": \"box\", \"size\": [0.06, 0.02, 0.02]}",
                                       "{\"type\": \"mesh\", \"file\": \"bar.obj\"}"));

@@ -157,22 +157,11 @@ double cantilever_deflection(const std::string& geometry, SamplingStatistics* st
   return -solver.handle_state(1).displacement.z();
 }
 
-/// The box as an ASCII STL file: 12 facets, each listing its three corners.
+/// The box as an ASCII STL file (write_surface_stl).
 fs::path box_stl(const std::string& name, const Eigen::Vector3d& size) {
   fs::create_directories(kDir);
   const fs::path p = kDir / name;
-  std::ofstream f(p);
-  const int faces[12][3] = {{0, 2, 3}, {0, 3, 1}, {4, 5, 7}, {4, 7, 6}, {0, 1, 5}, {0, 5, 4},
-                            {2, 6, 7}, {2, 7, 3}, {0, 4, 6}, {0, 6, 2}, {1, 3, 7}, {1, 7, 5}};
-  f << "solid box\n";
-  for (const auto& t : faces) {
-    f << " facet normal 0 0 0\n  outer loop\n";
-    for (int c : t)
-      f << "   vertex " << (c & 1) * size.x() << " " << ((c >> 1) & 1) * size.y() << " "
-        << ((c >> 2) & 1) * size.z() << "\n";
-    f << "  endloop\n endfacet\n";
-  }
-  f << "endsolid box\n";
+  write_surface_stl(box_surface(size), p);
   return p;
 }
 
