@@ -154,8 +154,7 @@ struct BranchResult {
   RunResult run;
 };
 
-BranchResult solve(unsigned int n) {
-  const wood::Scene scene = branch_scene(n);
+BranchResult solve(const wood::Scene& scene) {
   ProblemSettings s = settings_from_scene(scene);
   s.degree = 2;
   s.load_steps = 1;
@@ -167,6 +166,8 @@ BranchResult solve(unsigned int n) {
   r.along_force = r.run.handle("tip").displacement_m.back().dot(k_force.normalized());
   return r;
 }
+
+BranchResult solve(unsigned int n) { return solve(branch_scene(n)); }
 
 double castigliano(bool radial_stress = true) {
   const auto& e = wood::material_preset("sitka-spruce").elastic;
@@ -286,14 +287,7 @@ TEST(CurvedBranch, GrainReadFromAFileGivesTheSameDeflection) {
   sampled.file = csv;
   sampled.samples = wood::read_fibre_file(csv, {}, "test: ");
   scene.fibers = sampled;
-  ProblemSettings s = settings_from_scene(scene);
-  s.degree = 2;
-  s.load_steps = 1;
-  s.damage = false;
-  s.linear.relative_tolerance = 1e-12;
-  OrthotropicProblem<3> problem(scene, s, MPI_COMM_WORLD);
-  const double from_file =
-      problem.run().handle("tip").displacement_m.back().dot(k_force.normalized());
+  const double from_file = solve(scene).along_force;
   if (root())
     std::cout << "  grain from the file: tip along F " << from_file << " m, arc " << procedural
               << " m (" << std::showpos << 100 * (from_file / procedural - 1) << std::noshowpos
