@@ -15,6 +15,7 @@ target_sources(pbdwood_fem PRIVATE
   src/fem_reference/problem_settings.cpp
   src/fem_reference/run_result.cpp
   src/fem_reference/mesh_from_scene.cpp
+  src/fem_reference/skeleton_mesh.cpp
   src/fem_reference/handles.cpp
   src/fem_reference/scene_checks.cpp
   src/fem_reference/linear_backend.cpp
@@ -36,7 +37,7 @@ pbdwood_fem_setup_target(pbdwood_fem)
 # it names part of the interface. The project's warning and optimisation flags are the build's
 # own, so they go into LINK_LIBRARIES alone (what the target itself is built with), not into
 # INTERFACE_LINK_LIBRARIES, which the installed package would pass on.
-target_link_libraries(pbdwood_fem pbdwood::wood nlohmann_json::nlohmann_json)
+target_link_libraries(pbdwood_fem pbdwood::wood pbdwood::skeleton_solid nlohmann_json::nlohmann_json)
 set_property(TARGET pbdwood_fem APPEND PROPERTY LINK_LIBRARIES pbdwood_warnings pbdwood_optimise)
 
 # The program; its command line is parsed by CLI11 (header-only).

@@ -65,7 +65,7 @@ add_library(pbdwood::mesh ALIAS pbdwood_mesh)
 set_target_properties(pbdwood_mesh PROPERTIES EXPORT_NAME mesh POSITION_INDEPENDENT_CODE ON)
 target_include_directories(pbdwood_mesh PRIVATE ${GMSH_INCLUDE_DIR} ${VORO_INCLUDE_DIR})
 target_link_libraries(pbdwood_mesh PUBLIC pbdwood::core
-  PRIVATE CGAL::CGAL ${GMSH_LIBRARY} ${VORO_LIBRARY} $<BUILD_INTERFACE:pbdwood_warnings>
+  PRIVATE pbdwood::skeleton_solid CGAL::CGAL ${GMSH_LIBRARY} ${VORO_LIBRARY} $<BUILD_INTERFACE:pbdwood_warnings>
   $<BUILD_INTERFACE:pbdwood_optimise>)
 
 # Writers. The serial HDF5 lives here and never meets deal.II (which uses the MPI HDF5). The VTK

@@ -216,3 +216,13 @@ endforeach()
 set_tests_properties(fem.handbook.bending_douglas_fir PROPERTIES FIXTURES_SETUP handbook_douglas_fir)
 set_tests_properties(fem.handbook.bending_douglas_fir_fine PROPERTIES
   FIXTURES_REQUIRED handbook_douglas_fir)
+
+# Skeletons meshed with tetrahedra by fem_reference itself: the mesh's physical groups, the
+# straight cylinder against Timoshenko (default suite) and its refinement (label sweep).
+pbdwood_fem_test(fem_skeleton_tests test_skeleton.cpp)
+target_compile_definitions(fem_skeleton_tests PRIVATE
+  PBDWOOD_FEM_SKELETON_DIR="${CMAKE_CURRENT_BINARY_DIR}/skeleton_meshes")
+add_test(NAME fem.skeleton COMMAND fem_skeleton_tests --gtest_filter=-*Sweep*)
+set_tests_properties(fem.skeleton PROPERTIES LABELS "fem;physics" TIMEOUT 300)
+add_test(NAME fem.skeleton_sweep COMMAND fem_skeleton_tests --gtest_filter=*Sweep*)
+set_tests_properties(fem.skeleton_sweep PROPERTIES LABELS "fem;sweep" TIMEOUT 1800)

@@ -669,6 +669,20 @@ TEST(Scene, PhysicalGroupRegionsOnMeshGeometry) {
   rejected(number, "loads[0].physical_group", "must be a string");
   fs::remove_all(dir);
 
+  // A skeleton has the physical groups of the mesh fem_reference generates for it (a free end
+  // seg<i>_from / seg<i>_to, bark, wood); whether the name exists is for the program to say.
+  json on_skeleton = valid_scene();
+  on_skeleton["geometry"] = {
+      {"type", "skeleton"},
+      {"segments", {{{"from", {0, 0, 0}}, {"to", {0, 0, 0.5}}, {"radius", {0.04, 0.03}}}}}};
+  on_skeleton["supports"][0].erase("box");
+  on_skeleton["supports"][0]["physical_group"] = "seg0_from";
+  on_skeleton["loads"][0].erase("box");
+  on_skeleton["loads"][0]["physical_group"] = "seg0_to";
+  const wood::Scene sk = wood::parse_scene(on_skeleton.dump(), k_file);
+  EXPECT_EQ(sk.supports[0].physical_group, "seg0_from");
+  EXPECT_EQ(sk.loads[0].physical_group, "seg0_to");
+
   // A box geometry has no physical groups.
   json on_box = valid_scene();
   on_box["supports"][0].erase("box");

@@ -77,8 +77,16 @@ CellKind read_gmsh_mesh(dealii::Triangulation<3>& tria, const std::filesystem::p
                          "); fem_reference takes a mesh of hexahedra only or of tetrahedra only");
 }
 
+bool reads_mesh_file(const wood::Geometry& geometry) {
+  return geometry.type == wood::Geometry::Type::mesh ||
+         (geometry.type == wood::Geometry::Type::skeleton && !geometry.mesh_file.empty());
+}
+
 CellKind scene_cell_kind(const wood::Scene& scene) {
-  if (scene.geometry.type != wood::Geometry::Type::mesh) return CellKind::hexahedra;
+  if (scene.geometry.type == wood::Geometry::Type::skeleton && !reads_mesh_file(scene.geometry))
+    throw std::logic_error(
+        "scene_cell_kind: a skeleton's mesh must be generated first (scene_with_skeleton_mesh)");
+  if (!reads_mesh_file(scene.geometry)) return CellKind::hexahedra;
   dealii::Triangulation<3> serial;
   return read_gmsh_mesh(serial, scene.geometry.mesh_file, scene.file.string());
 }
@@ -181,7 +189,7 @@ void set_bounding_box(SceneMesh& mesh, const dealii::Triangulation<3>& tria) {
 SceneMesh make_mesh(dealii::Triangulation<3>& tria, const wood::Scene& scene,
                     const std::array<unsigned int, 3>& cells, const double interior_distortion) {
   SceneMesh mesh;
-  const bool from_file = scene.geometry.type == wood::Geometry::Type::mesh;
+  const bool from_file = reads_mesh_file(scene.geometry);
   const std::vector<unsigned int> reps(cells.begin(), cells.end());
   if (from_file) {
     read_gmsh_mesh(tria, scene.geometry.mesh_file, scene.file.string());
@@ -201,7 +209,7 @@ SceneMesh make_tetrahedral_mesh(dealii::parallel::fullydistributed::Triangulatio
                                 const wood::Scene& scene) {
   SceneMesh mesh;
   dealii::Triangulation<3> serial;
-  if (scene.geometry.type != wood::Geometry::Type::mesh ||
+  if (!reads_mesh_file(scene.geometry) ||
       read_gmsh_mesh(serial, scene.geometry.mesh_file, scene.file.string()) != CellKind::tetrahedra)
     throw std::logic_error("make_tetrahedral_mesh: the scene's mesh is not tetrahedral");
   mesh.groups = read_physical_names(scene.geometry.mesh_file, scene.file.string());

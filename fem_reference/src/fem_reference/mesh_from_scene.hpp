@@ -41,9 +41,14 @@ enum class CellKind { hexahedra, tetrahedra };
 CellKind read_gmsh_mesh(dealii::Triangulation<3>& tria, const std::filesystem::path& msh,
                         const std::string& scene_file);
 
-/// The cell kind of the scene's mesh: hexahedra for a box; for geometry.type "mesh" the file is
-/// read into a serial triangulation to find out (read_gmsh_mesh, with its errors). Every rank
-/// passes the same scene.
+/// Whether the scene's cells come from a .msh file: geometry.type "mesh", or a skeleton whose
+/// mesh has been generated (skeleton_mesh.hpp sets geometry.mesh_file).
+bool reads_mesh_file(const wood::Geometry& geometry);
+
+/// The cell kind of the scene's mesh: hexahedra for a box; for a mesh file (reads_mesh_file) the
+/// file is read into a serial triangulation to find out (read_gmsh_mesh, with its errors). A
+/// skeleton whose mesh has not been generated is a std::logic_error. Every rank passes the same
+/// scene.
 CellKind scene_cell_kind(const wood::Scene& scene);
 
 /// The mesh of a scene as the problem needs to know it besides the triangulation.
@@ -54,7 +59,7 @@ struct SceneMesh {
 };
 
 /// Builds the scene's mesh into `tria` (empty; every rank passes the same arguments):
-///  - geometry.type "mesh": the .msh file (read_gmsh_mesh, read_physical_names);
+///  - a mesh file (reads_mesh_file): the .msh file (read_gmsh_mesh, read_physical_names);
 ///  - a box of `cells` hexahedra per axis, without the cells whose centre lies in a cutout;
 ///  - `interior_distortion` > 0 (verification hook, box without cutouts): every interior vertex
 ///    moved by up to that fraction of the smallest cell edge, in a deterministic pseudo-random
@@ -63,9 +68,10 @@ struct SceneMesh {
 SceneMesh make_mesh(dealii::Triangulation<3>& tria, const wood::Scene& scene,
                     const std::array<unsigned int, 3>& cells, double interior_distortion);
 
-/// Builds the scene's tetrahedral .msh mesh into `tria` (empty; collective, every rank passes
-/// the same arguments): every rank reads the whole file, METIS partitions the cells into one
-/// part per rank, and each rank keeps its part and the ghost layer around it.
+/// Builds the scene's tetrahedral .msh mesh (a file, or a skeleton's generated mesh) into `tria`
+/// (empty; collective, every rank passes the same arguments): every rank reads the whole file,
+/// METIS partitions the cells into one part per rank, and each rank keeps its part and the ghost
+/// layer around it.
 SceneMesh make_tetrahedral_mesh(dealii::parallel::fullydistributed::Triangulation<3>& tria,
                                 const wood::Scene& scene);
 

@@ -39,14 +39,17 @@ CellKind checked_cell_kind(const wood::Scene& scene, const ProblemSettings& sett
   const CellKind kind = scene_cell_kind(scene);
   if (kind == CellKind::hexahedra) return kind;
   const std::string where = scene.file.string() + ": ";
-  const std::string mesh = scene.geometry.mesh_file.string();
+  const std::string mesh =
+      scene.geometry.type == wood::Geometry::Type::skeleton
+          ? "the skeleton's generated mesh " + scene.geometry.mesh_file.string()
+          : "geometry.file " + scene.geometry.mesh_file.string();
   if (settings.linear.method == "matrix_free")
     throw wood::SceneError(where +
                            "fem.linear_solver: \"matrix_free\" takes hexahedral meshes "
-                           "only, and geometry.file " +
+                           "only, and " +
                            mesh + " is tetrahedral; use \"amg\"");
   if (settings.degree < 1 || settings.degree > k_max_simplex_degree)
-    throw wood::SceneError(where + "fem.degree: tetrahedral meshes (geometry.file " + mesh +
+    throw wood::SceneError(where + "fem.degree: tetrahedral meshes (" + mesh +
                            ") take degrees 1 to " + std::to_string(k_max_simplex_degree));
   return kind;
 }

@@ -1,6 +1,9 @@
 #include "fem_reference/problem_settings.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <limits>
+#include <numbers>
 #include <string>
 
 namespace fem_reference {
@@ -48,10 +51,34 @@ ProblemSettings settings_from_scene(const wood::Scene& scene) {
     throw wood::SceneError(where + "fem.degree: the \"matrix_free\" linear solver is built for " +
                            "degrees 1 and 2, got " + std::to_string(s.degree));
 
-  if (scene.geometry.type == wood::Geometry::Type::skeleton)
-    throw wood::SceneError(where +
-                           "geometry.type: fem_reference does not mesh a skeleton; give it a "
-                           "volume mesh of the same shape (geometry.type \"mesh\")");
+  if (scene.geometry.type == wood::Geometry::Type::skeleton) {
+    // The generated mesh is tetrahedral: the settings tetrahedra do not take are refused before
+    // it is made (the same rules as for a tetrahedral mesh file, orthotropic_problem.cpp).
+    if (s.linear.method == "matrix_free")
+      throw wood::SceneError(where +
+                             "fem.linear_solver: \"matrix_free\" takes hexahedral meshes only, "
+                             "and a skeleton is meshed with tetrahedra; use \"amg\"");
+    if (s.degree > 2)
+      throw wood::SceneError(where +
+                             "fem.degree: a skeleton is meshed with tetrahedra, which take "
+                             "degrees 1 to 2");
+    double least_radius = std::numeric_limits<double>::infinity();
+    for (const auto& seg : scene.geometry.skeleton)
+      least_radius = std::min({least_radius, seg.radius_from, seg.radius_to});
+    const double cells_per_m = fem.cells_per_m.value_or(k_skeleton_cells_per_radius / least_radius);
+    if (!(cells_per_m > 0) || !std::isfinite(cells_per_m))
+      throw wood::SceneError(where + "fem.cells_per_m: must be positive");
+    // A tetrahedron has about edge^3 / (6 sqrt 2) of volume; the solid lies within the
+    // segments' bounding cylinders.
+    double volume = 0;
+    for (const auto& seg : scene.geometry.skeleton)
+      volume += std::numbers::pi * std::pow(std::max(seg.radius_from, seg.radius_to), 2) *
+                ((seg.to - seg.from).norm() + 2 * std::max(seg.radius_from, seg.radius_to));
+    if (volume * std::pow(cells_per_m, 3) * 6 * std::sqrt(2.0) > 2e7)
+      throw wood::SceneError(where + "fem.cells_per_m: mesh too large (over 2e7 tetrahedra)");
+    s.skeleton_edge_m = 1 / cells_per_m;
+    return s;
+  }
   if (scene.geometry.type == wood::Geometry::Type::mesh) {
     // The resolution is the .msh file's; a cell density would be silently ignored.
     if (fem.cells_per_m)

@@ -15,8 +15,10 @@ namespace fem_reference {
 struct ProblemSettings {
   unsigned int degree = 2;              ///< FE_Q degree
   std::array<unsigned int, 3> cells{};  ///< hexahedra along x, y, z
-  unsigned int load_steps = 10;         ///< equal pseudo-time steps over the load ramp
-  LinearSolverSettings linear;          ///< CG + AMG
+  /// A skeleton's generated tetrahedral mesh: target edge [m] (1 / fem.cells_per_m); 0 otherwise.
+  double skeleton_edge_m = 0;
+  unsigned int load_steps = 10;    ///< equal pseudo-time steps over the load ramp
+  LinearSolverSettings linear;     ///< CG + AMG
   double newton_tolerance = 1e-8;  ///< ||free residual|| <= tol * ||first residual of the step||
   /// The secant tangent of the damage model converges linearly: at the peak of the
   /// notched three-point bend (scenes/spruce-notched-3pb.json, 8 cells through the depth) one
@@ -76,6 +78,14 @@ struct ProblemSettings {
 ///   damage      default: on when the material has every strength and fracture energy
 /// Cells per axis = max(1, round(edge * cells_per_m)). Throws wood::SceneError for values out of
 /// range. With geometry.type "mesh" the .msh file sets the resolution and cells_per_m is refused.
+/// With geometry.type "skeleton" the solid is meshed with tetrahedra of target edge
+/// skeleton_edge_m = 1 / cells_per_m, default cells_per_m = k_skeleton_cells_per_radius / (least
+/// radius of the segments); degree 1 or 2 and the assembled solver only (tetrahedra).
 ProblemSettings settings_from_scene(const wood::Scene& scene);
+
+/// Tetrahedron edges per least radius of a skeleton's generated mesh, by default: the curved
+/// branch's tip displacement at this resolution is within 1 % of the finest mesh's
+/// (fem_reference/README.md, "Skeletons").
+inline constexpr double k_skeleton_cells_per_radius = 2.0;
 
 }  // namespace fem_reference

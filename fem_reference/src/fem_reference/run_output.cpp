@@ -12,6 +12,7 @@
 #include <string>
 #include <system_error>
 
+#include "fem_reference/skeleton_mesh.hpp"
 #include "wood/material_json.hpp"
 #include "wood/staged_directory.hpp"
 
@@ -157,6 +158,10 @@ void write_summary_json(const fs::path& file, const RunResult& result, const woo
                {"fractured", result.fractured},
                {"damage_model", result.damage},
                {"dissipated_energy_J", result.steps.back().dissipated_energy_J},
+               // Largest over the run (damage and crushing never decrease): zero while every
+               // failure index stays below 1, where they start.
+               {"max_damage", result.steps.back().max_damage},
+               {"max_crushing_strain", result.steps.back().max_crushing_strain},
                {"stopped_early", result.stopped},
                {"ended_by_test", result.ended_by_test},
                {"stop_message", result.stop_message},
@@ -165,6 +170,7 @@ void write_summary_json(const fs::path& file, const RunResult& result, const woo
                {"fem",
                 {{"degree", settings.degree},
                  {"cells_per_axis", settings.cells},
+                 {"skeleton_edge_m", settings.skeleton_edge_m},
                  {"linear_solver", settings.linear.method},
                  {"preconditioner",
                   settings.linear.method == "matrix_free"
@@ -189,10 +195,15 @@ RunResult run_to_directory(const wood::Scene& scene, ProblemSettings settings,
                            const fs::path& out_dir, MPI_Comm comm) {
   StagedDirectory dir(out_dir, comm);
   settings.output_dir = dir.staging();
-  OrthotropicProblem<3> problem(scene, settings, comm);
+  // A skeleton is meshed into the output directory first, and solved on that mesh.
+  const wood::Scene solved = scene.geometry.type == wood::Geometry::Type::skeleton
+                                 ? scene_with_skeleton_mesh(scene, settings.skeleton_edge_m,
+                                                            dir.staging() / "mesh.msh", comm)
+                                 : scene;
+  OrthotropicProblem<3> problem(solved, settings, comm);
   const RunResult result = problem.run();
-  write_curves_hdf5(dir.staging() / "curves.h5", result, scene, comm);
-  write_summary_json(dir.staging() / "summary.json", result, scene, settings, comm);
+  write_curves_hdf5(dir.staging() / "curves.h5", result, solved, comm);
+  write_summary_json(dir.staging() / "summary.json", result, solved, settings, comm);
   dir.commit();
   return result;
 }

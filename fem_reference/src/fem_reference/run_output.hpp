@@ -5,6 +5,7 @@
 //   DIR/series.pvd, DIR/solution_NNNN.pvtu + .vtu   ParaView series, one record per load step
 //   DIR/curves.h5                                     load-displacement curve of every handle
 //   DIR/summary.json                                  the contract shared with pbdwood
+//   DIR/mesh.msh                                      a skeleton's generated tetrahedral mesh
 #include <mpi.h>
 
 #include <filesystem>
@@ -49,12 +50,14 @@ void write_curves_hdf5(const std::filesystem::path& file, const RunResult& resul
 
 /// summary.json (rank 0 writes): method "fem", scene, wall_time_s, dofs, cells, ranks,
 /// load_steps, newton_iterations, linear_iterations, loads / supports as
-/// {name, displacement_m, reaction_force_N, peak_force_N}, fractured, and the numerics used.
+/// {name, displacement_m, reaction_force_N, peak_force_N}, fractured, max_damage,
+/// max_crushing_strain [L, R, T], and the numerics used.
 /// peak_force_N is the largest Euclidean norm of the reaction over the load steps.
 void write_summary_json(const std::filesystem::path& file, const RunResult& result,
                         const wood::Scene& scene, const ProblemSettings& settings, MPI_Comm comm);
 
-/// The whole `fem_reference run`: solves the scene with `settings` and writes every file into
+/// The whole `fem_reference run`: meshes a skeleton geometry (scene_with_skeleton_mesh, into
+/// DIR/mesh.msh), solves the scene with `settings` and writes every file into
 /// `out_dir` through a StagedDirectory. Collective; throws on any failure, leaving no `out_dir`
 /// behind when none existed before (an existing one is left untouched).
 RunResult run_to_directory(const wood::Scene& scene, ProblemSettings settings,

@@ -62,6 +62,7 @@ void check_crack_band(const wood::Scene& scene, const DamageModel& model, double
   if (fibre_fails || !(h_matrix_max < h_matrix))
     throw wood::SceneError(
         scene.file.string() +
+        // The key that sets the resolution: a mesh file's, else the cell density.
         (scene.geometry.type == wood::Geometry::Type::mesh ? ": geometry.file"
                                                            : ": fem.cells_per_m") +
         ": crack band: cell width h = " + std::to_string(fibre_fails ? h_fibre_max : h_matrix_max) +

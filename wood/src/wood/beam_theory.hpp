@@ -1,10 +1,12 @@
 #pragma once
 // Closed-form beam theory for the verification and comparison suites of both methods, written
 // once: Timoshenko cantilevers of rectangular section (Timoshenko and Gere, "Mechanics of
-// Materials", 1972, sec. 10.8; shear correction factor kappa = 5/6 for a rectangle, Cowper 1966,
-// "The shear coefficient in Timoshenko's beam theory", J. Appl. Mech. 33, table 1, nu -> 0).
+// Materials", 1972, sec. 10.8; shear correction factor kappa = 5/6 for a rectangle, 6/7 for a
+// solid circle, Cowper 1966, "The shear coefficient in Timoshenko's beam theory", J. Appl. Mech.
+// 33, table 1, nu -> 0).
 // For wood along the grain: E = E_L, and G = the shear modulus of the bending plane (G_LT for a
 // load along T, G_LR for a load along R).
+#include <numbers>
 
 namespace wood {
 
@@ -19,12 +21,29 @@ struct RectangularSection {
 
 inline constexpr double kRectangleShearFactor = 5.0 / 6.0;
 
+struct CircularSection {
+  double radius = 0;  ///< [m]
+  double area() const { return std::numbers::pi * radius * radius; }
+  /// About a diameter [m^4]
+  double second_moment() const { return std::numbers::pi * radius * radius * radius * radius / 4; }
+};
+
+/// Solid circle: kappa = 6 (1 + nu) / (7 + 6 nu) (Cowper 1966, table 1), at nu -> 0 as for the
+/// rectangle; nu = 0.5 gives 0.9, 5 % more.
+inline constexpr double kCircleShearFactor = 6.0 / 7.0;
+
 /// Tip deflection of a cantilever of length L under an end load F:
 ///   w = F L^3 / (3 E I) + F L / (kappa G A).
 inline double timoshenko_tip_deflection(double F, double L, double E, double G,
                                         const RectangularSection& s,
                                         double kappa = kRectangleShearFactor) {
   return F * L * L * L / (3 * E * s.second_moment()) + F * L / (kappa * G * s.area());
+}
+
+/// The same for any section of second moment I [m^4] and area A [m^2].
+inline double timoshenko_tip_deflection(double F, double L, double E, double G, double I, double A,
+                                        double kappa) {
+  return F * L * L * L / (3 * E * I) + F * L / (kappa * G * A);
 }
 
 /// Deflection of a cantilever clamped at x = c under a total force F spread uniformly over

@@ -426,8 +426,8 @@ const json& require_array(const Context& ctx, const json& v, const std::string& 
   return v;
 }
 
-/// A region is either "box" or "physical_group" (a gmsh physical group of a mesh geometry),
-/// exactly one of the two.
+/// A region is either "box" or "physical_group" (a gmsh physical group of a mesh geometry, or of
+/// the volume mesh fem_reference generates for a skeleton), exactly one of the two.
 void parse_region(const Context& ctx, const json& v, const std::string& path, bool mesh, Box& box,
                   std::string& group) {
   const json* b = find(v, "box");
@@ -442,7 +442,9 @@ void parse_region(const Context& ctx, const json& v, const std::string& path, bo
   const std::string gp = child(path, "physical_group");
   group = as_string(ctx, *g, gp);
   if (group.empty()) fail(ctx, gp, "must not be empty");
-  if (!mesh) fail(ctx, gp, "needs geometry.type \"mesh\" (a box geometry has no physical groups)");
+  if (!mesh)
+    fail(ctx, gp,
+         "needs geometry.type \"mesh\" or \"skeleton\" (a box geometry has no physical groups)");
 }
 
 Support parse_support(const Context& ctx, const json& v, const std::string& path, bool mesh,
@@ -726,7 +728,9 @@ Scene parse_scene(const std::string& text, const std::filesystem::path& file) {
   s.fibers = parse_fibers(ctx, require_key(ctx, doc, "fibers", ""), "fibers", s.geometry);
   s.material = parse_material(ctx, require_key(ctx, doc, "material", ""), "material");
 
-  const bool mesh = s.geometry.type == Geometry::Type::mesh;
+  // Regions by physical group: a mesh file's groups, or those of a skeleton's generated mesh.
+  const bool mesh =
+      s.geometry.type == Geometry::Type::mesh || s.geometry.type == Geometry::Type::skeleton;
   std::map<std::string, std::string> names;  // name -> key path of its first use
   if (const json* supports = find(doc, "supports")) {
     require_array(ctx, *supports, "supports");

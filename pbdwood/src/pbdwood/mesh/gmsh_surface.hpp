@@ -20,11 +20,11 @@ struct GmshTriangles {
 /// surface without saying so, so a file with only those reports that it holds no triangles.
 GmshTriangles read_gmsh_triangles(const std::filesystem::path& file, const std::string& where);
 
-/// The surface of the union of the segments' truncated cones, with a ball at every point where
-/// two or more segments meet (radius: the largest of theirs there), fused into one solid
-/// (OpenCASCADE booleans) and meshed with triangles of edge about `mesh_size` [m]. The ends no
-/// other segment meets stay flat. The triangles are oriented as gmsh leaves them (per CAD
-/// face); orient_outward (surface_mesh.hpp) makes them face out. Throws wood::SceneError
+/// The surface of the skeleton's solid (wood::add_skeleton_solid: the union of the segments'
+/// truncated cones and the joint balls, fused by OpenCASCADE), meshed with triangles of edge
+/// between `mesh_size` / 2 and `mesh_size` [m]. The ends no other segment meets stay flat. The
+/// triangles are oriented as gmsh leaves them (per CAD face); orient_outward (surface_mesh.hpp)
+/// makes them face out. Throws wood::SceneError
 /// "<where>: ..." if the booleans do not give one solid.
 GmshTriangles skeleton_triangles(const std::vector<wood::SkeletonSegment>& segments,
                                  double mesh_size, const std::string& where);
