@@ -17,14 +17,16 @@
 //    meshed body (its volume integrals of 1 and of the squared distance from the bending axis,
 //    divided by L), so that the comparison measures the FE and not the faceting; the faceting
 //    itself is reported and vanishes under refinement (SkeletonCantileverSweep).
-//  - Tolerance 1 %. The terms beam theory neglects: the shear term itself is 1.1 % of w (E_L /
-//    G_LR = 15.6, (r / L)^2 = 1 / 1600), and Cowper's kappa for a circle spans 6/7 (nu = 0) to
-//    0.9 (nu = 0.5), i.e. 5 % of the shear term, 0.06 % of w; the clamp (warping and Poisson
-//    contraction suppressed on the root face) and the uniform end traction stiffen by ~0.2 %
-//    (the rectangular cantilever's end effect, test_cantilever.cpp, 0.15 % at L / h = 10);
-//    beam theory with the mean section of a mesh whose section varies slightly along its length
-//    (the compliance is int (L - z)^2 / (E I(z)) dz, not L^3 / (3 E mean I)): second order in the
-//    relative fluctuation of I, below 0.1 % at 2 edges per radius. Together under 0.5 %.
+//  - Tolerance 1 %. The terms beam theory neglects: the shear term itself is 0.85 % of w
+//    (3 E_L r^2 / (4 kappa G_LR L^2), E_L / G_LR = 15.6, (r / L)^2 = 1 / 1600), and Cowper's kappa
+//    for a circle spans 6/7 (nu = 0) to 0.9 (nu = 0.5), i.e. 5 % of the shear term, 0.04 % of w;
+//    the clamp (warping and Poisson contraction suppressed on the root face) and the uniform end
+//    traction stiffen by ~0.2 % (the rectangular cantilever's end effect, test_cantilever.cpp, 0.15
+//    % at L / h = 10); beam theory with the mean section of a mesh whose section varies slightly
+//    along its length (the compliance is int (L - z)^2 / (E I(z)) dz, not L^3 / (3 E mean I)):
+//    second order in the relative fluctuation of I, below 0.1 % at 2 edges per radius. Together
+//    under 0.5 %; the P2 discretisation error on the cantilever of tetrahedra is 0.2 %
+//    (test_cantilever.cpp).
 #include <deal.II/base/mpi.h>
 #include <deal.II/grid/tria.h>
 #include <gtest/gtest.h>
@@ -195,7 +197,7 @@ TEST(SkeletonMesh, SeparateSegmentsAreASceneError) {
   }
 }
 
-// Stated mesh: 2 edges per radius (the default of fem.cells_per_m for a skeleton).
+// Stated mesh: 3 edges per radius (the default of fem.cells_per_m for a skeleton).
 TEST(SkeletonCantilever, WithinOnePercentOfTimoshenkoOnTheMeshedSection) {
   const TipResult r = solve_cylinder(k_skeleton_cells_per_radius);
   print("cylinder", k_skeleton_cells_per_radius, r);
@@ -226,9 +228,18 @@ TEST(SkeletonCantileverSweep, TipConvergesToTimoshenkoForTheCircle) {
       std::cout << "    r/" << edges[i] << ": tip vs circle " << std::showpos
                 << std::setprecision(3) << 100 * error[i] << std::noshowpos << " %\n";
   }
-  // The faceted section is stiffer... no: smaller, so the body is softer than the circle's
-  // beam; the excess compliance falls under refinement and the finest mesh is within 1 %.
+  // The faceted section is smaller than the circle, so the meshed body is softer than the
+  // circle's beam; the excess falls under refinement, and the tip extrapolated from the two
+  // finest meshes at the faceting's rate 2 (Richardson: u + (u - u_coarse) / ((n / n_coarse)^2
+  // - 1)) is Timoshenko's for the circle within the 1 % of the stated-mesh test.
   for (std::size_t i = 1; i < edges.size(); ++i)
     EXPECT_LT(std::abs(error[i]), std::abs(error[i - 1]));
-  EXPECT_LT(std::abs(error.back()), 0.01);
+  const std::size_t k = edges.size() - 1;
+  const double extrapolated =
+      tip[k] + (tip[k] - tip[k - 1]) / (std::pow(edges[k] / edges[k - 1], 2) - 1);
+  if (root())
+    std::cout << "  extrapolated tip " << std::setprecision(7) << extrapolated << " m, "
+              << std::showpos << std::setprecision(3) << 100 * (extrapolated / reference - 1)
+              << std::noshowpos << " % from Timoshenko for the circle\n";
+  EXPECT_LT(std::abs(extrapolated / reference - 1), 0.01);
 }

@@ -86,6 +86,6 @@ ProblemSettings settings_from_scene(const wood::Scene& scene);
 /// Tetrahedron edges per least radius of a skeleton's generated mesh, by default: the curved
 /// branch's tip displacement at this resolution is within 1 % of the finest mesh's
 /// (fem_reference/README.md, "Skeletons").
-inline constexpr double k_skeleton_cells_per_radius = 2.0;
+inline constexpr double k_skeleton_cells_per_radius = 3.0;
 
 }  // namespace fem_reference

@@ -103,8 +103,13 @@ void add_skeleton_solid(const std::vector<SkeletonSegment>& segments, const std:
   try {
     for (const SkeletonSegment& s : segments) {
       const Eigen::Vector3d d = s.to - s.from;
-      parts.push_back({3, occ::addCone(s.from.x(), s.from.y(), s.from.z(), d.x(), d.y(), d.z(),
-                                       s.radius_from, s.radius_to)});
+      // OpenCASCADE's cone needs two different radii (BRepPrimAPI_MakeCone refuses a zero
+      // half-angle); equal radii are a cylinder.
+      parts.push_back({3, s.radius_from == s.radius_to
+                              ? occ::addCylinder(s.from.x(), s.from.y(), s.from.z(), d.x(), d.y(),
+                                                 d.z(), s.radius_from)
+                              : occ::addCone(s.from.x(), s.from.y(), s.from.z(), d.x(), d.y(),
+                                             d.z(), s.radius_from, s.radius_to)});
     }
     std::vector<std::size_t> end_joint;
     for (const Joint& j : joints_of(segments, end_joint))
