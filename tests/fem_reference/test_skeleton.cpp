@@ -1,7 +1,9 @@
 // fem_reference on the tetrahedral mesh it generates for a skeleton (wood/skeleton_solid.hpp,
 // fem_reference/skeleton_mesh.hpp), P2 tetrahedra.
 //
-// SkeletonMesh.*: the physical groups of the generated mesh and its volume.
+// SkeletonMesh.*: the physical groups of the generated mesh, its determinism, separate solids
+// refused.
+//
 // SkeletonCantilever.*: a one-segment straight cylinder (radius r = 10 mm, length L = 0.4 m,
 // L / D = 20), grain along the skeleton (L axial, R radial, T tangential), clamped on its free
 // end "seg0_from" (every DoF of the face), loaded by a uniform traction of total F along y on
@@ -24,9 +26,10 @@
 //    traction stiffen by ~0.2 % (the rectangular cantilever's end effect, test_cantilever.cpp, 0.15
 //    % at L / h = 10); beam theory with the mean section of a mesh whose section varies slightly
 //    along its length (the compliance is int (L - z)^2 / (E I(z)) dz, not L^3 / (3 E mean I)):
-//    second order in the relative fluctuation of I, below 0.1 % at 2 edges per radius. Together
-//    under 0.5 %; the P2 discretisation error on the cantilever of tetrahedra is 0.2 %
-//    (test_cantilever.cpp).
+//    second order in the relative fluctuation of I. Together under 0.5 %; the P2 discretisation
+//    error on the cantilever of tetrahedra is 0.2 % (test_cantilever.cpp). Measured: -0.08 % at
+//    3 edges per radius (-0.12 % at 2), while the faceting alone takes 2.6 % (5.8 %) off the
+//    circle's I.
 #include <deal.II/base/mpi.h>
 #include <deal.II/grid/tria.h>
 #include <gtest/gtest.h>
