@@ -57,6 +57,8 @@ TEST(BranchComparison, CurvedBranchTipWithinTenPercent) {
       run(std::string(PBDWOOD_FEM_MPIEXEC) + " " + PBDWOOD_FEM_EXE + " run --quiet " + scene,
           out / "fem");
   ASSERT_FALSE(pbd.empty() || fem.empty());
+  // fem_reference wrote the mesh it generated and solved on.
+  EXPECT_TRUE(fs::is_regular_file(out / "fem" / "mesh.msh"));
   const double u_pbd = along_force(pbd, "tip"), u_fem = along_force(fem, "tip");
   std::cout << "  tip along the force: pbdwood " << u_pbd << " m, fem_reference " << u_fem << " m ("
             << fem.at("cells") << " tetrahedra, " << fem.at("dofs") << " DoFs), ratio pbd / fem "

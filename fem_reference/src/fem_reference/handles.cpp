@@ -100,9 +100,12 @@ PhysicalGroup Handles::physical_group(const std::string& name, const std::string
   std::string known;
   for (const auto& [n, g] : m_groups)
     if (g.dim >= 2) known += (known.empty() ? "" : ", ") + n;
+  const std::string mesh = m_scene.geometry.type == wood::Geometry::Type::skeleton
+                               ? "the skeleton's generated mesh"
+                               : m_scene.geometry.mesh_file.string();
   throw wood::SceneError(m_scene.file.string() + ": " + key + ": no physical surface or volume '" +
-                         name + "' in " + m_scene.geometry.mesh_file.string() +
-                         " (it has: " + (known.empty() ? "none" : known) + ")");
+                         name + "' in " + mesh + " (it has: " + (known.empty() ? "none" : known) +
+                         ")");
 }
 
 // Physical-group regions: the DoFs of the group's boundary faces (surface) or cells (volume),

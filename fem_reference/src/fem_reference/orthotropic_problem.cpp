@@ -39,10 +39,9 @@ CellKind checked_cell_kind(const wood::Scene& scene, const ProblemSettings& sett
   const CellKind kind = scene_cell_kind(scene);
   if (kind == CellKind::hexahedra) return kind;
   const std::string where = scene.file.string() + ": ";
-  const std::string mesh =
-      scene.geometry.type == wood::Geometry::Type::skeleton
-          ? "the skeleton's generated mesh " + scene.geometry.mesh_file.string()
-          : "geometry.file " + scene.geometry.mesh_file.string();
+  const std::string mesh = scene.geometry.type == wood::Geometry::Type::skeleton
+                               ? std::string("the skeleton's generated mesh")
+                               : "geometry.file " + scene.geometry.mesh_file.string();
   if (settings.linear.method == "matrix_free")
     throw wood::SceneError(where +
                            "fem.linear_solver: \"matrix_free\" takes hexahedral meshes "
