@@ -21,7 +21,7 @@ wood::Scene scene_with_skeleton_mesh(const wood::Scene& scene, double edge,
   if (dealii::Utilities::MPI::this_mpi_process(comm) == 0) {
     try {
       wood::write_skeleton_volume_mesh(scene.geometry.skeleton, edge, msh,
-                                       scene.file.string() + ": geometry");
+                                       scene.file.string() + ": geometry.segments");
     } catch (const wood::SceneError& e) {
       code = 1;
       message = e.what();

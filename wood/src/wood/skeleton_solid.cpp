@@ -130,13 +130,9 @@ void add_skeleton_solid(const std::vector<SkeletonSegment>& segments, const std:
   }
 }
 
-SkeletonVolumeMesh write_skeleton_volume_mesh(const std::vector<SkeletonSegment>& segments,
-                                              double edge, const std::filesystem::path& msh,
-                                              const std::string& where) {
-  GmshSession session;
-  gmsh::model::add("skeleton");
-  add_skeleton_solid(segments, where);
-  SkeletonVolumeMesh result;
+std::vector<std::string> add_skeleton_physical_groups(const std::vector<SkeletonSegment>& segments,
+                                                      const std::string& where) {
+  std::vector<std::string> end_groups;
   gmsh::vectorpair volumes, surfaces;
   gmsh::model::getEntities(volumes, 3);
   gmsh::model::getEntities(surfaces, 2);
@@ -167,15 +163,26 @@ SkeletonVolumeMesh write_skeleton_volume_mesh(const std::vector<SkeletonSegment>
         if ((Eigen::Vector3d(cx, cy, cz) - x).norm() <= 1e-6 * r) face = tag;
       }
       if (!face)
-        throw SceneError(where + ": segments[" + std::to_string(i) + "]: its free end " +
+        throw SceneError(where + "[" + std::to_string(i) + "]: its free end " +
                          (end == 0 ? "\"from\"" : "\"to\"") +
                          " is not a whole flat disc of the solid (another segment cuts it); "
                          "move the segments apart or join the ends");
       bark.erase(std::find(bark.begin(), bark.end(), *face));
       gmsh::model::setPhysicalName(2, gmsh::model::addPhysicalGroup(2, {*face}), name);
-      result.end_groups.push_back(name);
+      end_groups.push_back(name);
     }
   gmsh::model::setPhysicalName(2, gmsh::model::addPhysicalGroup(2, bark), "bark");
+  return end_groups;
+}
+
+SkeletonVolumeMesh write_skeleton_volume_mesh(const std::vector<SkeletonSegment>& segments,
+                                              double edge, const std::filesystem::path& msh,
+                                              const std::string& where) {
+  GmshSession session;
+  gmsh::model::add("skeleton");
+  add_skeleton_solid(segments, where);
+  SkeletonVolumeMesh result;
+  result.end_groups = add_skeleton_physical_groups(segments, where);
   try {
     gmsh::option::setNumber("Mesh.MeshSizeMax", edge);
     gmsh::option::setNumber("Mesh.MeshSizeMin", 0.5 * edge);

@@ -32,6 +32,16 @@ int skeleton_solid_count(const std::vector<SkeletonSegment>& segments);
 /// solid or the booleans fail.
 void add_skeleton_solid(const std::vector<SkeletonSegment>& segments, const std::string& where);
 
+/// Names the physical groups of the solid add_skeleton_solid left in gmsh's current model:
+///   "wood"                      the volume (3, tag 1),
+///   "seg<i>_from", "seg<i>_to"  each flat free end of segment i (0-based), a surface (2),
+///   "bark"                      the rest of the boundary (2).
+/// A free end is the plane face whose centroid is the end point. Returns the free ends' names in
+/// segment order. Throws SceneError "<where>[i]: ..." (`where` names the segments' key) for a free
+/// end that is not a whole flat face of the solid (another segment cuts it).
+std::vector<std::string> add_skeleton_physical_groups(const std::vector<SkeletonSegment>& segments,
+                                                      const std::string& where);
+
 /// What write_skeleton_volume_mesh wrote.
 struct SkeletonVolumeMesh {
   std::size_t nodes = 0;                ///< of the linear tetrahedra
@@ -41,15 +51,11 @@ struct SkeletonVolumeMesh {
 
 /// Meshes the skeleton's solid (add_skeleton_solid) with linear tetrahedra of target edge
 /// `edge` [m] (gmsh's Delaunay, sizes between edge / 2 and edge) and writes them to `msh` (MSH
-/// 4.1, ASCII) with the physical groups
-///   "wood"                      the volume (3),
-///   "seg<i>_from", "seg<i>_to"  each flat free end of segment i (0-based), a surface (2),
-///   "bark"                      the rest of the boundary (2).
-/// Only the elements of physical groups are saved (the tetrahedra and their boundary triangles).
-/// Deterministic: the same segments and edge give the same file. Opens its own GmshSession.
-/// Throws SceneError "<where>: ..." for the solid's errors (add_skeleton_solid), a free end that is
-/// not a flat face of the solid, and a failure of the mesher; std::runtime_error if the file
-/// cannot be written.
+/// 4.1, ASCII) with the physical groups of add_skeleton_physical_groups. Only the elements of
+/// physical groups are saved (the tetrahedra and their boundary triangles). Deterministic: the same
+/// segments and edge give the same file. Opens its own GmshSession. Throws SceneError "<where>:
+/// ..." for the solid's errors (add_skeleton_solid), a free end that is not a flat face of the
+/// solid, and a failure of the mesher; std::runtime_error if the file cannot be written.
 SkeletonVolumeMesh write_skeleton_volume_mesh(const std::vector<SkeletonSegment>& segments,
                                               double edge, const std::filesystem::path& msh,
                                               const std::string& where);
