@@ -279,3 +279,34 @@ TEST(SampledCantilever, RegionsByPhysicalSurfaceHoldTheParticlesTheFacesBound) {
         << e.what();
   }
 }
+
+TEST(SampledCantilever, SkeletonEndsAreRegionsByName) {
+  // The tapered round beam of the generator clamped on its free end "seg0_from" and loaded on
+  // "seg0_to" (the names fem_reference's generated mesh has): the layer of particles next to
+  // each end, deflecting as the same beam through 1 cm boxes within 5 % (the clamps differ by
+  // the rotation of a 1 cm slab, of order h / L).
+  const std::string geometry =
+      R"({"type": "skeleton", "mesh_size_m": 0.005,
+          "segments": [{"from": [0, 0.025, 0.025], "to": [0.5, 0.025, 0.025],
+                        "radius": [0.027, 0.023]}]})";
+  const wood::Scene scene = scene_from(
+      geometry, R"("supports": [{"name": "root", "type": "clamp", "physical_group": "seg0_from"}],
+                   "loads": [{"name": "tip", "type": "force", "physical_group": "seg0_to",
+                              "value": [0, 0, -50], "ramp_s": 0.02}],
+                   "end_time_s": 1, "pbd": {"mode": "static", "dt_s": 1, "spacing_m": 0.01})");
+  const Numerics n = resolve_numerics(scene);
+  Model m = build_sampled_model(scene, n);
+  for (int k = 0; k < 2; ++k) {
+    ASSERT_GT(m.handles[k].particles.size(), 5u);
+    for (int i : m.handles[k].particles)
+      EXPECT_LT(std::abs(m.particles.rest_x(0, i) - 0.5 * k), 1.5 * n.spacing_m) << i;
+  }
+  Solver solver(m, n);
+  while (solver.time() < scene.end_time_s - 0.5 * n.dt_s) solver.step();
+  EXPECT_EQ(solver.convergence().unconverged_steps, 0);
+  const double by_name = -solver.handle_state(1).displacement.z();
+  const double by_box = cantilever_deflection(geometry, nullptr);
+  std::cout << "  skeleton beam by end names: " << by_name << " m; by 1 cm boxes: " << by_box
+            << " m; ratio " << by_name / by_box << "\n";
+  EXPECT_NEAR(by_name / by_box, 1.0, 0.05);
+}

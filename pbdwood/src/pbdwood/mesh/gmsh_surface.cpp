@@ -83,10 +83,11 @@ GmshTriangles read_gmsh_triangles(const std::filesystem::path& file, const std::
 }
 
 GmshTriangles skeleton_triangles(const std::vector<wood::SkeletonSegment>& segments,
-                                 double mesh_size, const std::string& where) {
+                                 double mesh_size, const std::string& where, bool named_groups) {
   GmshSession session;
   gmsh::model::add("skeleton");
   wood::add_skeleton_solid(segments, where);
+  if (named_groups) wood::add_skeleton_physical_groups(segments, where);
   try {
     gmsh::option::setNumber("Mesh.MeshSizeMax", mesh_size);
     gmsh::option::setNumber("Mesh.MeshSizeMin", 0.5 * mesh_size);

@@ -27,9 +27,12 @@ GmshTriangles read_gmsh_triangles(const std::filesystem::path& file, const std::
 /// truncated cones and the joint balls, fused by OpenCASCADE), meshed with triangles of edge
 /// between `mesh_size` / 2 and `mesh_size` [m]. The ends no other segment meets stay flat. The
 /// triangles are oriented as gmsh leaves them (per CAD face); orient_outward (surface_mesh.hpp)
-/// makes them face out. Throws wood::SceneError
-/// "<where>: ..." if the booleans do not give one solid.
+/// makes them face out. With `named_groups`, `groups` holds the physical surfaces of
+/// wood::add_skeleton_physical_groups (seg<i>_from, seg<i>_to, bark), which also refuses a free
+/// end that another segment cuts. Throws wood::SceneError "<where>: ..." if the booleans do not
+/// give one solid.
 GmshTriangles skeleton_triangles(const std::vector<wood::SkeletonSegment>& segments,
-                                 double mesh_size, const std::string& where);
+                                 double mesh_size, const std::string& where,
+                                 bool named_groups = false);
 
 }  // namespace pbdwood

@@ -27,8 +27,13 @@ SurfaceMesh scene_surface(const wood::Scene& scene) {
   }
   if (scene.geometry.type == wood::Geometry::Type::skeleton) {
     const std::string where = file + ": geometry.segments";
+    // The free ends and the bark are named only where a region needs them.
+    const bool named = std::any_of(scene.supports.begin(), scene.supports.end(),
+                                   [](const auto& s) { return !s.physical_group.empty(); }) ||
+                       std::any_of(scene.loads.begin(), scene.loads.end(),
+                                   [](const auto& l) { return !l.physical_group.empty(); });
     const GmshTriangles t =
-        skeleton_triangles(scene.geometry.skeleton, scene.geometry.mesh_size_m, where);
+        skeleton_triangles(scene.geometry.skeleton, scene.geometry.mesh_size_m, where, named);
     SurfaceMesh surface{t.vertices, t.triangles, t.groups};
     orient_outward(surface);
     check_closed_surface(surface, where);
