@@ -1,12 +1,14 @@
 // Mesh preprocessing of scenes/tree-small.json, a trunk with five limbs (wood/skeleton.hpp),
 // end to end as build_sampled_model does it: the gmsh surface of the skeleton, its checks, fill
-// and grow, the clipped Voronoi cells, groups, rods and colourings.
+// and grow, the clipped Voronoi cells, groups, rods and colourings; then the Voronoi fracture mesh
+// of the sampled model (mesh/voronoi_fracture_mesh.hpp) on its own.
 //   build/benchmarks/bench_prep --benchmark_counters_tabular=true
 #include <benchmark/benchmark.h>
 
 #include <string>
 
 #include "pbdwood/mesh/sampled_model.hpp"
+#include "pbdwood/mesh/voronoi_fracture_mesh.hpp"
 
 namespace {
 
@@ -24,7 +26,34 @@ void BM_SampleTree(benchmark::State& state) {
   state.counters["particles"] = particles;
 }
 
+/// The fracture mesh of the tree sampled at state.range(0) tenths of a millimetre: the voro++
+/// cells, the partition of the surface and the clipping of the cells it cuts.
+void BM_FractureMeshTree(benchmark::State& state) {
+  const wood::Scene scene = wood::load_scene(std::string(PBDWOOD_SCENES_DIR) + "/tree-small.json");
+  pbdwood::Numerics numerics = pbdwood::resolve_numerics(scene);
+  numerics.spacing_m = 1e-4 * static_cast<double>(state.range(0));
+  pbdwood::SurfaceMesh surface;
+  const pbdwood::Model m = pbdwood::build_sampled_model(scene, numerics, nullptr, &surface);
+  int clipped = 0, triangles = 0;
+  for (auto _ : state) {
+    const pbdwood::FractureMesh mesh = pbdwood::scene_fracture_mesh(scene, numerics, m, surface);
+    clipped = 0;
+    for (char c : mesh.clipped) clipped += c;
+    triangles = mesh.triangle_count();
+    benchmark::DoNotOptimize(mesh);
+  }
+  state.counters["particles"] = m.particles.size();
+  state.counters["clipped"] = clipped;
+  state.counters["triangles"] = triangles;
+}
+
 }  // namespace
 
 BENCHMARK(BM_SampleTree)->Arg(80)->Arg(53)->Unit(benchmark::kSecond)->UseRealTime();
+BENCHMARK(BM_FractureMeshTree)
+    ->Arg(80)
+    ->Arg(53)
+    ->Unit(benchmark::kSecond)
+    ->UseRealTime()
+    ->Iterations(1);
 BENCHMARK_MAIN();

@@ -23,6 +23,7 @@ target_sources(pbdwood_core PRIVATE
   src/pbdwood/solver/constraint_forces.cpp
   src/pbdwood/solver/group_strain.cpp
   src/pbdwood/solver/group_failure.cpp
+  src/pbdwood/solver/skinning.cpp
   src/pbdwood/global/dofs.cpp
   src/pbdwood/global/elastic_terms.cpp
   src/pbdwood/global/coarse_space.cpp
@@ -60,7 +61,8 @@ add_library(pbdwood_mesh STATIC
   src/pbdwood/mesh/gmsh_surface.cpp
   src/pbdwood/mesh/sampled_model.cpp
   src/pbdwood/mesh/surface_mesh.cpp
-  src/pbdwood/mesh/voronoi_cells.cpp)
+  src/pbdwood/mesh/voronoi_cells.cpp
+  src/pbdwood/mesh/voronoi_fracture_mesh.cpp)
 add_library(pbdwood::mesh ALIAS pbdwood_mesh)
 set_target_properties(pbdwood_mesh PROPERTIES EXPORT_NAME mesh POSITION_INDEPENDENT_CODE ON)
 target_include_directories(pbdwood_mesh PRIVATE ${GMSH_INCLUDE_DIR} ${VORO_INCLUDE_DIR})
@@ -77,6 +79,7 @@ add_library(pbdwood::io ALIAS pbdwood_io)
 set_target_properties(pbdwood_io PROPERTIES EXPORT_NAME io POSITION_INDEPENDENT_CODE ON)
 target_sources(pbdwood_io PRIVATE
   src/pbdwood/io/vtk_writer.cpp
+  src/pbdwood/io/vtu_writer.cpp
   src/pbdwood/io/hdf5_series.cpp
   src/pbdwood/io/prep.cpp
   src/pbdwood/io/run.cpp)

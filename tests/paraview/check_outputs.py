@@ -3,7 +3,7 @@ readers and checks them against the run's summary.json and HDF5 series.
 
 Run by ParaView's Python (pvbatch or pvpython), which provides paraview.simple; h5py and numpy
 come from the system's Python packages:
-    pvbatch check_outputs.py --scene SCENE.json --pbd PBD_DIR [--fem FEM_DIR]
+    pvbatch check_outputs.py --scene SCENE.json --pbd PBD_DIR [--prep PREP_DIR] [--fem FEM_DIR]
 Prints one line per file read and exits 1 with the failed checks listed.
 """
 import argparse
@@ -17,7 +17,8 @@ from paraview import servermanager
 from paraview import simple
 from vtkmodules.util.numpy_support import vtk_to_numpy
 from vtkmodules.vtkCommonCore import VTK_DOUBLE, VTK_FLOAT
-from vtkmodules.vtkCommonDataModel import VTK_POLY_LINE, VTK_VERTEX
+from vtkmodules.vtkCommonCore import VTK_LONG_LONG, VTK_LONG, VTK_ID_TYPE
+from vtkmodules.vtkCommonDataModel import VTK_POLY_LINE, VTK_POLYHEDRON, VTK_VERTEX
 
 failures = []
 
@@ -148,6 +149,87 @@ def check_pbd(scene, out):
                       f"{file}: mean displacement of {h} against summary.json")
 
 
+VORONOI_CELL_ARRAYS = {
+    "cell_id": 1,
+    "volume": 1,
+    "strain_fibre_frame": 6,
+    "stress_fibre_frame": 6,
+    "stress_along_fibre": 1,
+    "failure_index": 4,
+    "critical_mode": 1,
+}
+
+
+def cell_arrays(data):
+    """{name: (vtk data type, components, numpy values)} of the cell data."""
+    cd = data.GetCellData()
+    out = {}
+    for i in range(cd.GetNumberOfArrays()):
+        a = cd.GetArray(i)
+        out[a.GetName()] = (a.GetDataType(), a.GetNumberOfComponents(), vtk_to_numpy(a))
+    return out
+
+
+def check_voronoi_file(file, mesh, particles):
+    """One Voronoi fracture mesh file: a polyhedron per particle, its id and fields, and the
+    volume ParaView computes for the cells (CellSize) against the solid's. Returns the data."""
+    reader = simple.XMLUnstructuredGridReader(FileName=[file])
+    data = fetch(reader)
+    print(f"pvbatch read {file}: {data.GetNumberOfPoints()} points, {data.GetNumberOfCells()} "
+          f"polyhedra, {data.GetCellData().GetNumberOfArrays()} cell arrays")
+    check(data.GetNumberOfCells() == particles,
+          f"{file}: {data.GetNumberOfCells()} cells, summary {particles} particles")
+    check(mesh["cells"] == particles and mesh["closed_cells"] == particles,
+          f"{file}: summary voronoi_mesh {mesh}")
+    types = {data.GetCellType(c) for c in range(data.GetNumberOfCells())}
+    check(types == {VTK_POLYHEDRON}, f"{file}: cell types {types}")
+    check(data.GetPoints().GetDataType() == VTK_DOUBLE, f"{file}: points not Float64")
+    arrays = cell_arrays(data)
+    check(sorted(arrays) == sorted(VORONOI_CELL_ARRAYS), f"{file}: cell arrays {sorted(arrays)}")
+    for a, k in VORONOI_CELL_ARRAYS.items():
+        if a in arrays:
+            check(arrays[a][1] == k, f"{file}: {a} has {arrays[a][1]} components")
+    if "cell_id" in arrays:
+        check(arrays["cell_id"][0] in (VTK_LONG_LONG, VTK_LONG, VTK_ID_TYPE),
+              f"{file}: cell_id has type {arrays['cell_id'][0]}")
+        check(np.array_equal(arrays["cell_id"][2], np.arange(particles)), f"{file}: cell_id not 0..N-1")
+    if "volume" in arrays:
+        close(arrays["volume"][2].sum(), mesh["cell_volume_m3"], 1e-12 * mesh["cell_volume_m3"],
+              f"{file}: volume array against summary cell_volume_m3")
+    # The cells fill the solid: their volumes sum to its volume to rounding (1e-9 relative).
+    close(mesh["cell_volume_m3"], mesh["solid_volume_m3"], 1e-9 * mesh["solid_volume_m3"],
+          f"{file}: summary cell_volume_m3 against solid_volume_m3")
+    return data
+
+
+def check_voronoi_run(out, prep):
+    summary = json.load(open(os.path.join(out, "summary.json")))
+    mesh = summary["voronoi_mesh"]
+    pvd = os.path.join(out, "voronoi.pvd")
+    datasets = pvd_datasets(pvd)
+    frames = pvd_datasets(os.path.join(out, "series.pvd"))
+    close([t for t, _ in datasets], [t for t, _ in frames], 0.0,
+          f"{pvd}: times against series.pvd's")
+    vtus = sorted(f for f in os.listdir(out) if f.startswith("voronoi_") and f.endswith(".vtu"))
+    check(vtus == sorted(f for _, f in datasets), f"{pvd}: lists {datasets}, directory has {vtus}")
+    rest = None
+    if prep:
+        prep_summary = json.load(open(os.path.join(prep, "summary.json")))
+        rest = check_voronoi_file(os.path.join(prep, "voronoi.vtu"), prep_summary["voronoi_mesh"],
+                                  prep_summary["particles"])
+        check(prep_summary["voronoi_mesh"] == {**mesh, "build_time_s": prep_summary["voronoi_mesh"]["build_time_s"]},
+              f"{prep}: voronoi_mesh {prep_summary['voronoi_mesh']} against the run's {mesh}")
+    reader = simple.PVDReader(FileName=pvd)
+    for (t, name), t_pv in zip(datasets, reader.TimestepValues):
+        data = check_voronoi_file(os.path.join(out, name), mesh, summary["particles"])
+        via_pvd = fetch(reader, t_pv)
+        check(via_pvd.GetNumberOfCells() == summary["particles"], f"{pvd} at t = {t}: cells")
+        if rest is not None and t == 0.0:
+            # Skinning at rest reproduces the rest mesh (to rounding of coordinates below 1 m).
+            close(vtk_to_numpy(data.GetPoints().GetData()), vtk_to_numpy(rest.GetPoints().GetData()),
+                  1e-15, f"{name}: the first frame's points against prep's voronoi.vtu")
+
+
 def fem_arrays():
     names = {"displacement": 3}
     for n in ["sigma_LL", "sigma_RR", "sigma_TT", "sigma_RT", "sigma_LT", "sigma_LR",
@@ -226,10 +308,13 @@ def main():
     parser = argparse.ArgumentParser()
     parser.add_argument("--scene", required=True)
     parser.add_argument("--pbd", required=True)
+    parser.add_argument("--prep")
     parser.add_argument("--fem")
     args = parser.parse_args()
     scene = json.load(open(args.scene))
     check_pbd(scene, args.pbd)
+    if args.prep:  # the scene has pbd.voronoi_mesh: prep and run wrote the fracture mesh
+        check_voronoi_run(args.pbd, args.prep)
     if args.fem:
         check_fem(scene, args.fem)
     for f in failures:

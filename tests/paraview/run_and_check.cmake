@@ -1,7 +1,7 @@
 # cmake -DPBDWOOD=... [-DFEM_REFERENCE=...] -DPVBATCH=... -DSCENE=... -DCHECK=... -DOUT=...
 #       -P run_and_check.cmake
-# Runs SCENE shortened (end_time_s 0.05 s for pbdwood; Q1 in 2 load steps for fem_reference) and
-# reads the outputs with ParaView's Python.
+# Runs SCENE shortened (end_time_s 0.05 s and the Voronoi fracture mesh for pbdwood, which also
+# preps it; Q1 in 2 load steps for fem_reference) and reads the outputs with ParaView's Python.
 function(run what)
   execute_process(COMMAND ${ARGN} RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
   message(STATUS "${what}:\n${out}${err}")
@@ -19,8 +19,10 @@ file(MAKE_DIRECTORY ${OUT})
 file(READ ${SCENE} scene)
 string(JSON scene SET "${scene}" end_time_s 0.05)
 string(JSON scene SET "${scene}" fem "{\"degree\": 1, \"load_steps\": 2}")
+string(JSON scene SET "${scene}" pbd voronoi_mesh true)
 file(WRITE ${OUT}/scene.json "${scene}")
 
+run("pbdwood prep" ${PBDWOOD} prep ${OUT}/scene.json --out ${OUT}/prep --quiet)
 run("pbdwood run" ${PBDWOOD} run ${OUT}/scene.json --out ${OUT}/pbd --quiet)
 set(fem_args)
 if(FEM_REFERENCE)
@@ -29,4 +31,4 @@ if(FEM_REFERENCE)
   set(fem_args --fem ${OUT}/fem)
 endif()
 run("${PVBATCH} check_outputs.py" ${PVBATCH} ${CHECK} --scene ${OUT}/scene.json --pbd ${OUT}/pbd
-    ${fem_args})
+    --prep ${OUT}/prep ${fem_args})

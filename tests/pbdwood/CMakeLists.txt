@@ -31,7 +31,7 @@ gtest_discover_tests(test_pbdwood_io PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60
 
 # Mesh preprocessing: reading and checking surfaces, filling them with particles and rods.
 add_executable(test_pbdwood_mesh test_surface_mesh.cpp test_fibre_sampling.cpp
-  test_sampled_model.cpp test_skeleton_bodies.cpp)
+  test_sampled_model.cpp test_skeleton_bodies.cpp test_fracture_mesh.cpp)
 target_link_libraries(test_pbdwood_mesh PRIVATE pbdwood::mesh pbdwood_test_support
   GTest::gtest_main pbdwood_warnings pbdwood_optimise)
 target_link_libraries(test_pbdwood_mesh PRIVATE nlohmann_json::nlohmann_json)

@@ -39,4 +39,36 @@ inline SurfaceMesh cylinder_surface(double radius, double length, int segments, 
   return m;
 }
 
+/// A fork: two prongs 0.1 m long, 0.02 m wide and 0.02 m apart, joined for x < 0.03, 0.03 m thick
+/// (the U of the outline below extruded along z).
+inline SurfaceMesh fork_surface() {
+  SurfaceMesh fork;
+  // The U as the union of boxes is not one closed surface; build it from the outline.
+  const double L = 0.1, w = 0.02, g = 0.02, base = 0.03, d = 0.03;
+  const std::vector<Eigen::Vector2d> outline = {
+      {0, 0}, {L, 0}, {L, w}, {base, w}, {base, w + g}, {L, w + g}, {L, 2 * w + g}, {0, 2 * w + g}};
+  const int n = static_cast<int>(outline.size());
+  fork.vertices.resize(3, 2 * n);
+  for (int e = 0; e < 2; ++e)
+    for (int k = 0; k < n; ++k)
+      fork.vertices.col(e * n + k) = Eigen::Vector3d(outline[k].x(), outline[k].y(), e * d);
+  std::vector<Eigen::Vector3i> t;
+  for (int k = 0; k < n; ++k) {
+    const int a = k, b = (k + 1) % n;
+    t.emplace_back(a, b, n + b);
+    t.emplace_back(a, n + b, n + a);
+  }
+  // The caps: the outline split into three convex pieces, each a fan.
+  for (const std::vector<int>& piece :
+       {std::vector<int>{0, 1, 2, 3}, std::vector<int>{3, 4, 7, 0}, std::vector<int>{4, 5, 6, 7}})
+    for (std::size_t k = 1; k + 1 < piece.size(); ++k) {
+      t.emplace_back(piece[0], piece[k + 1], piece[k]);              // z = 0, normal -z
+      t.emplace_back(n + piece[0], n + piece[k], n + piece[k + 1]);  // z = d, normal +z
+    }
+  fork.triangles.resize(3, static_cast<Eigen::Index>(t.size()));
+  for (std::size_t i = 0; i < t.size(); ++i)
+    fork.triangles.col(static_cast<Eigen::Index>(i)) = t[i];
+  return fork;
+}
+
 }  // namespace pbdwood::test

@@ -147,6 +147,8 @@ struct PbdSection {
   std::optional<std::string> solver;  ///< "global" (Newton-CG per step) or "gauss-seidel"
   std::optional<std::string> mode;    ///< "dynamic" (time steps) or "static" (load steps)
   std::optional<double> tolerance;    ///< global solver: relative residual of a converged step
+  /// pbdwood writes the Voronoi fracture mesh (prep: voronoi.vtu; run: one .vtu per frame).
+  std::optional<bool> voronoi_mesh;
 };
 
 /// When a test has ended: the specimen has failed once the reaction of `load` has fallen to

@@ -521,9 +521,10 @@ PbdSection parse_pbd(const Context& ctx, const json& v, const std::string& path)
     fail(ctx, child(path, "damping"),
          "is now damping_per_s, a rate c in 1/s with velocities decaying as exp(-c t); a fraction "
          "d removed per millisecond is c = -ln(1 - d) / 0.001 s");
-  reject_unknown_keys(ctx, v, path,
-                      {"preset", "spacing_m", "dt_s", "substeps", "iterations", "damping_per_s",
-                       "jitter", "seed", "rest_tolerance", "solver", "mode", "tolerance"});
+  reject_unknown_keys(
+      ctx, v, path,
+      {"preset", "spacing_m", "dt_s", "substeps", "iterations", "damping_per_s", "jitter", "seed",
+       "rest_tolerance", "solver", "mode", "tolerance", "voronoi_mesh"});
   PbdSection p;
   if (const json* preset = find(v, "preset")) {
     p.preset = as_string(ctx, *preset, child(path, "preset"));
@@ -560,6 +561,12 @@ PbdSection parse_pbd(const Context& ctx, const json& v, const std::string& path)
   p.mode = choice("mode", "dynamic", "static");
   p.tolerance = number(
       "tolerance", [](double x) { return x > 0 && x < 1; }, "in (0, 1)");
+  if (const json* x = find(v, "voronoi_mesh")) {
+    if (!x->is_boolean())
+      fail(ctx, child(path, "voronoi_mesh"),
+           std::string("must be true or false, got ") + x->type_name());
+    p.voronoi_mesh = x->get<bool>();
+  }
   return p;
 }
 

@@ -6,6 +6,7 @@
 #include <iostream>
 
 #include "pbdwood/io/vtk_writer.hpp"
+#include "pbdwood/io/vtu_writer.hpp"
 #include "wood/exit_codes.hpp"
 #include "wood/staged_directory.hpp"
 
@@ -74,18 +75,48 @@ nlohmann::json sampling_json(const SamplingStatistics& s) {
           {"rod_edge_angle_rad", {{"mean", s.mean_edge_angle_rad}, {"max", s.max_edge_angle_rad}}}};
 }
 
+nlohmann::json fracture_mesh_json(const FractureMeshStatistics& s) {
+  return {{"cells", s.cells},
+          {"clipped_cells", s.clipped_cells},
+          {"closed_cells", s.closed_cells},
+          {"cell_volume_m3", s.cell_volume_m3},
+          {"solid_volume_m3", s.solid_volume_m3},
+          {"build_time_s", s.build_time_s}};
+}
+
+std::vector<VtpArray> fracture_cell_data(const FractureMesh& mesh, const Model& model) {
+  std::vector<VtpArray> data;
+  data.push_back(
+      {"volume", Eigen::Map<const Eigen::MatrixXd>(mesh.volume.data(), 1, mesh.cells())});
+  for (VtpArray& a : group_state_arrays(model)) data.push_back(std::move(a));
+  return data;
+}
+
 int prep_scene(const PrepOptions& options) {
   const auto start = std::chrono::steady_clock::now();
   try {
     const wood::Scene scene = wood::load_scene(options.scene);
     const Numerics numerics = resolve_numerics(scene);
     SamplingStatistics stats;
-    const Model model = build_scene_model(scene, numerics, &stats);
-    const double seconds =
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    SurfaceMesh surface;
+    const Model model = build_scene_model(scene, numerics, &stats, &surface);
+    const auto built = std::chrono::steady_clock::now();
+    const double seconds = std::chrono::duration<double>(built - start).count();
+    FractureMesh mesh;
+    FractureMeshStatistics mesh_stats;
+    if (numerics.voronoi_mesh) {
+      mesh = scene_fracture_mesh(scene, numerics, model, surface);
+      const double mesh_seconds =
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - built).count();
+      mesh_stats = fracture_mesh_statistics(mesh, surface);
+      mesh_stats.build_time_s = mesh_seconds;
+    }
     wood::StagedDirectory out(options.out);
     write_vtp(out.staging() / "particles.vtp", particles_poly_data(model));
     write_vtp(out.staging() / "groups.vtp", groups_poly_data(model));
+    if (numerics.voronoi_mesh)
+      write_fracture_vtu(out.staging() / "voronoi.vtu", mesh, mesh.rest_vertices,
+                         fracture_cell_data(mesh, model));
     nlohmann::json summary = {{"scene", scene.name},
                               {"scene_file", scene.file.string()},
                               {"builder", needs_sampling(scene) ? "sampled" : "lattice"},
@@ -98,6 +129,7 @@ int prep_scene(const PrepOptions& options) {
                               {"group_members", model.groups.member_count()},
                               {"build_time_s", seconds}};
     if (needs_sampling(scene)) summary["sampling"] = sampling_json(stats);
+    if (numerics.voronoi_mesh) summary["voronoi_mesh"] = fracture_mesh_json(mesh_stats);
     {
       std::ofstream s(out.staging() / "summary.json");
       s << summary.dump(2) << "\n";

@@ -12,7 +12,9 @@
 #include "pbdwood/io/hdf5_series.hpp"
 #include "pbdwood/io/prep.hpp"
 #include "pbdwood/io/vtk_writer.hpp"
+#include "pbdwood/io/vtu_writer.hpp"
 #include "pbdwood/solver/group_failure.hpp"
+#include "pbdwood/solver/skinning.hpp"
 #include "pbdwood/solver/solver.hpp"
 #include "wood/exit_codes.hpp"
 #include "wood/material_json.hpp"
@@ -41,7 +43,16 @@ int run_scene(const RunOptions& options) {
     const wood::Scene scene = wood::load_scene(options.scene);
     const Numerics numerics = resolve_numerics(scene);
     SamplingStatistics sampling;
-    Model model = build_scene_model(scene, numerics, &sampling);
+    SurfaceMesh surface;
+    Model model = build_scene_model(scene, numerics, &sampling, &surface);
+    FractureMesh mesh;
+    FractureMeshStatistics mesh_stats;
+    if (numerics.voronoi_mesh) {
+      const auto mesh_start = Clock::now();
+      mesh = scene_fracture_mesh(scene, numerics, model, surface);
+      mesh_stats = fracture_mesh_statistics(mesh, surface);
+      mesh_stats.build_time_s = std::chrono::duration<double>(Clock::now() - mesh_start).count();
+    }
     wood::StagedDirectory out(options.out);
     Solver solver(model, numerics);
 
@@ -50,7 +61,8 @@ int run_scene(const RunOptions& options) {
     std::vector<std::string> names;
     for (const Handle& hd : model.handles) names.push_back(hd.name);
     Hdf5Series series(names);
-    PvdSeries pvd;
+    PvdSeries pvd, voronoi_pvd;
+    Eigen::Matrix3Xd skinned;
     std::vector<double> peak(model.handles.size(), 0.0);
     std::vector<Eigen::Vector3d> disp(model.handles.size()), react(model.handles.size());
 
@@ -69,6 +81,12 @@ int run_scene(const RunOptions& options) {
       std::snprintf(name, sizeof name, "frame_%06ld.vtp", solver.frame());
       write_vtp(out.staging() / name, model);
       pvd.add(solver.time(), name);
+      if (numerics.voronoi_mesh) {
+        std::snprintf(name, sizeof name, "voronoi_%06ld.vtu", solver.frame());
+        skin_fracture_mesh(mesh, model, skinned);
+        write_fracture_vtu(out.staging() / name, mesh, skinned, fracture_cell_data(mesh, model));
+        voronoi_pvd.add(solver.time(), name);
+      }
     };
 
     record();
@@ -91,6 +109,7 @@ int run_scene(const RunOptions& options) {
       series.set_convergence(conv.newton_iterations, conv.krylov_iterations,
                              conv.relative_residual);
     pvd.write(out.staging() / "series.pvd");
+    if (numerics.voronoi_mesh) voronoi_pvd.write(out.staging() / "voronoi.pvd");
     series.write(out.staging() / "series.h5");
 
     double max_disp = 0;
@@ -137,6 +156,7 @@ int run_scene(const RunOptions& options) {
                               {"loads", loads},
                               {"supports", supports}};
     if (needs_sampling(scene)) summary["sampling"] = sampling_json(sampling);
+    if (numerics.voronoi_mesh) summary["voronoi_mesh"] = fracture_mesh_json(mesh_stats);
     {
       // How close the final state is to breaking: each mode's largest index over the groups.
       GroupFailure failure;

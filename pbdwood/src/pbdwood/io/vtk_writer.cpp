@@ -1,90 +1,18 @@
 #include "pbdwood/io/vtk_writer.hpp"
 
-#include <bit>
 #include <fstream>
 #include <limits>
 #include <sstream>
 #include <stdexcept>
 
+#include "pbdwood/io/vtk_appended.hpp"
 #include "pbdwood/solver/group_failure.hpp"
 
 namespace pbdwood {
 
 namespace {
 
-static_assert(std::endian::native == std::endian::little || std::endian::native == std::endian::big,
-              "VTK XML files declare either little- or big-endian data");
-constexpr const char* kByteOrder =
-    std::endian::native == std::endian::little ? "LittleEndian" : "BigEndian";
-
-/// The byte count that precedes every block of appended data (header_type="UInt64").
-using BlockHeader = std::uint64_t;
-
-std::string xml_escaped(const std::string& text) {
-  std::string out;
-  out.reserve(text.size());
-  for (const char c : text) {
-    switch (c) {
-      case '&':
-        out += "&amp;";
-        break;
-      case '<':
-        out += "&lt;";
-        break;
-      case '>':
-        out += "&gt;";
-        break;
-      case '"':
-        out += "&quot;";
-        break;
-      case '\'':
-        out += "&apos;";
-        break;
-      default:
-        out += c;
-    }
-  }
-  return out;
-}
-
-/// One block of the AppendedData section: `bytes` bytes from `data`.
-struct Block {
-  const void* data;
-  std::uint64_t bytes;
-};
-
-/// Lays out the appended blocks and writes the DataArray elements that point into them.
-class AppendedLayout {
- public:
-  void array(std::ostream& xml, const char* indent, const char* type, const std::string& name,
-             long components, const void* data, std::uint64_t bytes) {
-    xml << indent << "<DataArray type=\"" << type << "\" Name=\"" << xml_escaped(name)
-        << "\" NumberOfComponents=\"" << components << "\" format=\"appended\" offset=\""
-        << m_offset << "\"/>\n";
-    m_blocks.push_back({data, bytes});
-    m_offset += sizeof(BlockHeader) + bytes;
-  }
-  void cells(std::ostream& xml, const char* element, const VtpCells& c) {
-    xml << "      <" << element << ">\n";
-    array(xml, "        ", "Int64", "connectivity", 1, c.connectivity.data(),
-          c.connectivity.size() * sizeof(std::int64_t));
-    array(xml, "        ", "Int64", "offsets", 1, c.offsets.data(),
-          c.offsets.size() * sizeof(std::int64_t));
-    xml << "      </" << element << ">\n";
-  }
-  void write_blocks(std::ostream& out) const {
-    for (const Block& b : m_blocks) {
-      const BlockHeader header = b.bytes;
-      out.write(reinterpret_cast<const char*>(&header), sizeof header);
-      if (b.bytes > 0)
-        out.write(static_cast<const char*>(b.data), static_cast<std::streamsize>(b.bytes));
-    }
-  }
-
- private:
-  std::vector<Block> m_blocks;
-  std::uint64_t m_offset = 0;
-};
+using namespace vtk_xml;
 
 void check_cells(const VtpCells& c, Eigen::Index points, const char* what) {
   std::int64_t previous = 0;
@@ -143,19 +71,8 @@ void write_vtp(const std::filesystem::path& file, const VtpPolyData& data) {
   if (!out) throw std::runtime_error(file.string() + ": cannot write");
 }
 
-VtpPolyData frame_poly_data(const Model& model) {
-  const Particles& p = model.particles;
-  const int n = p.size();
-  VtpPolyData d;
-  d.points = p.x;
-  for (std::int64_t i = 0; i < n; ++i) d.verts.add({&i, 1});
-  std::vector<std::int64_t> ids;
-  for (const Rod& rod : model.rods.rods) {
-    ids.clear();
-    for (int k = 0; k < rod.count; ++k) ids.push_back(model.rods.chain[rod.first + k]);
-    d.lines.add(ids);
-  }
-
+std::vector<VtpArray> group_state_arrays(const Model& model) {
+  const int n = model.particles.size();
   // Strain, stress and failure state of each particle's own group: Voigt [L,R,T,RT,LT,LR]
   // (engineering shear), the stress along the fibres signed (tension > 0), the index of each
   // failure mode (group_failure.hpp) and the mode closest to failing.
@@ -172,13 +89,31 @@ VtpPolyData frame_poly_data(const Model& model) {
     along_fibre(0, i) = failure.stress(wood::vL, g);
     mode(0, i) = failure.critical_mode[static_cast<std::size_t>(g)];
   }
+  std::vector<VtpArray> out;
+  out.push_back({"strain_fibre_frame", std::move(strain)});
+  out.push_back({"stress_fibre_frame", std::move(stress)});
+  out.push_back({"stress_along_fibre", std::move(along_fibre)});
+  out.push_back({"failure_index", std::move(index)});
+  out.push_back({"critical_mode", std::move(mode)});
+  return out;
+}
+
+VtpPolyData frame_poly_data(const Model& model) {
+  const Particles& p = model.particles;
+  const int n = p.size();
+  VtpPolyData d;
+  d.points = p.x;
+  for (std::int64_t i = 0; i < n; ++i) d.verts.add({&i, 1});
+  std::vector<std::int64_t> ids;
+  for (const Rod& rod : model.rods.rods) {
+    ids.clear();
+    for (int k = 0; k < rod.count; ++k) ids.push_back(model.rods.chain[rod.first + k]);
+    d.lines.add(ids);
+  }
+
   d.point_data.push_back({"displacement", p.x - p.rest_x});
   d.point_data.push_back({"velocity", p.v});
-  d.point_data.push_back({"strain_fibre_frame", std::move(strain)});
-  d.point_data.push_back({"stress_fibre_frame", std::move(stress)});
-  d.point_data.push_back({"stress_along_fibre", std::move(along_fibre)});
-  d.point_data.push_back({"failure_index", std::move(index)});
-  d.point_data.push_back({"critical_mode", std::move(mode)});
+  for (VtpArray& a : group_state_arrays(model)) d.point_data.push_back(std::move(a));
   d.point_data.push_back({"inverse_mass", p.inv_mass.transpose()});
   return d;
 }

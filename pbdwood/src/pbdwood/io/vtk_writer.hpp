@@ -61,8 +61,14 @@ void write_vtp(const std::filesystem::path& file, const VtpPolyData& data);
 /// over the rod's chain of particles) and per particle the Float64 arrays displacement (3),
 /// velocity (3), strain_fibre_frame and stress_fibre_frame (6, Voigt L, R, T, RT, LT, LR,
 /// engineering shear, of the shape-matching group centred on the particle; zero for particles
-/// that centre no group) and inverse_mass (1).
+/// that centre no group), stress_along_fibre, failure_index, critical_mode (group_state_arrays)
+/// and inverse_mass (1).
 VtpPolyData frame_poly_data(const Model& model);
+
+/// Per particle (columns), the state of the shape-matching group centred on it, zero where it
+/// centres none: strain_fibre_frame, stress_fibre_frame (6, Voigt as above), stress_along_fibre
+/// (1, signed, tension > 0), failure_index (4, group_failure.hpp) and critical_mode (1).
+std::vector<VtpArray> group_state_arrays(const Model& model);
 
 /// write_vtp(file, frame_poly_data(model)).
 void write_vtp(const std::filesystem::path& file, const Model& model);

@@ -16,32 +16,6 @@ namespace pbdwood {
 
 namespace {
 
-SurfaceMesh scene_surface(const wood::Scene& scene) {
-  const std::string file = scene.file.string();
-  if (scene.geometry.type == wood::Geometry::Type::box) {
-    if (!scene.geometry.cutouts.empty())
-      throw wood::SceneError(file +
-                             ": geometry.cutouts: pbdwood fills a box with cutouts only on the "
-                             "lattice, which needs uniform grain; give the notched shape as a "
-                             "mesh instead");
-    return box_surface(scene.geometry.size);
-  }
-  if (scene.geometry.type == wood::Geometry::Type::skeleton) {
-    const std::string where = file + ": geometry.segments";
-    const GmshTriangles t =
-        skeleton_triangles(scene.geometry.skeleton, scene.geometry.mesh_size_m, where);
-    SurfaceMesh surface{t.vertices, t.triangles};
-    orient_outward(surface);
-    check_closed_surface(surface, where);
-    return surface;
-  }
-  const std::string where = file + ": geometry.file: " + scene.geometry.mesh_file.string();
-  SurfaceMesh surface =
-      read_surface_mesh(scene.geometry.mesh_file, scene.geometry.scale, file + ": geometry.file");
-  check_closed_surface(surface, where);
-  return surface;
-}
-
 /// Each particle's fibre frame, world from fibre, as a quaternion.
 std::vector<Eigen::Quaterniond> fibre_frames(const wood::FiberField& fibres,
                                              const Eigen::Matrix3Xd& x, const std::string& file) {
@@ -58,20 +32,47 @@ std::vector<Eigen::Quaterniond> fibre_frames(const wood::FiberField& fibres,
 
 }  // namespace
 
+SurfaceMesh scene_surface(const wood::Scene& scene) {
+  const std::string file = scene.file.string();
+  if (scene.geometry.type == wood::Geometry::Type::box)
+    return box_without(scene.geometry.size, scene.geometry.cutouts);
+  if (scene.geometry.type == wood::Geometry::Type::skeleton) {
+    const std::string where = file + ": geometry.segments";
+    const GmshTriangles t =
+        skeleton_triangles(scene.geometry.skeleton, scene.geometry.mesh_size_m, where);
+    SurfaceMesh surface{t.vertices, t.triangles};
+    orient_outward(surface);
+    check_closed_surface(surface, where);
+    return surface;
+  }
+  const std::string where = file + ": geometry.file: " + scene.geometry.mesh_file.string();
+  SurfaceMesh surface =
+      read_surface_mesh(scene.geometry.mesh_file, scene.geometry.scale, file + ": geometry.file");
+  check_closed_surface(surface, where);
+  return surface;
+}
+
 bool needs_sampling(const wood::Scene& scene) {
   return scene.geometry.type != wood::Geometry::Type::box ||
          scene.fibers.type != wood::FiberField::Type::uniform;
 }
 
 Model build_scene_model(const wood::Scene& scene, const Numerics& numerics,
-                        SamplingStatistics* statistics) {
-  return needs_sampling(scene) ? build_sampled_model(scene, numerics, statistics)
-                               : build_lattice_model(scene, numerics);
+                        SamplingStatistics* statistics, SurfaceMesh* surface) {
+  if (needs_sampling(scene)) return build_sampled_model(scene, numerics, statistics, surface);
+  Model model = build_lattice_model(scene, numerics);
+  if (surface) *surface = scene_surface(scene);
+  return model;
 }
 
 Model build_sampled_model(const wood::Scene& scene, const Numerics& numerics,
-                          SamplingStatistics* statistics) {
+                          SamplingStatistics* statistics, SurfaceMesh* surface_out) {
   const std::string file = scene.file.string();
+  if (scene.geometry.type == wood::Geometry::Type::box && !scene.geometry.cutouts.empty())
+    throw wood::SceneError(file +
+                           ": geometry.cutouts: pbdwood fills a box with cutouts only on the "
+                           "lattice, which needs uniform grain; give the notched shape as a "
+                           "mesh instead");
   for (std::size_t s = 0; s < scene.supports.size(); ++s)
     if (!scene.supports[s].physical_group.empty())
       throw wood::SceneError(file + ": supports[" + std::to_string(s) +
@@ -80,7 +81,8 @@ Model build_sampled_model(const wood::Scene& scene, const Numerics& numerics,
     if (!scene.loads[l].physical_group.empty())
       throw wood::SceneError(file + ": loads[" + std::to_string(l) +
                              "].physical_group: pbdwood selects regions by box only");
-  const SolidRegion solid(scene_surface(scene));
+  SurfaceMesh surface = scene_surface(scene);
+  const SolidRegion solid(surface);
   const double h = numerics.spacing_m;
   const FibreSampling sampling = sample_fibres(solid, scene.fibers, h, numerics.seed);
   const int n = static_cast<int>(sampling.positions.cols());
@@ -156,6 +158,7 @@ Model build_sampled_model(const wood::Scene& scene, const Numerics& numerics,
     s.solid_volume_m3 = solid.volume();
     for (double v : cells.volume) s.cell_volume_m3 += v;
   }
+  if (surface_out) *surface_out = std::move(surface);
   return model;
 }
 

@@ -5,6 +5,7 @@
 // the one ring (voronoi_cells.hpp), and finish_model the constraints and their stiffness.
 #include <string>
 
+#include "pbdwood/mesh/surface_mesh.hpp"
 #include "pbdwood/model/model.hpp"
 #include "pbdwood/solver/numerics.hpp"
 #include "wood/scene.hpp"
@@ -26,18 +27,25 @@ struct SamplingStatistics {
   double max_edge_angle_rad = 0;
 };
 
+/// The closed surface of a scene's solid: a mesh file's (read and checked), a skeleton's (meshed by
+/// gmsh, oriented and checked), a box's (without its cutouts, box_without). Throws
+/// wood::SceneError naming the scene file and the key for a surface that cannot bound a solid.
+SurfaceMesh scene_surface(const wood::Scene& scene);
+
 /// Throws wood::SceneError naming the scene file and the key for a surface that cannot bound a
 /// solid (mesh/surface_mesh.hpp), regions selected by physical group, cutouts, or a sampling with
 /// fewer than two particles.
+/// `surface`, if given, receives the surface sampled (scene_surface).
 Model build_sampled_model(const wood::Scene& scene, const Numerics& numerics,
-                          SamplingStatistics* statistics = nullptr);
+                          SamplingStatistics* statistics = nullptr, SurfaceMesh* surface = nullptr);
 
 /// True if the scene needs build_sampled_model: a mesh geometry, or grain that is not uniform.
 bool needs_sampling(const wood::Scene& scene);
 
 /// The model of a scene: sampled where needs_sampling says so (filling in `statistics`), else
-/// the lattice (leaving `statistics` untouched).
+/// the lattice (leaving `statistics` untouched). `surface`, if given, receives the solid's surface
+/// (scene_surface), which the Voronoi fracture mesh is clipped to.
 Model build_scene_model(const wood::Scene& scene, const Numerics& numerics,
-                        SamplingStatistics* statistics = nullptr);
+                        SamplingStatistics* statistics = nullptr, SurfaceMesh* surface = nullptr);
 
 }  // namespace pbdwood

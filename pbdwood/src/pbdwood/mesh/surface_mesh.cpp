@@ -5,6 +5,7 @@
 #include <CGAL/AABB_tree.h>
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
 #include <CGAL/IO/polygon_soup_io.h>
+#include <CGAL/Polygon_mesh_processing/corefinement.h>
 #include <CGAL/Polygon_mesh_processing/measure.h>
 #include <CGAL/Polygon_mesh_processing/orient_polygon_soup.h>
 #include <CGAL/Polygon_mesh_processing/orientation.h>
@@ -234,6 +235,42 @@ SurfaceMesh box_surface(const Eigen::Vector3d& size, const Eigen::Vector3d& lo) 
   m.triangles.resize(3, 12);
   for (int t = 0; t < 12; ++t) m.triangles.col(t) = Eigen::Vector3i(f[t][0], f[t][1], f[t][2]);
   return m;
+}
+
+SurfaceMesh box_without(const Eigen::Vector3d& size, const std::vector<wood::Box>& cutouts) {
+  auto to_mesh = [](const SurfaceMesh& s) {
+    Mesh m;
+    std::vector<Mesh::Vertex_index> v;
+    for (Eigen::Index i = 0; i < s.vertices.cols(); ++i)
+      v.push_back(m.add_vertex(Point(s.vertices(0, i), s.vertices(1, i), s.vertices(2, i))));
+    for (Eigen::Index t = 0; t < s.triangles.cols(); ++t)
+      m.add_face(v[s.triangles(0, t)], v[s.triangles(1, t)], v[s.triangles(2, t)]);
+    return m;
+  };
+  Mesh solid = to_mesh(box_surface(size));
+  for (const wood::Box& b : cutouts) {
+    Mesh hole = to_mesh(box_surface(b.hi - b.lo, b.lo));
+    Mesh difference;
+    if (!PMP::corefine_and_compute_difference(solid, hole, difference))
+      throw std::runtime_error("box_without: the box minus a cutout is not a manifold surface");
+    solid = std::move(difference);
+  }
+  solid.collect_garbage();
+  SurfaceMesh out;
+  out.vertices.resize(3, static_cast<Eigen::Index>(solid.number_of_vertices()));
+  for (Mesh::Vertex_index v : solid.vertices()) {
+    const Point& p = solid.point(v);
+    out.vertices.col(static_cast<Eigen::Index>(v.idx())) = Eigen::Vector3d(p.x(), p.y(), p.z());
+  }
+  out.triangles.resize(3, static_cast<Eigen::Index>(solid.number_of_faces()));
+  Eigen::Index t = 0;
+  for (Mesh::Face_index f : solid.faces()) {
+    int k = 0;
+    for (Mesh::Vertex_index v : CGAL::vertices_around_face(solid.halfedge(f), solid))
+      out.triangles(k++, t) = static_cast<int>(v.idx());
+    ++t;
+  }
+  return out;
 }
 
 void orient_outward(SurfaceMesh& s) {

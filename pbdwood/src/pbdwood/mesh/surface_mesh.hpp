@@ -10,6 +10,9 @@
 #include <filesystem>
 #include <memory>
 #include <string>
+#include <vector>
+
+#include "wood/scene.hpp"
 
 namespace pbdwood {
 
@@ -31,6 +34,10 @@ SurfaceMesh read_surface_mesh(const std::filesystem::path& file, double scale,
 /// The box [lo, lo + size] as 12 outward triangles.
 SurfaceMesh box_surface(const Eigen::Vector3d& size,
                         const Eigen::Vector3d& lo = Eigen::Vector3d::Zero());
+
+/// The box [0, size] without the boxes `cutouts` (each clipped to the box), as one closed outward
+/// surface: CGAL's corefine_and_compute_difference, cutout by cutout.
+SurfaceMesh box_without(const Eigen::Vector3d& size, const std::vector<wood::Box>& cutouts);
 
 /// Makes the triangles of a generated surface face outward where its patches come oriented apart
 /// (gmsh orients each CAD face by its own parametrisation): CGAL's orient_polygon_soup, then

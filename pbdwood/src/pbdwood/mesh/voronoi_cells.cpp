@@ -9,20 +9,16 @@ namespace pbdwood {
 
 namespace {
 
-/// The neighbour id voro++ reports for a face of the reach cube (its walls are -1 to -6).
-constexpr int kReachFace = -7;
+bool segment_inside(const SolidRegion& solid, const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
+  for (double t : {0.25, 0.5, 0.75})
+    if (!solid.inside(a + t * (b - a))) return false;
+  return true;
+}
 
-struct RawCell {
-  double volume = 0;
-  std::vector<int> neighbours;     ///< voro++'s, negative for the container's walls
-  std::vector<double> face_areas;  ///< per neighbour
-  std::vector<double> vertices;    ///< x y z ... in world coordinates
-};
+}  // namespace
 
-/// Every cell of the points, bounded by the box [lo, hi] that holds them and the solid: the walls
-/// cut nothing from the solid, and the cells that reach the surface stay small.
-std::vector<RawCell> raw_cells(const Eigen::Matrix3Xd& x, Eigen::Vector3d lo, Eigen::Vector3d hi,
-                               double reach) {
+std::vector<VoroCell> voro_cells(const Eigen::Matrix3Xd& x, Eigen::Vector3d lo, Eigen::Vector3d hi,
+                                 double reach) {
   const Eigen::Index n = x.cols();
   const Eigen::Vector3d pad = Eigen::Vector3d::Constant(1e-9 * (hi - lo).norm());
   lo = lo.cwiseMin(x.rowwise().minCoeff()) - pad;
@@ -35,42 +31,36 @@ std::vector<RawCell> raw_cells(const Eigen::Matrix3Xd& x, Eigen::Vector3d lo, Ei
   voro::container con(lo.x(), hi.x(), lo.y(), hi.y(), lo.z(), hi.z(), nb[0], nb[1], nb[2], false,
                       false, false, 8);
   for (Eigen::Index i = 0; i < n; ++i) con.put(static_cast<int>(i), x(0, i), x(1, i), x(2, i));
-  std::vector<RawCell> cells(n);
+  std::vector<VoroCell> cells(n);
   voro::c_loop_all loop(con);
   voro::voronoicell_neighbor c;
   if (loop.start()) do {
       if (!con.compute_cell(c, loop)) continue;
       // The cube of half-width `reach` about the particle: beyond it lies no material of this
-      // cell (every point of the solid is nearer than that to some particle).
+      // cell (every point of the solid is nearer than that to some particle). voro++'s nplane
+      // (x, y, z) cuts at the plane halfway to the point (x, y, z) relative to the particle.
       for (int a = 0; a < 3; ++a)
         for (double sign : {-1.0, 1.0}) {
           double normal[3] = {0, 0, 0};
           normal[a] = 2 * sign * reach;
           c.nplane(normal[0], normal[1], normal[2], kReachFace);
         }
-      RawCell& r = cells[loop.pid()];
+      VoroCell& r = cells[loop.pid()];
       double px, py, pz;
       loop.pos(px, py, pz);
       r.volume = c.volume();
       c.neighbors(r.neighbours);
       c.face_areas(r.face_areas);
       c.vertices(px, py, pz, r.vertices);
+      c.face_vertices(r.face_vertices);
     } while (loop.inc());
   return cells;
 }
 
-bool segment_inside(const SolidRegion& solid, const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
-  for (double t : {0.25, 0.5, 0.75})
-    if (!solid.inside(a + t * (b - a))) return false;
-  return true;
-}
-
-}  // namespace
-
 VoronoiCells voronoi_cells(const Eigen::Matrix3Xd& x, const SolidRegion& solid, int max_neighbours,
                            double reach) {
   const int n = static_cast<int>(x.cols());
-  const std::vector<RawCell> cells = raw_cells(x, solid.lower(), solid.upper(), reach);
+  const std::vector<VoroCell> cells = voro_cells(x, solid.lower(), solid.upper(), reach);
   VoronoiCells out;
   out.volume.assign(n, 0.0);
   std::vector<char> crossed(n, 0);
@@ -79,7 +69,7 @@ VoronoiCells voronoi_cells(const Eigen::Matrix3Xd& x, const SolidRegion& solid, 
   constexpr int S = VoronoiCells::kClipSamples;
 #pragma omp parallel for schedule(dynamic, 64)
   for (int i = 0; i < n; ++i) {
-    const RawCell& c = cells[i];
+    const VoroCell& c = cells[i];
     const Eigen::Vector3d xi = x.col(i);
     bool whole = true;
     Eigen::Vector3d lo = xi, hi = xi;

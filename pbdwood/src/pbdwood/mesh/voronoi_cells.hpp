@@ -8,6 +8,26 @@
 
 namespace pbdwood {
 
+/// One particle's voro++ cell, bounded by the reach cube (voro_cells).
+struct VoroCell {
+  double volume = 0;               ///< [m^3], of the whole (unclipped) cell
+  std::vector<int> neighbours;     ///< per face: the particle across it; negative for a wall
+  std::vector<double> face_areas;  ///< per face [m^2]
+  std::vector<double> vertices;    ///< x y z, x y z, ... in world coordinates [m]
+  /// Per face: its vertex count k, then k indices into `vertices` (voro++'s face_vertices),
+  /// clockwise seen from outside the cell; faces in the order of `neighbours`.
+  std::vector<int> face_vertices;
+};
+
+/// The neighbour id of a face of the reach cube (voro++'s container walls are -1 to -6).
+inline constexpr int kReachFace = -7;
+
+/// Every particle's Voronoi cell among `positions` (3 x N), bounded by the box [lo, hi] (widened
+/// to hold every particle) and by the cube of half-width `reach` [m] about the particle. Cell i is
+/// element i.
+std::vector<VoroCell> voro_cells(const Eigen::Matrix3Xd& positions, Eigen::Vector3d lo,
+                                 Eigen::Vector3d hi, double reach);
+
 struct VoronoiCells {
   /// Volume of each particle's cell within the solid [m^3]. A cell with every vertex inside the
   /// solid is taken whole (voro++'s exact volume); of a cell the surface crosses, the fraction

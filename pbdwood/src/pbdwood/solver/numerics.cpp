@@ -75,6 +75,7 @@ Numerics resolve_numerics(const wood::Scene& scene) {
   if (pbd.seed) n.seed = static_cast<unsigned>(*pbd.seed);
   if (pbd.rest_tolerance) n.rest_tolerance = *pbd.rest_tolerance;
   if (pbd.tolerance) n.tolerance = *pbd.tolerance;
+  if (pbd.voronoi_mesh) n.voronoi_mesh = *pbd.voronoi_mesh;
   // A run is counted in frames (long); more than 1e9 of them is a mistake in the scene.
   const double frames = scene.end_time_s / n.dt_s;
   if (!(frames <= 1e9))

@@ -32,6 +32,8 @@ struct Numerics {
   unsigned seed = 12345;  ///< seed of the sampling's random numbers (jitter, mesh filling)
   /// [-] at rest when kinetic energy <= rest_tolerance * elastic energy + 1e-30 J (Solver::at_rest)
   double rest_tolerance = 1e-6;
+  /// Build the Voronoi fracture mesh and write it (prep: voronoi.vtu, run: a .vtu per frame).
+  bool voronoi_mesh = false;
   int rotation_iterations = 2;  ///< warm-started rotation extraction sweeps per group projection
   /// Rods solved whole per iteration (Deul et al. 2018) or constraint by constraint.
   enum class RodSolver { direct, gauss_seidel };

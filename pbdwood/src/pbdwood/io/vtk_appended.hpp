@@ -1,0 +1,88 @@
+#pragma once
+// What the VTK XML writers share (vtk_writer.cpp, vtu_writer.cpp): the byte order, XML escaping
+// and the layout of raw appended data (vtk_writer.hpp describes the format).
+#include <bit>
+#include <cstdint>
+#include <ostream>
+#include <string>
+#include <vector>
+
+#include "pbdwood/io/vtk_writer.hpp"
+
+namespace pbdwood::vtk_xml {
+
+static_assert(std::endian::native == std::endian::little || std::endian::native == std::endian::big,
+              "VTK XML files declare either little- or big-endian data");
+inline constexpr const char* kByteOrder =
+    std::endian::native == std::endian::little ? "LittleEndian" : "BigEndian";
+
+/// The byte count that precedes every block of appended data (header_type="UInt64").
+using BlockHeader = std::uint64_t;
+
+inline std::string xml_escaped(const std::string& text) {
+  std::string out;
+  out.reserve(text.size());
+  for (const char c : text) {
+    switch (c) {
+      case '&':
+        out += "&amp;";
+        break;
+      case '<':
+        out += "&lt;";
+        break;
+      case '>':
+        out += "&gt;";
+        break;
+      case '"':
+        out += "&quot;";
+        break;
+      case '\'':
+        out += "&apos;";
+        break;
+      default:
+        out += c;
+    }
+  }
+  return out;
+}
+
+/// One block of the AppendedData section: `bytes` bytes from `data`.
+struct Block {
+  const void* data;
+  std::uint64_t bytes;
+};
+
+/// Lays out the appended blocks and writes the DataArray elements that point into them.
+class AppendedLayout {
+ public:
+  void array(std::ostream& xml, const char* indent, const char* type, const std::string& name,
+             long components, const void* data, std::uint64_t bytes) {
+    xml << indent << "<DataArray type=\"" << type << "\" Name=\"" << xml_escaped(name)
+        << "\" NumberOfComponents=\"" << components << "\" format=\"appended\" offset=\""
+        << m_offset << "\"/>\n";
+    m_blocks.push_back({data, bytes});
+    m_offset += sizeof(BlockHeader) + bytes;
+  }
+  void cells(std::ostream& xml, const char* element, const VtpCells& c) {
+    xml << "      <" << element << ">\n";
+    array(xml, "        ", "Int64", "connectivity", 1, c.connectivity.data(),
+          c.connectivity.size() * sizeof(std::int64_t));
+    array(xml, "        ", "Int64", "offsets", 1, c.offsets.data(),
+          c.offsets.size() * sizeof(std::int64_t));
+    xml << "      </" << element << ">\n";
+  }
+  void write_blocks(std::ostream& out) const {
+    for (const Block& b : m_blocks) {
+      const BlockHeader header = b.bytes;
+      out.write(reinterpret_cast<const char*>(&header), sizeof header);
+      if (b.bytes > 0)
+        out.write(static_cast<const char*>(b.data), static_cast<std::streamsize>(b.bytes));
+    }
+  }
+
+ private:
+  std::vector<Block> m_blocks;
+  std::uint64_t m_offset = 0;
+};
+
+}  // namespace pbdwood::vtk_xml

@@ -1,0 +1,301 @@
+#include "pbdwood/mesh/voronoi_fracture_mesh.hpp"
+
+#include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
+#include <CGAL/Polygon_mesh_processing/clip.h>
+#include <CGAL/Polygon_mesh_processing/corefinement.h>
+#include <CGAL/Polygon_mesh_processing/measure.h>
+#include <CGAL/Surface_mesh.h>
+
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "pbdwood/mesh/fibre_sampling.hpp"
+#include "pbdwood/mesh/sampled_model.hpp"
+#include "pbdwood/mesh/voronoi_cells.hpp"
+
+namespace pbdwood {
+
+namespace PMP = CGAL::Polygon_mesh_processing;
+using Kernel = CGAL::Exact_predicates_inexact_constructions_kernel;
+using Point = Kernel::Point_3;
+using Mesh = CGAL::Surface_mesh<Point>;
+
+namespace {
+
+/// A piece of the surface is split further while it has more triangles than this (a few cells'
+/// worth of surface: the corefinement of a cell with its piece then costs about as much as with a
+/// piece of one cell's size).
+constexpr std::size_t kLeafTriangles = 400;
+
+/// One cell before assembly: its vertices (3 x v), triangles (3 x t, local indices) and the
+/// particle across each triangle.
+struct CellSurface {
+  Eigen::Matrix3Xd vertices;
+  Eigen::Matrix3Xi triangles;
+  std::vector<int> neighbour;
+  double volume = 0;
+  bool clipped = false;
+};
+
+Mesh to_cgal(const SurfaceMesh& s) {
+  Mesh m;
+  std::vector<Mesh::Vertex_index> v(static_cast<std::size_t>(s.vertices.cols()));
+  for (Eigen::Index i = 0; i < s.vertices.cols(); ++i)
+    v[i] = m.add_vertex(Point(s.vertices(0, i), s.vertices(1, i), s.vertices(2, i)));
+  for (Eigen::Index t = 0; t < s.triangles.cols(); ++t)
+    m.add_face(v[s.triangles(0, t)], v[s.triangles(1, t)], v[s.triangles(2, t)]);
+  return m;
+}
+
+/// The particle across a wall of the container or the reach cube: none (it bounds the cell only
+/// where no material is).
+int across(int voro_neighbour) { return voro_neighbour >= 0 ? voro_neighbour : kSurfaceFace; }
+
+/// voro++'s convex cell as triangles: each face a fan about its first vertex, turned to run
+/// counter-clockwise seen from outside (voro++ lists a face's vertices clockwise seen from
+/// outside).
+CellSurface convex_cell(const VoroCell& c) {
+  CellSurface s;
+  const Eigen::Index nv = static_cast<Eigen::Index>(c.vertices.size() / 3);
+  s.vertices = Eigen::Map<const Eigen::Matrix3Xd>(c.vertices.data(), 3, nv);
+  std::vector<Eigen::Vector3i> t;
+  std::size_t k = 0;
+  for (std::size_t f = 0; f < c.neighbours.size(); ++f) {
+    const int order = c.face_vertices[k];
+    const int* id = &c.face_vertices[k + 1];
+    for (int m = 1; m + 1 < order; ++m) {
+      t.emplace_back(id[0], id[m + 1], id[m]);
+      s.neighbour.push_back(across(c.neighbours[f]));
+    }
+    k += static_cast<std::size_t>(order) + 1;
+  }
+  s.triangles.resize(3, static_cast<Eigen::Index>(t.size()));
+  for (std::size_t i = 0; i < t.size(); ++i) s.triangles.col(static_cast<Eigen::Index>(i)) = t[i];
+  s.volume = c.volume;
+  return s;
+}
+
+Mesh to_cgal(const CellSurface& s) {
+  Mesh m;
+  std::vector<Mesh::Vertex_index> v(static_cast<std::size_t>(s.vertices.cols()));
+  for (Eigen::Index i = 0; i < s.vertices.cols(); ++i)
+    v[i] = m.add_vertex(Point(s.vertices(0, i), s.vertices(1, i), s.vertices(2, i)));
+  for (Eigen::Index t = 0; t < s.triangles.cols(); ++t)
+    m.add_face(v[s.triangles(0, t)], v[s.triangles(1, t)], v[s.triangles(2, t)]);
+  return m;
+}
+
+/// The closed pieces of the surface, one per leaf of a binary space partition of the particles
+/// that need clipping; leaf_of[i] is particle i's piece.
+struct SurfacePieces {
+  std::vector<Mesh> pieces;
+  std::vector<int> leaf_of;
+};
+
+/// Splits `piece` (the solid within `lo`, `hi` widened by `pad`) for the particles `ids` that lie
+/// in [lo, hi]: halves along the longest side until a piece has at most kLeafTriangles triangles
+/// or the box is no wider than the pad (halving it would then barely shrink its piece).
+void partition(const Eigen::Matrix3Xd& x, Mesh piece, Eigen::Vector3d lo, Eigen::Vector3d hi,
+               std::vector<int> ids, double pad, SurfacePieces& out) {
+  if (ids.empty()) return;
+  Eigen::Index axis;
+  const double longest = (hi - lo).maxCoeff(&axis);
+  if (piece.number_of_faces() <= kLeafTriangles || longest <= pad) {
+    const int leaf = static_cast<int>(out.pieces.size());
+    for (int i : ids) out.leaf_of[i] = leaf;
+    out.pieces.push_back(std::move(piece));
+    return;
+  }
+  const double mid = 0.5 * (lo[axis] + hi[axis]);
+  std::vector<int> below, above;
+  for (int i : ids) (x(axis, i) < mid ? below : above).push_back(i);
+  for (int side = 0; side < 2; ++side) {
+    Eigen::Vector3d clo = lo, chi = hi;
+    (side == 0 ? chi : clo)[axis] = mid;
+    const std::vector<int>& child = side == 0 ? below : above;
+    if (child.empty()) continue;
+    Mesh part = piece;
+    const Kernel::Iso_cuboid_3 box(Point(clo.x() - pad, clo.y() - pad, clo.z() - pad),
+                                   Point(chi.x() + pad, chi.y() + pad, chi.z() + pad));
+    PMP::clip(part, box, CGAL::parameters::clip_volume(true));
+    partition(x, std::move(part), clo, chi, child, pad, out);
+  }
+}
+
+/// Cell i intersected with its piece of the solid. Each triangle of the result lies on a face of
+/// the convex cell (the bisector plane of i and the neighbour across it) or on the solid's surface.
+CellSurface clipped_cell(const Eigen::Matrix3Xd& x, int i, const VoroCell& c, const Mesh& piece,
+                         double reach) {
+  Mesh cell = to_cgal(convex_cell(c));
+  Mesh solid = piece;
+  Mesh result;
+  if (!PMP::corefine_and_compute_intersection(cell, solid, result))
+    throw std::runtime_error("Voronoi fracture mesh: the cell of particle " + std::to_string(i) +
+                             " intersected with the solid is not a manifold surface");
+  result.collect_garbage();
+  CellSurface s;
+  s.clipped = true;
+  s.vertices.resize(3, static_cast<Eigen::Index>(result.number_of_vertices()));
+  for (Mesh::Vertex_index v : result.vertices()) {
+    const Point& p = result.point(v);
+    s.vertices.col(static_cast<Eigen::Index>(v.idx())) = Eigen::Vector3d(p.x(), p.y(), p.z());
+  }
+  s.triangles.resize(3, static_cast<Eigen::Index>(result.number_of_faces()));
+  // A triangle on the bisector of i and j: its centroid c has n . (c - m) = 0, n the unit normal
+  // (x_j - x_i) / |x_j - x_i|, m the midpoint; up to the rounding of the corefinement's
+  // constructions, far below 1e-8 of the cell's size.
+  const double tolerance = 1e-8 * reach;
+  Eigen::Index t = 0;
+  for (Mesh::Face_index f : result.faces()) {
+    int k = 0;
+    Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
+    for (Mesh::Vertex_index v : CGAL::vertices_around_face(result.halfedge(f), result)) {
+      s.triangles(k++, t) = static_cast<int>(v.idx());
+      centroid += s.vertices.col(static_cast<Eigen::Index>(v.idx())) / 3.0;
+    }
+    int neighbour = kSurfaceFace;
+    double nearest = tolerance;
+    for (int j : c.neighbours) {
+      if (j < 0) continue;
+      const Eigen::Vector3d n = (x.col(j) - x.col(i)).normalized();
+      const double d = std::abs(n.dot(centroid - 0.5 * (x.col(i) + x.col(j))));
+      if (d <= nearest) {
+        nearest = d;
+        neighbour = j;
+      }
+    }
+    s.neighbour.push_back(neighbour);
+    ++t;
+  }
+  s.volume = PMP::volume(result);
+  return s;
+}
+
+}  // namespace
+
+FractureMesh voronoi_fracture_mesh(const Eigen::Matrix3Xd& x, const SurfaceMesh& surface,
+                                   double reach) {
+  const int n = static_cast<int>(x.cols());
+  const SolidRegion solid(surface);
+  const std::vector<VoroCell> cells = voro_cells(x, solid.lower(), solid.upper(), reach);
+
+  // Whole cells: every point of the convex cell lies within max |v - x_i| of the particle, so the
+  // cell is inside the solid if the surface is farther than that.
+  std::vector<char> clip(n, 0);
+#pragma omp parallel for schedule(dynamic, 64)
+  for (int i = 0; i < n; ++i) {
+    double radius = 0;
+    for (std::size_t v = 0; v + 2 < cells[i].vertices.size(); v += 3)
+      radius = std::max(radius, (Eigen::Vector3d(cells[i].vertices[v], cells[i].vertices[v + 1],
+                                                 cells[i].vertices[v + 2]) -
+                                 x.col(i))
+                                    .norm());
+    clip[i] = !(solid.inside(x.col(i)) && solid.distance_to_surface(x.col(i)) > radius);
+  }
+
+  SurfacePieces pieces;
+  pieces.leaf_of.assign(n, -1);
+  {
+    std::vector<int> ids;
+    for (int i = 0; i < n; ++i)
+      if (clip[i]) ids.push_back(i);
+    if (!ids.empty()) {
+      Eigen::Vector3d lo = x.col(ids[0]), hi = lo;
+      for (int i : ids) {
+        lo = lo.cwiseMin(x.col(i));
+        hi = hi.cwiseMax(x.col(i));
+      }
+      // A cell lies within `reach` of its particle (the reach cube); 1 % more keeps the pieces'
+      // box faces off the cells' faces.
+      partition(x, to_cgal(surface), lo, hi, std::move(ids), 1.01 * reach, pieces);
+    }
+  }
+
+  std::vector<CellSurface> out(n);
+  std::string error;
+#pragma omp parallel for schedule(dynamic, 8)
+  for (int i = 0; i < n; ++i) {
+    try {
+      out[i] = clip[i] ? clipped_cell(x, i, cells[i], pieces.pieces[pieces.leaf_of[i]], reach)
+                       : convex_cell(cells[i]);
+    } catch (const std::exception& e) {
+#pragma omp critical(fracture_mesh_error)
+      if (error.empty()) error = e.what();
+    }
+  }
+  if (!error.empty()) throw std::runtime_error(error);
+
+  FractureMesh m;
+  m.vertex_offsets.assign(n + 1, 0);
+  m.triangle_offsets.assign(n + 1, 0);
+  for (int i = 0; i < n; ++i) {
+    m.vertex_offsets[i + 1] = m.vertex_offsets[i] + static_cast<int>(out[i].vertices.cols());
+    m.triangle_offsets[i + 1] = m.triangle_offsets[i] + static_cast<int>(out[i].triangles.cols());
+  }
+  m.rest_vertices.resize(3, m.vertex_offsets[n]);
+  m.triangles.resize(3, m.triangle_offsets[n]);
+  m.triangle_cell.resize(m.triangle_offsets[n]);
+  m.triangle_neighbour.resize(m.triangle_offsets[n]);
+  m.volume.resize(n);
+  m.clipped.resize(n);
+  for (int i = 0; i < n; ++i) {
+    const CellSurface& s = out[i];
+    const int v0 = m.vertex_offsets[i], t0 = m.triangle_offsets[i];
+    m.rest_vertices.middleCols(v0, s.vertices.cols()) = s.vertices;
+    m.triangles.middleCols(t0, s.triangles.cols()) = s.triangles.array() + v0;
+    for (Eigen::Index t = 0; t < s.triangles.cols(); ++t) {
+      m.triangle_cell[t0 + t] = i;
+      m.triangle_neighbour[t0 + t] = s.neighbour[static_cast<std::size_t>(t)];
+    }
+    m.volume[i] = s.volume;
+    m.clipped[i] = s.clipped;
+  }
+  return m;
+}
+
+FractureMesh scene_fracture_mesh(const wood::Scene& scene, const Numerics& numerics,
+                                 const Model& model, const SurfaceMesh& surface) {
+  // Lattice: a point of the box is within half a cell diagonal of its site, which jitter moves by
+  // less than another half (jitter < 0.5 spacing per axis); two diagonals leave room for the sites
+  // a rotated lattice drops outside the box.
+  const double reach = needs_sampling(scene) ? FibreSamplingRule::reach * numerics.spacing_m
+                                             : 2 * model.cell_size.norm();
+  return voronoi_fracture_mesh(model.particles.rest_x, surface, reach);
+}
+
+CellCheck check_cell(const FractureMesh& mesh, int cell) {
+  SurfaceMesh s;
+  const int v0 = mesh.vertex_offsets[cell], t0 = mesh.triangle_offsets[cell];
+  s.vertices = mesh.rest_vertices.middleCols(v0, mesh.vertex_offsets[cell + 1] - v0);
+  s.triangles = mesh.triangles.middleCols(t0, mesh.triangle_offsets[cell + 1] - t0).array() - v0;
+  const Mesh m = to_cgal(s);
+  CellCheck c;
+  c.closed =
+      CGAL::is_closed(m) && m.number_of_faces() == static_cast<std::size_t>(s.triangles.cols());
+  c.volume = c.closed ? PMP::volume(m) : 0.0;
+  return c;
+}
+
+FractureMeshStatistics fracture_mesh_statistics(const FractureMesh& mesh,
+                                                const SurfaceMesh& surface) {
+  FractureMeshStatistics s;
+  s.cells = mesh.cells();
+  for (int i = 0; i < mesh.cells(); ++i) {
+    s.clipped_cells += mesh.clipped[i];
+    s.cell_volume_m3 += mesh.volume[i];
+  }
+  int closed = 0;
+#pragma omp parallel for schedule(dynamic, 64) reduction(+ : closed)
+  for (int i = 0; i < mesh.cells(); ++i) {
+    const CellCheck c = check_cell(mesh, i);
+    closed += c.closed && c.volume > 0;
+  }
+  s.closed_cells = closed;
+  s.solid_volume_m3 = PMP::volume(to_cgal(surface));
+  return s;
+}
+
+}  // namespace pbdwood

@@ -1,0 +1,60 @@
+#pragma once
+// Builds the Voronoi fracture mesh (model/fracture_mesh.hpp): every particle's voro++ cell,
+// intersected with the solid by CGAL's corefinement where the solid's surface cuts it.
+//
+// A cell is taken whole where the ball about its particle through its farthest vertex lies inside
+// the solid (the surface is farther from the particle than any vertex of the convex cell): it is
+// then voro++'s convex polyhedron, each face a fan of triangles. Every other cell is intersected
+// with the solid (Polygon Mesh Processing's corefine_and_compute_intersection). To keep that local,
+// the closed surface is first cut into closed pieces by a binary space partition of the particles'
+// bounding box (PMP::clip by an Iso_cuboid_3 with clip_volume, so each piece stays closed): each
+// node's box, widened by the reach, holds every cell of the particles inside the node, so a cell is
+// intersected with the piece of its leaf instead of with the whole surface.
+#include <Eigen/Core>
+
+#include "pbdwood/mesh/surface_mesh.hpp"
+#include "pbdwood/model/fracture_mesh.hpp"
+#include "pbdwood/model/model.hpp"
+#include "pbdwood/solver/numerics.hpp"
+#include "wood/scene.hpp"
+
+namespace pbdwood {
+
+/// The fracture mesh of the particles at `positions` (3 x N, inside the solid) in the solid bounded
+/// by `surface` (closed, outward, checked by check_closed_surface). `reach` [m] bounds every cell
+/// by the cube of that half-width about its particle, as for voronoi_cells: at least the largest
+/// distance from a point of the solid to its nearest particle. Cells run in parallel (OpenMP).
+/// Throws std::runtime_error naming the particle if CGAL cannot intersect its cell with the solid
+/// (the result would not be a manifold surface).
+FractureMesh voronoi_fracture_mesh(const Eigen::Matrix3Xd& positions, const SurfaceMesh& surface,
+                                   double reach);
+
+/// The fracture mesh of a scene's model at rest: its particles in the solid `surface` that
+/// build_scene_model returned, with the reach of its builder (lattice: two cell diagonals, which
+/// bounds the distance to the nearest site for any jitter below half a spacing; sampled:
+/// FibreSamplingRule::reach spacings).
+FractureMesh scene_fracture_mesh(const wood::Scene& scene, const Numerics& numerics,
+                                 const Model& model, const SurfaceMesh& surface);
+
+/// CGAL's view of cell i: whether its triangles form a closed surface (CGAL::is_closed of the
+/// Surface_mesh they make) and the volume they enclose (PMP::volume, positive if they face
+/// outward) [m^3].
+struct CellCheck {
+  bool closed = false;
+  double volume = 0;
+};
+CellCheck check_cell(const FractureMesh& mesh, int cell);
+
+/// What summary.json reports of a fracture mesh.
+struct FractureMeshStatistics {
+  int cells = 0;
+  int clipped_cells = 0;       ///< cells the solid's surface cuts
+  int closed_cells = 0;        ///< cells check_cell finds closed with positive volume
+  double cell_volume_m3 = 0;   ///< sum of the cells' volumes
+  double solid_volume_m3 = 0;  ///< enclosed by the surface (PMP::volume)
+  double build_time_s = 0;
+};
+FractureMeshStatistics fracture_mesh_statistics(const FractureMesh& mesh,
+                                                const SurfaceMesh& surface);
+
+}  // namespace pbdwood

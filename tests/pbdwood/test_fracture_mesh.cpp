@@ -1,0 +1,235 @@
+// The Voronoi fracture mesh (pbdwood/mesh/voronoi_fracture_mesh.hpp) and its skinning
+// (pbdwood/solver/skinning.hpp).
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <iostream>
+#include <limits>
+#include <map>
+
+#include "mesh_fixtures.hpp"
+#include "pbdwood/mesh/fibre_sampling.hpp"
+#include "pbdwood/mesh/sampled_model.hpp"
+#include "pbdwood/mesh/voronoi_cells.hpp"
+#include "pbdwood/mesh/voronoi_fracture_mesh.hpp"
+#include "pbdwood/model/topology.hpp"
+#include "pbdwood/solver/skinning.hpp"
+#include "scene_fixtures.hpp"
+
+using namespace pbdwood;
+
+namespace {
+
+constexpr double kSpacing = 0.01;  // [m]
+constexpr double kEps = std::numeric_limits<double>::epsilon();
+
+struct Case {
+  const char* name;
+  SurfaceMesh surface;
+  double spacing;
+};
+
+std::vector<Case> solids() {
+  return {{"box", test::box_surface({0.2, 0.04, 0.04}), kSpacing},
+          {"64-sided cylinder", test::cylinder_surface(0.03, 0.15, 64), kSpacing},
+          {"fork", test::fork_surface(), 0.008}};
+}
+
+}  // namespace
+
+TEST(FractureMesh, EveryCellIsClosedOutwardAndTheCellsFillTheSolid) {
+  for (const Case& c : solids()) {
+    SCOPED_TRACE(c.name);
+    const SolidRegion solid(c.surface);
+    const FibreSampling s = sample_fibres(solid, wood::FiberField{}, c.spacing, 5);
+    const double reach = FibreSamplingRule::reach * c.spacing;
+    const FractureMesh mesh = voronoi_fracture_mesh(s.positions, c.surface, reach);
+    ASSERT_EQ(mesh.cells(), s.positions.cols());
+    double sum = 0;
+    int clipped = 0;
+    for (int i = 0; i < mesh.cells(); ++i) {
+      const CellCheck check = check_cell(mesh, i);
+      EXPECT_TRUE(check.closed) << "cell " << i;
+      // Outward: positive enclosed volume, the one the builder reports (CGAL's PMP::volume of
+      // the same triangles for clipped cells, voro++'s for whole ones), to rounding.
+      EXPECT_GT(check.volume, 0.0) << "cell " << i;
+      EXPECT_NEAR(check.volume, mesh.volume[i], 1e-9 * mesh.volume[i]) << "cell " << i;
+      for (int t = mesh.triangle_offsets[i]; t < mesh.triangle_offsets[i + 1]; ++t)
+        EXPECT_EQ(mesh.triangle_cell[t], i);
+      sum += mesh.volume[i];
+      clipped += mesh.clipped[i];
+    }
+    std::cout << "  " << c.name << ": " << mesh.cells() << " cells, " << clipped
+              << " clipped: volume " << sum << " of " << solid.volume() << " m^3\n";
+    // The cells partition the solid exactly (a Voronoi diagram clipped to it), so their volumes
+    // sum to the solid's up to the rounding of the clipping's constructed points, relative 1e-12
+    // per cell; 1e-9 over the sum.
+    EXPECT_NEAR(sum / solid.volume(), 1.0, 1e-9);
+  }
+}
+
+TEST(FractureMesh, FacesBetweenCellsPairUpAcrossTheirParticles) {
+  // A face of cell i with particle j across lies on the bisector of i and j; j's cell has the same
+  // face with i across, of the same area: the areas of i's triangles towards j and of j's towards
+  // i agree, and every triangle not on a bisector lies on the solid's surface. voro++ computes
+  // each cell on its own and places a vertex on either side of a cutting plane within an absolute
+  // tolerance of 1e-11 (its config.hh), so the two copies of a face differ by about that times
+  // their perimeter over the sine of the angles at their vertices: seen up to 1e-8 relative on
+  // faces of 1 cm^2 and 2e-14 m^2 on faces of 1e-8 m^2. Bound 1e-6 relative plus 1e-9 h^2.
+  const SurfaceMesh surface = test::cylinder_surface(0.03, 0.15, 64);
+  const SolidRegion solid(surface);
+  const FibreSampling s = sample_fibres(solid, wood::FiberField{}, kSpacing, 5);
+  const FractureMesh mesh =
+      voronoi_fracture_mesh(s.positions, surface, FibreSamplingRule::reach * kSpacing);
+  std::map<std::pair<int, int>, double> area;
+  double surface_area = 0;
+  for (int t = 0; t < mesh.triangle_count(); ++t) {
+    const Eigen::Vector3d a = mesh.rest_vertices.col(mesh.triangles(0, t));
+    const Eigen::Vector3d b = mesh.rest_vertices.col(mesh.triangles(1, t));
+    const Eigen::Vector3d c = mesh.rest_vertices.col(mesh.triangles(2, t));
+    const double A = 0.5 * (b - a).cross(c - a).norm();
+    if (mesh.triangle_neighbour[t] == kSurfaceFace)
+      surface_area += A;
+    else
+      area[{mesh.triangle_cell[t], mesh.triangle_neighbour[t]}] += A;
+  }
+  for (const auto& [key, A] : area) {
+    const auto back = area.find({key.second, key.first});
+    ASSERT_NE(back, area.end()) << key.first << " -> " << key.second;
+    EXPECT_NEAR(A, back->second, 1e-6 * A + 1e-9 * kSpacing * kSpacing)
+        << key.first << " " << key.second;
+  }
+  // The surface triangles cover the prism's surface: 64 sides and two caps.
+  const double side = 2 * 0.03 * std::sin(M_PI / 64);
+  const double cap = 0.5 * 64 * 0.03 * 0.03 * std::sin(2 * M_PI / 64);
+  EXPECT_NEAR(surface_area, 64 * side * 0.15 + 2 * cap, 1e-9 * surface_area);
+}
+
+TEST(FractureMesh, ClippedVolumesAgreeWithTheSampledEstimate) {
+  // voronoi_cells estimates a crossed cell's volume from 8^3 points over its bounding box; each
+  // point stands for 1/512 of the box, and the points the surface passes between misclassify up
+  // to the layer of boxes it crosses: an error of about one layer, 1/8 of the box, per cell, of
+  // either sign. Over the cells it averages out: the estimate's mean relative error stays below
+  // 1/8 and the sums agree within 1 %.
+  const SurfaceMesh surface = test::cylinder_surface(0.03, 0.15, 64);
+  const SolidRegion solid(surface);
+  const FibreSampling s = sample_fibres(solid, wood::FiberField{}, kSpacing, 5);
+  const double reach = FibreSamplingRule::reach * kSpacing;
+  const FractureMesh mesh = voronoi_fracture_mesh(s.positions, surface, reach);
+  const VoronoiCells sampled = voronoi_cells(s.positions, solid, 31, reach);
+  double exact_sum = 0, sampled_sum = 0, relative = 0;
+  int crossed = 0;
+  for (int i = 0; i < mesh.cells(); ++i) {
+    if (!mesh.clipped[i]) {
+      // Whole: both are voro++'s volume of the same cell.
+      EXPECT_NEAR(sampled.volume[i], mesh.volume[i], 1e-12 * mesh.volume[i]);
+      continue;
+    }
+    exact_sum += mesh.volume[i];
+    sampled_sum += sampled.volume[i];
+    relative += std::abs(sampled.volume[i] - mesh.volume[i]) / mesh.volume[i];
+    ++crossed;
+  }
+  ASSERT_GT(crossed, 0);
+  std::cout << "  " << crossed << " clipped cells: mean relative error of the sampled volume "
+            << relative / crossed << ", sums " << sampled_sum << " against " << exact_sum << "\n";
+  EXPECT_LT(relative / crossed, 1.0 / 8);
+  EXPECT_NEAR(sampled_sum / exact_sum, 1.0, 0.01);
+}
+
+TEST(FractureMesh, AJitteredLatticeBoxWithANotchIsFilledByItsCells) {
+  // The lattice's solid is the box without its cutouts (box_without): a notch 5 mm wide, cut to
+  // mid-depth, between lattice sites; the cells fill the notched box to rounding.
+  const wood::Scene scene = wood::parse_scene(
+      R"({"name": "notched", "geometry": {"type": "box", "size": [0.1, 0.02, 0.02],
+          "cutouts": [[[0.0475, -1, -1], [0.0525, 1, 0.01]]]},
+          "fibers": {"type": "uniform", "L": [1, 0, 0], "R": [0, 1, 0]},
+          "material": {"preset": "sitka-spruce"}, "end_time_s": 0.01,
+          "pbd": {"spacing_m": 0.005, "jitter": 0.3}})",
+      "notched.json");
+  const Numerics numerics = resolve_numerics(scene);
+  SurfaceMesh surface;
+  const Model model = build_scene_model(scene, numerics, nullptr, &surface);
+  const FractureMesh mesh = scene_fracture_mesh(scene, numerics, model, surface);
+  const double solid = 0.1 * 0.02 * 0.02 - 0.005 * 0.02 * 0.01;
+  double sum = 0;
+  for (int i = 0; i < mesh.cells(); ++i) {
+    const CellCheck check = check_cell(mesh, i);
+    EXPECT_TRUE(check.closed) << "cell " << i;
+    EXPECT_GT(check.volume, 0.0) << "cell " << i;
+    sum += mesh.volume[i];
+  }
+  EXPECT_NEAR(sum / solid, 1.0, 1e-9);
+}
+
+namespace {
+
+/// A small lattice beam, its mesh and its model.
+struct Skinned {
+  Model model;
+  FractureMesh mesh;
+};
+
+Skinned lattice_beam() {
+  const wood::Scene scene = test::beam_scene("[0.06, 0.03, 0.02]", R"("end_time_s": 0.01)");
+  const Numerics numerics = test::numerics(1, 1);
+  Skinned s;
+  SurfaceMesh surface;
+  s.model = build_scene_model(scene, numerics, nullptr, &surface);
+  s.mesh = scene_fracture_mesh(scene, numerics, s.model, surface);
+  return s;
+}
+
+}  // namespace
+
+TEST(Skinning, AtRestTheMeshIsTheRestMesh) {
+  const Skinned s = lattice_beam();
+  Eigen::Matrix3Xd x;
+  skin_fracture_mesh(s.mesh, s.model, x);
+  // Each term is x_j + I (X_v - X_j) = X_v up to two roundings of coordinates below 0.1 m.
+  const double scale = s.mesh.rest_vertices.cwiseAbs().maxCoeff();
+  EXPECT_LE((x - s.mesh.rest_vertices).cwiseAbs().maxCoeff(), 4 * kEps * scale);
+}
+
+TEST(Skinning, ARigidMotionMovesEveryVertexRigidly) {
+  Skinned s = lattice_beam();
+  const Eigen::Quaterniond q =
+      Eigen::Quaterniond(Eigen::AngleAxisd(0.7, Eigen::Vector3d(1, 2, 3).normalized()));
+  const Eigen::Matrix3d R = q.toRotationMatrix();
+  const Eigen::Vector3d t(0.3, -0.1, 0.05);
+  Particles& p = s.model.particles;
+  for (int i = 0; i < p.size(); ++i) {
+    p.x.col(i) = R * p.rest_x.col(i) + t;
+    p.q[static_cast<std::size_t>(i)] = q;
+  }
+  Eigen::Matrix3Xd x;
+  skin_fracture_mesh(s.mesh, s.model, x);
+  const Eigen::Matrix3Xd expected = (R * s.mesh.rest_vertices).colwise() + t;
+  // Every term is the same rigid map of X_v; the blend of equal terms is that term, up to the
+  // rounding of a few products and sums of coordinates below 0.4 m.
+  EXPECT_LE((x - expected).cwiseAbs().maxCoeff(), 64 * kEps * 0.4);
+}
+
+TEST(Skinning, ARemovedLinkNoLongerMovesTheCell) {
+  // Particle j, a neighbour of i, moves; i's cell follows it until the link is cut.
+  Skinned s = lattice_beam();
+  const ShapeMatchingGroups& G = s.model.groups;
+  int g = 0;
+  while (G.group_size(g) < 3) ++g;
+  const int i = G.centre[g];
+  int j = G.members[G.begin(g)] == i ? G.members[G.begin(g) + 1] : G.members[G.begin(g)];
+  s.model.particles.x.col(j) += Eigen::Vector3d(0, 0, 1e-3);
+  const int v0 = s.mesh.vertex_offsets[i], v1 = s.mesh.vertex_offsets[i + 1];
+  Eigen::Matrix3Xd x;
+  skin_fracture_mesh(s.mesh, s.model, x);
+  const double moved =
+      (x.middleCols(v0, v1 - v0) - s.mesh.rest_vertices.middleCols(v0, v1 - v0)).norm();
+  EXPECT_GT(moved, 1e-5);
+  ASSERT_TRUE(remove_group_member(s.model, g, j));
+  skin_fracture_mesh(s.mesh, s.model, x);
+  const double scale = s.mesh.rest_vertices.cwiseAbs().maxCoeff();
+  EXPECT_LE((x.middleCols(v0, v1 - v0) - s.mesh.rest_vertices.middleCols(v0, v1 - v0))
+                .cwiseAbs()
+                .maxCoeff(),
+            4 * kEps * scale);
+}
