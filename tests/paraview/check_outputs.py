@@ -170,7 +170,7 @@ def cell_arrays(data):
     return out
 
 
-def check_voronoi_file(file, mesh, particles):
+def check_voronoi_file(file, mesh, particles, spacing, paraview_volume=False):
     """One Voronoi fracture mesh file: a polyhedron per particle, its id and fields, and the
     volume ParaView computes for the cells (CellSize) against the solid's. Returns the data."""
     reader = simple.XMLUnstructuredGridReader(FileName=[file])
@@ -193,11 +193,23 @@ def check_voronoi_file(file, mesh, particles):
         check(arrays["cell_id"][0] in (VTK_LONG_LONG, VTK_LONG, VTK_ID_TYPE),
               f"{file}: cell_id has type {arrays['cell_id'][0]}")
         check(np.array_equal(arrays["cell_id"][2], np.arange(particles)), f"{file}: cell_id not 0..N-1")
+    if paraview_volume:
+        # ParaView's own volume of each polyhedron (CellSize, from its triangulation of the cell;
+        # seen within 5e-8 of the exact volume of the lattice's cubes): the cells are solids to
+        # it. A few seconds per thousand polyhedra: the rest mesh only.
+        size = simple.CellSize(Input=reader)
+        size.ComputeVolume = 1
+        pv_volume = vtk_to_numpy(fetch(size).GetCellData().GetArray("Volume"))
+        close(pv_volume.sum(), mesh["cell_volume_m3"], 1e-6 * mesh["cell_volume_m3"],
+              f"{file}: ParaView's CellSize volume against summary cell_volume_m3")
     if "volume" in arrays:
         close(arrays["volume"][2].sum(), mesh["cell_volume_m3"], 1e-12 * mesh["cell_volume_m3"],
               f"{file}: volume array against summary cell_volume_m3")
-    # The cells fill the solid: their volumes sum to its volume to rounding (1e-9 relative).
-    close(mesh["cell_volume_m3"], mesh["solid_volume_m3"], 1e-9 * mesh["solid_volume_m3"],
+    # The cells fill the solid: their volumes sum to its volume but for voro++'s tolerance. It
+    # places vertices within 1e-11 m of where they belong (its config.hh), so two cells' copies of
+    # a face may leave a gap or overlap that thin: over the interior faces, about 3 V / h of area,
+    # the sum differs from V by at most 3e-11 m / h relative.
+    close(mesh["cell_volume_m3"], mesh["solid_volume_m3"], 3e-11 / spacing * mesh["solid_volume_m3"],
           f"{file}: summary cell_volume_m3 against solid_volume_m3")
     return data
 
@@ -216,12 +228,14 @@ def check_voronoi_run(out, prep):
     if prep:
         prep_summary = json.load(open(os.path.join(prep, "summary.json")))
         rest = check_voronoi_file(os.path.join(prep, "voronoi.vtu"), prep_summary["voronoi_mesh"],
-                                  prep_summary["particles"])
+                                  prep_summary["particles"], prep_summary["spacing_m"],
+                                  paraview_volume=True)
         check(prep_summary["voronoi_mesh"] == {**mesh, "build_time_s": prep_summary["voronoi_mesh"]["build_time_s"]},
               f"{prep}: voronoi_mesh {prep_summary['voronoi_mesh']} against the run's {mesh}")
     reader = simple.PVDReader(FileName=pvd)
     for (t, name), t_pv in zip(datasets, reader.TimestepValues):
-        data = check_voronoi_file(os.path.join(out, name), mesh, summary["particles"])
+        data = check_voronoi_file(os.path.join(out, name), mesh, summary["particles"],
+                                  summary["numerics"]["spacing_m"])
         via_pvd = fetch(reader, t_pv)
         check(via_pvd.GetNumberOfCells() == summary["particles"], f"{pvd} at t = {t}: cells")
         if rest is not None and t == 0.0:

@@ -23,6 +23,13 @@ namespace {
 constexpr double kSpacing = 0.01;  // [m]
 constexpr double kEps = std::numeric_limits<double>::epsilon();
 
+/// The cells partition the solid (a Voronoi diagram clipped to it), but voro++ computes each cell
+/// on its own and places its vertices within 1e-11 m of where they belong (the tolerance of its
+/// config.hh): two cells' copies of a face may leave a gap or overlap that thin. Over the interior
+/// faces, about 3 V / h of area at spacing h, the volumes sum to the solid's within 3e-11 m / h
+/// relative (3e-9 at 1 cm; the clipping's own rounding is far smaller).
+double fill_tolerance(double spacing) { return 3e-11 / spacing; }
+
 struct Case {
   const char* name;
   SurfaceMesh surface;
@@ -61,10 +68,7 @@ TEST(FractureMesh, EveryCellIsClosedOutwardAndTheCellsFillTheSolid) {
     }
     std::cout << "  " << c.name << ": " << mesh.cells() << " cells, " << clipped
               << " clipped: volume " << sum << " of " << solid.volume() << " m^3\n";
-    // The cells partition the solid exactly (a Voronoi diagram clipped to it), so their volumes
-    // sum to the solid's up to the rounding of the clipping's constructed points, relative 1e-12
-    // per cell; 1e-9 over the sum.
-    EXPECT_NEAR(sum / solid.volume(), 1.0, 1e-9);
+    EXPECT_NEAR(sum / solid.volume(), 1.0, fill_tolerance(c.spacing));
   }
 }
 
@@ -159,7 +163,7 @@ TEST(FractureMesh, AJitteredLatticeBoxWithANotchIsFilledByItsCells) {
     EXPECT_GT(check.volume, 0.0) << "cell " << i;
     sum += mesh.volume[i];
   }
-  EXPECT_NEAR(sum / solid, 1.0, 1e-9);
+  EXPECT_NEAR(sum / solid, 1.0, fill_tolerance(numerics.spacing_m));
 }
 
 namespace {

@@ -33,7 +33,8 @@ json valid_scene() {
     "gravity": [0, 0, -9.81],
     "end_time_s": 1.0,
     "pbd": {"preset": "reference", "spacing_m": 0.01, "dt_s": 0.001, "substeps": 4,
-            "iterations": 2, "damping_per_s": 100, "jitter": 0.1, "rest_tolerance": 1e-6},
+            "iterations": 2, "damping_per_s": 100, "jitter": 0.1, "rest_tolerance": 1e-6,
+            "voronoi_mesh": true},
     "fem": {"degree": 2, "cells_per_m": 100, "load_steps": 10, "viscosity_s": 1e-4}
   })");
 }
@@ -77,6 +78,7 @@ TEST(Scene, ValidSceneParses) {
   EXPECT_EQ(s.pbd->preset, "reference");
   EXPECT_EQ(s.pbd->substeps, 4);
   EXPECT_EQ(s.pbd->rest_tolerance, 1e-6);
+  EXPECT_EQ(s.pbd->voronoi_mesh, true);
   EXPECT_EQ(s.pbd->damping_per_s, 100.0);
   EXPECT_EQ(s.fem->degree, 2);
   EXPECT_EQ(s.fem->cells_per_m, 100.0);
@@ -452,6 +454,7 @@ const Case k_cases[] = {
   {"pbd_damping_fraction_key", [](json& j) { j["pbd"]["damping"] = 0.05; }, "pbd.damping", "is now damping_per_s, a rate c in 1/s"},
   {"pbd_jitter_half", [](json& j) { j["pbd"]["jitter"] = 0.5; }, "pbd.jitter", "in [0, 0.5)"},
   {"pbd_jitter_negative", [](json& j) { j["pbd"]["jitter"] = -0.1; }, "pbd.jitter", "in [0, 0.5)"},
+  {"pbd_voronoi_mesh_not_boolean", [](json& j) { j["pbd"]["voronoi_mesh"] = 1; }, "pbd.voronoi_mesh", "must be true or false, got number"},
   {"pbd_rest_tolerance_zero", [](json& j) { j["pbd"]["rest_tolerance"] = 0; }, "pbd.rest_tolerance", "must be > 0"},
   {"fem_degree_zero", [](json& j) { j["fem"]["degree"] = 0; }, "fem.degree", "in 1..4"},
   {"fem_degree_five", [](json& j) { j["fem"]["degree"] = 5; }, "fem.degree", "in 1..4"},
