@@ -193,15 +193,21 @@ def check_voronoi_file(file, mesh, particles, spacing, paraview_volume=False):
         check(arrays["cell_id"][0] in (VTK_LONG_LONG, VTK_LONG, VTK_ID_TYPE),
               f"{file}: cell_id has type {arrays['cell_id'][0]}")
         check(np.array_equal(arrays["cell_id"][2], np.arange(particles)), f"{file}: cell_id not 0..N-1")
-    if paraview_volume:
-        # ParaView's own volume of each polyhedron (CellSize, from its triangulation of the cell;
-        # seen within 5e-8 of the exact volume of the lattice's cubes): the cells are solids to
-        # it. A few seconds per thousand polyhedra: the rest mesh only.
-        size = simple.CellSize(Input=reader)
+    if paraview_volume and "volume" in arrays:
+        # ParaView's own volume of the first 200 polyhedra (CellSize, from its triangulation of
+        # each cell; seen within 5e-8 of the exact volume of the lattice's cubes) against the
+        # file's: the cells are closed solids to it. (All of them would take a minute.)
+        first = simple.Threshold(Input=reader, Scalars=["CELLS", "cell_id"], LowerThreshold=0,
+                                 UpperThreshold=199)
+        size = simple.CellSize(Input=first)
         size.ComputeVolume = 1
-        pv_volume = vtk_to_numpy(fetch(size).GetCellData().GetArray("Volume"))
-        close(pv_volume.sum(), mesh["cell_volume_m3"], 1e-6 * mesh["cell_volume_m3"],
-              f"{file}: ParaView's CellSize volume against summary cell_volume_m3")
+        sized = fetch(size)
+        ids = vtk_to_numpy(sized.GetCellData().GetArray("cell_id"))
+        pv_volume = vtk_to_numpy(sized.GetCellData().GetArray("Volume"))
+        expected = arrays["volume"][2][ids]
+        check(len(ids) == min(200, particles), f"{file}: {len(ids)} cells with cell_id < 200")
+        close(pv_volume, expected, 1e-6 * expected.max(),
+              f"{file}: ParaView's CellSize volumes against the volume array")
     if "volume" in arrays:
         close(arrays["volume"][2].sum(), mesh["cell_volume_m3"], 1e-12 * mesh["cell_volume_m3"],
               f"{file}: volume array against summary cell_volume_m3")
