@@ -25,10 +25,10 @@ using Mesh = CGAL::Surface_mesh<Point>;
 
 namespace {
 
-/// A piece of the surface is split further while it has more triangles than this (a few cells'
-/// worth of surface: the corefinement of a cell with its piece then costs about as much as with a
-/// piece of one cell's size).
-constexpr std::size_t kLeafTriangles = 400;
+/// The partition's leaves are boxes no longer than this many reaches on any side: each piece of
+/// the surface then spans about 6 reaches (the leaf and the cells reaching out of it), a few
+/// cells across.
+constexpr double kLeafReaches = 4.0;
 
 /// One cell before assembly: its vertices (3 x v), triangles (3 x t, local indices) and the
 /// particle across each triangle.
@@ -88,41 +88,48 @@ Mesh to_cgal(const CellSurface& s) {
   return m;
 }
 
-/// The closed pieces of the surface, one per leaf of a binary space partition of the particles
-/// that need clipping; leaf_of[i] is particle i's piece.
-struct SurfacePieces {
-  std::vector<Mesh> pieces;
-  std::vector<int> leaf_of;
+/// The leaves of a binary space partition of the particles that need clipping: boxes and the
+/// particles in each.
+struct Leaves {
+  std::vector<Eigen::Vector3d> lo, hi;
+  std::vector<int> leaf_of;  ///< per particle, -1 for the particles not partitioned
 };
 
-/// Splits `piece` (the solid within `lo`, `hi` widened by `pad`) for the particles `ids` that lie
-/// in [lo, hi]: halves along the longest side until a piece has at most kLeafTriangles triangles
-/// or the box is no wider than the pad (halving it would then barely shrink its piece).
-void partition(const Eigen::Matrix3Xd& x, Mesh piece, Eigen::Vector3d lo, Eigen::Vector3d hi,
-               std::vector<int> ids, double pad, SurfacePieces& out) {
+/// Halves [lo, hi] along its longest side until it is no longer than kLeafReaches reaches, keeping
+/// the halves that hold some of the particles `ids`.
+void partition(const Eigen::Matrix3Xd& x, Eigen::Vector3d lo, Eigen::Vector3d hi,
+               std::vector<int> ids, double reach, Leaves& out) {
   if (ids.empty()) return;
   Eigen::Index axis;
   const double longest = (hi - lo).maxCoeff(&axis);
-  if (piece.number_of_faces() <= kLeafTriangles || longest <= pad) {
-    const int leaf = static_cast<int>(out.pieces.size());
+  if (longest <= kLeafReaches * reach) {
+    const int leaf = static_cast<int>(out.lo.size());
     for (int i : ids) out.leaf_of[i] = leaf;
-    out.pieces.push_back(std::move(piece));
+    out.lo.push_back(lo);
+    out.hi.push_back(hi);
     return;
   }
   const double mid = 0.5 * (lo[axis] + hi[axis]);
   std::vector<int> below, above;
   for (int i : ids) (x(axis, i) < mid ? below : above).push_back(i);
-  for (int side = 0; side < 2; ++side) {
-    Eigen::Vector3d clo = lo, chi = hi;
-    (side == 0 ? chi : clo)[axis] = mid;
-    const std::vector<int>& child = side == 0 ? below : above;
-    if (child.empty()) continue;
-    Mesh part = piece;
-    const Kernel::Iso_cuboid_3 box(Point(clo.x() - pad, clo.y() - pad, clo.z() - pad),
-                                   Point(chi.x() + pad, chi.y() + pad, chi.z() + pad));
-    PMP::clip(part, box, CGAL::parameters::clip_volume(true));
-    partition(x, std::move(part), clo, chi, child, pad, out);
-  }
+  Eigen::Vector3d split_hi = hi, split_lo = lo;
+  split_hi[axis] = mid;
+  split_lo[axis] = mid;
+  partition(x, lo, split_hi, std::move(below), reach, out);
+  partition(x, split_lo, hi, std::move(above), reach, out);
+}
+
+/// The solid within the box [lo, hi] widened by `pad`, as a closed surface: the whole surface
+/// clipped by the box (PMP::clip with clip_volume). Always from the original surface, whose points
+/// are all exact input: clipping a clipped piece again would cut triangles whose rounded
+/// constructed points exact predicates may find inconsistent.
+Mesh piece_of(const Mesh& surface, const Eigen::Vector3d& lo, const Eigen::Vector3d& hi,
+              double pad) {
+  Mesh piece = surface;
+  const Kernel::Iso_cuboid_3 box(Point(lo.x() - pad, lo.y() - pad, lo.z() - pad),
+                                 Point(hi.x() + pad, hi.y() + pad, hi.z() + pad));
+  PMP::clip(piece, box, CGAL::parameters::clip_volume(true));
+  return piece;
 }
 
 /// Cell i intersected with its piece of the solid. Each triangle of the result lies on a face of
@@ -196,8 +203,11 @@ FractureMesh voronoi_fracture_mesh(const Eigen::Matrix3Xd& x, const SurfaceMesh&
     clip[i] = !(solid.inside(x.col(i)) && solid.distance_to_surface(x.col(i)) > radius);
   }
 
-  SurfacePieces pieces;
-  pieces.leaf_of.assign(n, -1);
+  // The pieces of the surface, one per leaf: a cell lies within `reach` of its particle (the
+  // reach cube), so its leaf's box widened by 1.01 reach holds all of the solid it can meet, with
+  // the box's faces off the cell.
+  Leaves leaves;
+  leaves.leaf_of.assign(n, -1);
   {
     std::vector<int> ids;
     for (int i = 0; i < n; ++i)
@@ -208,22 +218,30 @@ FractureMesh voronoi_fracture_mesh(const Eigen::Matrix3Xd& x, const SurfaceMesh&
         lo = lo.cwiseMin(x.col(i));
         hi = hi.cwiseMax(x.col(i));
       }
-      // A cell lies within `reach` of its particle (the reach cube); 1 % more keeps the pieces'
-      // box faces off the cells' faces.
-      partition(x, to_cgal(surface), lo, hi, std::move(ids), 1.01 * reach, pieces);
+      partition(x, lo, hi, std::move(ids), reach, leaves);
     }
   }
+  const Mesh whole = to_cgal(surface);
+  std::vector<Mesh> pieces(leaves.lo.size());
+#pragma omp parallel for schedule(dynamic, 1)
+  for (std::size_t k = 0; k < pieces.size(); ++k)
+    pieces[k] = piece_of(whole, leaves.lo[k], leaves.hi[k], 1.01 * reach);
 
   std::vector<CellSurface> out(n);
   std::string error;
 #pragma omp parallel for schedule(dynamic, 8)
   for (int i = 0; i < n; ++i) {
     try {
-      out[i] = clip[i] ? clipped_cell(x, i, cells[i], pieces.pieces[pieces.leaf_of[i]], reach)
+      out[i] = clip[i] ? clipped_cell(x, i, cells[i], pieces[leaves.leaf_of[i]], reach)
                        : convex_cell(cells[i]);
     } catch (const std::exception& e) {
 #pragma omp critical(fracture_mesh_error)
       if (error.empty()) error = e.what();
+    } catch (...) {  // CGAL's triangulation exceptions are not std::exceptions
+#pragma omp critical(fracture_mesh_error)
+      if (error.empty())
+        error = "Voronoi fracture mesh: CGAL failed to intersect the cell of particle " +
+                std::to_string(i) + " with the solid";
     }
   }
   if (!error.empty()) throw std::runtime_error(error);

@@ -6,10 +6,11 @@
 // the solid (the surface is farther from the particle than any vertex of the convex cell): it is
 // then voro++'s convex polyhedron, each face a fan of triangles. Every other cell is intersected
 // with the solid (Polygon Mesh Processing's corefine_and_compute_intersection). To keep that local,
-// the closed surface is first cut into closed pieces by a binary space partition of the particles'
-// bounding box (PMP::clip by an Iso_cuboid_3 with clip_volume, so each piece stays closed): each
-// node's box, widened by the reach, holds every cell of the particles inside the node, so a cell is
-// intersected with the piece of its leaf instead of with the whole surface.
+// the particles of those cells are partitioned into boxes (halving the longest side until it is at
+// most 4 reaches), and for each box the closed surface is clipped to the box widened by the reach
+// (PMP::clip by an Iso_cuboid_3 with clip_volume, so the piece stays closed): a cell lies within
+// the reach of its particle, so it is intersected with its box's piece instead of the whole
+// surface.
 #include <Eigen/Core>
 
 #include "pbdwood/mesh/surface_mesh.hpp"
