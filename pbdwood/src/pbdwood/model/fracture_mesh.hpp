@@ -21,8 +21,8 @@ struct FractureMesh {
   Eigen::Matrix3Xi triangles;
   std::vector<int> triangle_cell;  ///< F: the particle whose cell holds the triangle
   /// F: the particle whose cell lies across the triangle (the two share that Voronoi face), or
-  /// kSurfaceFace where the triangle lies on the solid's surface. Fracture makes the faces of a
-  /// cut link surface; the mesh itself is never changed.
+  /// kSurfaceFace where the triangle lies on the solid's surface. The mesh itself never changes:
+  /// whether a face between two cells is open follows from whether their particles are linked.
   std::vector<int> triangle_neighbour;
   std::vector<int> vertex_offsets;    ///< N + 1
   std::vector<int> triangle_offsets;  ///< N + 1
