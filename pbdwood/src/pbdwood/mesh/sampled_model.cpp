@@ -17,14 +17,8 @@ namespace pbdwood {
 
 SurfaceMesh scene_surface(const wood::Scene& scene) {
   const std::string file = scene.file.string();
-  if (scene.geometry.type == wood::Geometry::Type::box) {
-    if (!scene.geometry.cutouts.empty())
-      throw wood::SceneError(file +
-                             ": geometry.cutouts: pbdwood fills a box with cutouts only on the "
-                             "lattice, which needs uniform grain; give the notched shape as a "
-                             "mesh instead");
-    return box_surface(scene.geometry.size);
-  }
+  if (scene.geometry.type == wood::Geometry::Type::box)
+    return box_without(scene.geometry.size, scene.geometry.cutouts);
   if (scene.geometry.type == wood::Geometry::Type::skeleton) {
     const std::string where = file + ": geometry.segments";
     // The free ends and the bark are named only where a region needs them.
@@ -107,15 +101,42 @@ std::vector<int> particles_on_faces(const SurfaceMesh& surface, const std::vecto
 
 }  // namespace
 
+SurfaceMesh scene_surface(const wood::Scene& scene) {
+  const std::string file = scene.file.string();
+  if (scene.geometry.type == wood::Geometry::Type::box)
+    return box_without(scene.geometry.size, scene.geometry.cutouts);
+  if (scene.geometry.type == wood::Geometry::Type::skeleton) {
+    const std::string where = file + ": geometry.segments";
+    const GmshTriangles t =
+        skeleton_triangles(scene.geometry.skeleton, scene.geometry.mesh_size_m, where);
+    SurfaceMesh surface{t.vertices, t.triangles};
+    orient_outward(surface);
+    check_closed_surface(surface, where);
+    return surface;
+  }
+  const std::string where = file + ": geometry.file: " + scene.geometry.mesh_file.string();
+  SurfaceMesh surface =
+      read_surface_mesh(scene.geometry.mesh_file, scene.geometry.scale, file + ": geometry.file");
+  check_closed_surface(surface, where);
+  return surface;
+}
+
 bool needs_sampling(const wood::Scene& scene) {
   return scene.geometry.type != wood::Geometry::Type::box ||
          scene.fibers.type != wood::FiberField::Type::uniform;
 }
 
 Model build_scene_model(const wood::Scene& scene, const Numerics& numerics,
-                        SamplingStatistics* statistics) {
-  return needs_sampling(scene) ? build_sampled_model(scene, numerics, statistics)
-                               : build_lattice_model(scene, numerics);
+                        SamplingStatistics* statistics, SurfaceMesh* surface) {
+  if (!needs_sampling(scene)) {
+    Model model = build_lattice_model(scene, numerics);
+    if (surface) *surface = scene_surface(scene);
+    return model;
+  }
+  SurfaceMesh sampled = scene_surface(scene);
+  Model model = build_sampled_model(scene, sampled, numerics, statistics);
+  if (surface) *surface = std::move(sampled);
+  return model;
 }
 
 Model build_sampled_model(const wood::Scene& scene, const Numerics& numerics,
@@ -126,6 +147,11 @@ Model build_sampled_model(const wood::Scene& scene, const Numerics& numerics,
 Model build_sampled_model(const wood::Scene& scene, const SurfaceMesh& surface,
                           const Numerics& numerics, SamplingStatistics* statistics) {
   const std::string file = scene.file.string();
+  if (scene.geometry.type == wood::Geometry::Type::box && !scene.geometry.cutouts.empty())
+    throw wood::SceneError(file +
+                           ": geometry.cutouts: pbdwood fills a box with cutouts only on the "
+                           "lattice, which needs uniform grain; give the notched shape as a "
+                           "mesh instead");
   const SolidRegion solid(surface);
   const double h = numerics.spacing_m;
   const FibreSampling sampling = sample_fibres(solid, scene.fibers, h, numerics.seed);

@@ -27,17 +27,17 @@ struct SamplingStatistics {
   double max_edge_angle_rad = 0;
 };
 
-/// The closed surface of the scene's solid, checked (check_closed_surface): a box's, a skeleton's
-/// (made by gmsh, oriented outward) or a mesh file's (read, never repaired). Throws
-/// wood::SceneError naming the scene file and the key for a surface that cannot bound a solid,
-/// and for a box with cutouts (sampled only as a mesh).
+/// The closed surface of the scene's solid, checked (check_closed_surface): a mesh file's (read,
+/// never repaired), a skeleton's (meshed by gmsh, oriented outward; its free ends and bark named
+/// where a region needs them), a box's (without its cutouts, box_without). Throws
+/// wood::SceneError naming the scene file and the key for a surface that cannot bound a solid.
 SurfaceMesh scene_surface(const wood::Scene& scene);
 
 /// A region named by `physical_group` holds the particles whose Voronoi cells touch the faces of
-/// that physical surface of the surface file (a gmsh .msh). Throws wood::SceneError naming the
-/// scene file and the key for a surface that cannot bound a solid (scene_surface), a physical
-/// group the surface does not have (listing those it has), or a sampling with fewer than two
-/// particles.
+/// that physical surface (of a gmsh .msh surface file, or a skeleton's named ends and bark).
+/// Throws wood::SceneError naming the scene file and the key for a surface that cannot bound a
+/// solid (scene_surface), a box with cutouts (sampled only as a mesh), a physical group the
+/// surface does not have (listing those it has), or a sampling with fewer than two particles.
 Model build_sampled_model(const wood::Scene& scene, const Numerics& numerics,
                           SamplingStatistics* statistics = nullptr);
 
@@ -49,8 +49,9 @@ Model build_sampled_model(const wood::Scene& scene, const SurfaceMesh& surface,
 bool needs_sampling(const wood::Scene& scene);
 
 /// The model of a scene: sampled where needs_sampling says so (filling in `statistics`), else
-/// the lattice (leaving `statistics` untouched).
+/// the lattice (leaving `statistics` untouched). `surface`, if given, receives the solid's surface
+/// (scene_surface), which the Voronoi fracture mesh is clipped to.
 Model build_scene_model(const wood::Scene& scene, const Numerics& numerics,
-                        SamplingStatistics* statistics = nullptr);
+                        SamplingStatistics* statistics = nullptr, SurfaceMesh* surface = nullptr);
 
 }  // namespace pbdwood
