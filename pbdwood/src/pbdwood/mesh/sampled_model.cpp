@@ -101,26 +101,6 @@ std::vector<int> particles_on_faces(const SurfaceMesh& surface, const std::vecto
 
 }  // namespace
 
-SurfaceMesh scene_surface(const wood::Scene& scene) {
-  const std::string file = scene.file.string();
-  if (scene.geometry.type == wood::Geometry::Type::box)
-    return box_without(scene.geometry.size, scene.geometry.cutouts);
-  if (scene.geometry.type == wood::Geometry::Type::skeleton) {
-    const std::string where = file + ": geometry.segments";
-    const GmshTriangles t =
-        skeleton_triangles(scene.geometry.skeleton, scene.geometry.mesh_size_m, where);
-    SurfaceMesh surface{t.vertices, t.triangles};
-    orient_outward(surface);
-    check_closed_surface(surface, where);
-    return surface;
-  }
-  const std::string where = file + ": geometry.file: " + scene.geometry.mesh_file.string();
-  SurfaceMesh surface =
-      read_surface_mesh(scene.geometry.mesh_file, scene.geometry.scale, file + ": geometry.file");
-  check_closed_surface(surface, where);
-  return surface;
-}
-
 bool needs_sampling(const wood::Scene& scene) {
   return scene.geometry.type != wood::Geometry::Type::box ||
          scene.fibers.type != wood::FiberField::Type::uniform;
