@@ -3,7 +3,10 @@
 // and the layout of raw appended data (vtk_writer.hpp describes the format).
 #include <bit>
 #include <cstdint>
+#include <filesystem>
+#include <fstream>
 #include <ostream>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -70,6 +73,16 @@ class AppendedLayout {
     array(xml, "        ", "Int64", "offsets", 1, c.offsets.data(),
           c.offsets.size() * sizeof(std::int64_t));
     xml << "      </" << element << ">\n";
+  }
+  /// Writes the header `xml` (ending where the appended data begins, after the "_"), the blocks
+  /// and the closing tags to `file`. Throws std::runtime_error naming the file if it cannot.
+  void write_file(const std::filesystem::path& file, const std::string& xml) const {
+    std::ofstream out(file, std::ios::binary);
+    out << xml;
+    write_blocks(out);
+    out << "\n  </AppendedData>\n</VTKFile>\n";
+    out.close();
+    if (!out) throw std::runtime_error(file.string() + ": cannot write");
   }
   void write_blocks(std::ostream& out) const {
     for (const Block& b : m_blocks) {

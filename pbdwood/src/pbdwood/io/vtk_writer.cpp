@@ -63,12 +63,7 @@ void write_vtp(const std::filesystem::path& file, const VtpPolyData& data) {
   layout.cells(xml, "Lines", data.lines);
   xml << "    </Piece>\n  </PolyData>\n  <AppendedData encoding=\"raw\">\n   _";
 
-  std::ofstream out(file, std::ios::binary);
-  out << xml.str();
-  layout.write_blocks(out);
-  out << "\n  </AppendedData>\n</VTKFile>\n";
-  out.close();
-  if (!out) throw std::runtime_error(file.string() + ": cannot write");
+  layout.write_file(file, xml.str());
 }
 
 std::vector<VtpArray> group_state_arrays(const Model& model) {

@@ -67,12 +67,7 @@ void write_fracture_vtu(const std::filesystem::path& file, const FractureMesh& m
   xml << "      </Cells>\n    </Piece>\n  </UnstructuredGrid>\n  <AppendedData encoding=\"raw\">\n "
          "  _";
 
-  std::ofstream out(file, std::ios::binary);
-  out << xml.str();
-  layout.write_blocks(out);
-  out << "\n  </AppendedData>\n</VTKFile>\n";
-  out.close();
-  if (!out) throw std::runtime_error(file.string() + ": cannot write");
+  layout.write_file(file, xml.str());
 }
 
 }  // namespace pbdwood

@@ -40,15 +40,18 @@ struct CellSurface {
   bool clipped = false;
 };
 
-Mesh to_cgal(const SurfaceMesh& s) {
+/// The triangles (3 x F, indices into the 3 x V vertices) of a closed, consistently oriented
+/// surface (a checked surface, or a convex cell) as a CGAL mesh, faces in order.
+Mesh to_cgal(const Eigen::Matrix3Xd& vertices, const Eigen::Matrix3Xi& triangles) {
   Mesh m;
-  std::vector<Mesh::Vertex_index> v(static_cast<std::size_t>(s.vertices.cols()));
-  for (Eigen::Index i = 0; i < s.vertices.cols(); ++i)
-    v[i] = m.add_vertex(Point(s.vertices(0, i), s.vertices(1, i), s.vertices(2, i)));
-  for (Eigen::Index t = 0; t < s.triangles.cols(); ++t)
-    m.add_face(v[s.triangles(0, t)], v[s.triangles(1, t)], v[s.triangles(2, t)]);
+  std::vector<Mesh::Vertex_index> v(static_cast<std::size_t>(vertices.cols()));
+  for (Eigen::Index i = 0; i < vertices.cols(); ++i)
+    v[i] = m.add_vertex(Point(vertices(0, i), vertices(1, i), vertices(2, i)));
+  for (Eigen::Index t = 0; t < triangles.cols(); ++t)
+    m.add_face(v[triangles(0, t)], v[triangles(1, t)], v[triangles(2, t)]);
   return m;
 }
+Mesh to_cgal(const SurfaceMesh& s) { return to_cgal(s.vertices, s.triangles); }
 
 /// The particle across a wall of the container or the reach cube: none (it bounds the cell only
 /// where no material is).
@@ -78,15 +81,7 @@ CellSurface convex_cell(const VoroCell& c) {
   return s;
 }
 
-Mesh to_cgal(const CellSurface& s) {
-  Mesh m;
-  std::vector<Mesh::Vertex_index> v(static_cast<std::size_t>(s.vertices.cols()));
-  for (Eigen::Index i = 0; i < s.vertices.cols(); ++i)
-    v[i] = m.add_vertex(Point(s.vertices(0, i), s.vertices(1, i), s.vertices(2, i)));
-  for (Eigen::Index t = 0; t < s.triangles.cols(); ++t)
-    m.add_face(v[s.triangles(0, t)], v[s.triangles(1, t)], v[s.triangles(2, t)]);
-  return m;
-}
+Mesh to_cgal(const CellSurface& s) { return to_cgal(s.vertices, s.triangles); }
 
 /// The leaves of a binary space partition of the particles that need clipping: boxes and the
 /// particles in each.
