@@ -6,6 +6,8 @@
 #include <iostream>
 #include <limits>
 #include <map>
+#include <set>
+#include <string>
 
 #include "mesh_fixtures.hpp"
 #include "pbdwood/mesh/fibre_sampling.hpp"
@@ -109,35 +111,79 @@ TEST(FractureMesh, FacesBetweenCellsPairUpAcrossTheirParticles) {
   EXPECT_NEAR(surface_area, 64 * side * 0.15 + 2 * cap, 1e-9 * surface_area);
 }
 
-TEST(FractureMesh, ClippedVolumesAgreeWithTheSampledEstimate) {
-  // voronoi_cells estimates a crossed cell's volume from 8^3 points over its bounding box; each
-  // point stands for 1/512 of the box, and the points the surface passes between misclassify up
-  // to the layer of boxes it crosses: an error of about one layer, 1/8 of the box, per cell, of
-  // either sign. Over the cells it averages out: the estimate's mean relative error stays below
-  // 1/8 and the sums agree within 1 %.
+TEST(FractureMesh, PlaneCutsAgreeWithCorefinement) {
+  // A cell the surface meets where it is convex is cut by the planes of the triangles it meets
+  // (convex_patch.hpp); corefinement intersects the same convex cell with the solid exactly. The
+  // two polyhedra are the same: their volumes agree to voro++'s placement of vertices (1e-11 m,
+  // about 1e-8 of a 1 cm cell's volume), and the same particles lie across their faces.
+  for (const Case& c : solids()) {
+    SCOPED_TRACE(c.name);
+    const SolidRegion solid(c.surface);
+    const FibreSampling s = sample_fibres(solid, wood::FiberField{}, c.spacing, 5);
+    const double reach = FibreSamplingRule::reach * c.spacing;
+    const std::vector<VoroCell> cells = voro_cells(s.positions, solid, reach);
+    const FractureMesh planes = voronoi_fracture_mesh(s.positions, c.surface, reach);
+    const FractureMesh corefined =
+        voronoi_fracture_mesh(s.positions, c.surface, reach, PlaneCuts::never);
+    int cut = 0, crossed = 0;
+    for (int i = 0; i < planes.cells(); ++i) {
+      EXPECT_EQ(planes.clipped[i], corefined.clipped[i]) << "cell " << i;
+      cut += cells[i].fit == CellFit::cut;
+      crossed += cells[i].fit == CellFit::crossed;
+      if (cells[i].fit != CellFit::cut) continue;
+      EXPECT_NEAR(planes.volume[i], corefined.volume[i], 1e-8 * corefined.volume[i])
+          << "cell " << i;
+      // The particles across the faces: the same set, with the surface.
+      std::set<int> a, b;
+      for (int t = planes.triangle_offsets[i]; t < planes.triangle_offsets[i + 1]; ++t)
+        a.insert(planes.triangle_neighbour[t]);
+      for (int t = corefined.triangle_offsets[i]; t < corefined.triangle_offsets[i + 1]; ++t)
+        b.insert(corefined.triangle_neighbour[t]);
+      EXPECT_EQ(a, b) << "cell " << i;
+    }
+    std::cout << "  " << c.name << ": " << cut << " cells cut by planes, " << crossed
+              << " corefined, of " << planes.cells() << "\n";
+    EXPECT_GT(cut, 0);
+    // The box and the prism are convex: no cell needs corefinement. The fork's crotch is not.
+    if (std::string(c.name) == "fork")
+      EXPECT_GT(crossed, 0);
+    else
+      EXPECT_EQ(crossed, 0);
+  }
+}
+
+TEST(FractureMesh, VolumesAreTheCellsOfTheSampledModel) {
+  // voronoi_cells gives the model's particles the volumes of the same cells: exact where whole or
+  // cut by planes. Where the surface crosses a cell and is not convex, it estimates the volume
+  // from 8^3 points over the cell's bounding box; PlaneCuts::never sends every cell the surface
+  // meets that way, to measure the estimate on many cells. Each point stands for 1/512 of the
+  // box, and the points the surface passes between misclassify up to the layer of boxes it
+  // crosses: an error of about one layer, 1/8 of the box, per cell, of either sign. Over the
+  // cells it averages out: the estimate's mean relative error stays below 1/8 and the sums agree
+  // within 1 %.
   const SurfaceMesh surface = test::cylinder_surface(0.03, 0.15, 64);
   const SolidRegion solid(surface);
-  const FibreSampling s = sample_fibres(solid, wood::FiberField{}, kSpacing, 5);
   const double reach = FibreSamplingRule::reach * kSpacing;
+  const FibreSampling s = sample_fibres(solid, wood::FiberField{}, kSpacing, 5);
   const FractureMesh mesh = voronoi_fracture_mesh(s.positions, surface, reach);
-  const VoronoiCells sampled = voronoi_cells(s.positions, solid, 31, reach);
+  const VoronoiCells exact = voronoi_cells(s.positions, solid, 31, reach);
+  const VoronoiCells sampled = voronoi_cells(s.positions, solid, 31, reach, PlaneCuts::never);
+  EXPECT_EQ(exact.crossed, 0);  // the prism is convex
+  EXPECT_EQ(sampled.crossed, sampled.clipped);
   double exact_sum = 0, sampled_sum = 0, relative = 0;
-  int crossed = 0;
   for (int i = 0; i < mesh.cells(); ++i) {
-    if (!mesh.clipped[i]) {
-      // Whole: both are voro++'s volume of the same cell.
-      EXPECT_NEAR(sampled.volume[i], mesh.volume[i], 1e-12 * mesh.volume[i]);
-      continue;
-    }
+    // Both are voro++'s volume of the same cell.
+    EXPECT_NEAR(exact.volume[i], mesh.volume[i], 1e-12 * mesh.volume[i]);
+    if (!mesh.clipped[i]) continue;
     exact_sum += mesh.volume[i];
     sampled_sum += sampled.volume[i];
     relative += std::abs(sampled.volume[i] - mesh.volume[i]) / mesh.volume[i];
-    ++crossed;
   }
-  ASSERT_GT(crossed, 0);
-  std::cout << "  " << crossed << " clipped cells: mean relative error of the sampled volume "
-            << relative / crossed << ", sums " << sampled_sum << " against " << exact_sum << "\n";
-  EXPECT_LT(relative / crossed, 1.0 / 8);
+  ASSERT_GT(sampled.crossed, 100);
+  std::cout << "  " << sampled.crossed << " crossed cells: mean relative error of the sampled "
+            << "volume " << relative / sampled.crossed << ", sums " << sampled_sum << " against "
+            << exact_sum << "\n";
+  EXPECT_LT(relative / sampled.crossed, 1.0 / 8);
   EXPECT_NEAR(sampled_sum / exact_sum, 1.0, 0.01);
 }
 

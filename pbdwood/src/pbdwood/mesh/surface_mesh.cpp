@@ -428,6 +428,7 @@ InsideGrid make_inside_grid(const SurfaceMesh& s, const Tree& tree) {
 struct SolidRegion::Impl {
   using Primitive = CGAL::AABB_face_graph_triangle_primitive<Mesh>;
   using Tree = CGAL::AABB_tree<CGAL::AABB_traits<Kernel, Primitive>>;
+  SurfaceMesh surface;
   Mesh mesh;
   Tree tree;
   using Side = CGAL::Side_of_triangle_mesh<Mesh, Kernel, CGAL::Default, Tree>;
@@ -439,6 +440,7 @@ struct SolidRegion::Impl {
 
 SolidRegion::SolidRegion(const SurfaceMesh& s) : m_impl(std::make_unique<Impl>()) {
   Impl& d = *m_impl;
+  d.surface = s;
   d.mesh = to_cgal(s);
   d.tree.insert(faces(d.mesh).first, faces(d.mesh).second, d.mesh);
   d.tree.build();
@@ -467,6 +469,19 @@ double SolidRegion::distance_to_surface(const Eigen::Vector3d& x) const {
   return std::sqrt(m_impl->tree.squared_distance(Point(x.x(), x.y(), x.z())));
 }
 
+std::vector<int> SolidRegion::triangles_meeting(const Eigen::Vector3d& lo,
+                                                const Eigen::Vector3d& hi) const {
+  std::vector<Mesh::Face_index> faces;
+  m_impl->tree.all_intersected_primitives(CGAL::Bbox_3(lo.x(), lo.y(), lo.z(), hi.x(), hi.y(), hi.z()),
+                                          std::back_inserter(faces));
+  // The CGAL mesh holds the triangles in the surface's order (to_cgal).
+  std::vector<int> out(faces.size());
+  for (std::size_t k = 0; k < faces.size(); ++k) out[k] = static_cast<int>(faces[k].idx());
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+const SurfaceMesh& SolidRegion::surface() const { return m_impl->surface; }
 double SolidRegion::volume() const { return m_impl->volume; }
 Eigen::Vector3d SolidRegion::lower() const { return m_impl->lo; }
 Eigen::Vector3d SolidRegion::upper() const { return m_impl->hi; }

@@ -73,6 +73,10 @@ class SolidRegion {
   bool inside(const Eigen::Vector3d& x) const;
   /// Distance from x to the nearest point of the surface [m].
   double distance_to_surface(const Eigen::Vector3d& x) const;
+  /// The triangles (indices into the surface's `triangles`, ascending) that meet the box
+  /// [lo, hi]: CGAL's exact box-triangle test, through the AABB tree.
+  std::vector<int> triangles_meeting(const Eigen::Vector3d& lo, const Eigen::Vector3d& hi) const;
+  const SurfaceMesh& surface() const;  ///< the surface it was built from
   double volume() const;          ///< enclosed volume [m^3]
   Eigen::Vector3d lower() const;  ///< bounding box [m]
   Eigen::Vector3d upper() const;

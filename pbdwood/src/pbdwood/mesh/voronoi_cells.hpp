@@ -8,39 +8,60 @@
 
 namespace pbdwood {
 
+/// Where a particle's cell stands against the solid's surface.
+enum class CellFit : unsigned char {
+  inside,   ///< no surface triangle meets the cell: it is whole, inside the solid
+  cut,      ///< cut to the solid by the planes of the convex patch of surface it meets: exact
+  crossed,  ///< the surface crosses it and is not convex there: left uncut
+};
+
 /// One particle's voro++ cell, bounded by the reach cube (voro_cells).
 struct VoroCell {
-  double volume = 0;               ///< [m^3], of the whole (unclipped) cell
+  CellFit fit = CellFit::inside;
+  double volume = 0;               ///< [m^3], of the cell as given (cut for CellFit::cut)
   std::vector<int> neighbours;     ///< per face: the particle across it; negative for a wall
   std::vector<double> face_areas;  ///< per face [m^2]
   std::vector<double> vertices;    ///< x y z, x y z, ... in world coordinates [m]
   /// Per face: its vertex count k, then k indices into `vertices` (voro++'s face_vertices),
   /// clockwise seen from outside the cell; faces in the order of `neighbours`.
   std::vector<int> face_vertices;
+  /// The particles across the faces of the uncut cell, and those faces' areas [m^2]: the
+  /// Delaunay one ring, whatever the cut.
+  std::vector<int> ring;
+  std::vector<double> ring_areas;
 };
 
-/// The neighbour id of a face of the reach cube (voro++'s container walls are -1 to -6).
+/// The neighbour id of a face of the reach cube (voro++'s container walls are -1 to -6), and of a
+/// face on the solid's surface, cut by its plane.
 inline constexpr int kReachFace = -7;
+inline constexpr int kSurfacePlaneFace = -8;
 
-/// Every particle's Voronoi cell among `positions` (3 x N), bounded by the box [lo, hi] (widened
-/// to hold every particle) and by the cube of half-width `reach` [m] about the particle. Cell i is
-/// element i.
-std::vector<VoroCell> voro_cells(const Eigen::Matrix3Xd& positions, Eigen::Vector3d lo,
-                                 Eigen::Vector3d hi, double reach);
+/// Whether voro_cells cuts the cells the surface meets where its planes suffice (convex_patch.hpp),
+/// or leaves every cell the surface meets crossed (to compare the cut against corefinement).
+enum class PlaneCuts : unsigned char { where_convex, never };
+
+/// Every particle's Voronoi cell among `positions` (3 x N, inside the solid), bounded by the
+/// solid's bounding box (widened to hold every particle) and by the cube of half-width `reach`
+/// [m] about the particle, then classified against the surface and, where it is convex, cut to
+/// the solid. Cell i is element i.
+std::vector<VoroCell> voro_cells(const Eigen::Matrix3Xd& positions, const SolidRegion& solid,
+                                 double reach, PlaneCuts cuts = PlaneCuts::where_convex);
 
 struct VoronoiCells {
-  /// Volume of each particle's cell within the solid [m^3]. A cell with every vertex inside the
-  /// solid is taken whole (voro++'s exact volume); of a cell the surface crosses, the fraction
-  /// of it inside the solid is measured on a regular grid of kClipSamples^3 points over its
-  /// bounding box: exact volume x (points in the cell and the solid) / (points in the cell).
+  /// Volume of each particle's cell within the solid [m^3]: voro++'s exact volume of the cell, or
+  /// of the cell cut by the planes of a convex patch of surface (CellFit). Of a cell the surface
+  /// crosses where it is not convex, the fraction inside the solid is measured on a regular grid
+  /// of kClipSamples^3 points over its bounding box: volume x (points in the cell and the solid)
+  /// / (points in the cell).
   std::vector<double> volume;
   /// Symmetric neighbour lists (i in neighbours[j] iff j in neighbours[i]), ascending. Two
-  /// particles are neighbours if their cells share a face and the segment between them runs
+  /// particles are neighbours if their uncut cells share a face and the segment between them runs
   /// through the solid (tested at 1/4, 1/2, 3/4): cells that touch across a notch or the gap of
   /// a fork are not neighbours. A particle keeps at most `max_neighbours`: beyond that, the
   /// links through the smallest faces are dropped from both ends.
   std::vector<std::vector<int>> neighbours;
-  int clipped = 0;  ///< cells the surface crosses
+  int clipped = 0;  ///< cells the surface meets (cut or crossed)
+  int crossed = 0;  ///< of those, the cells whose volume is sampled
   static constexpr int kClipSamples = 8;
 };
 
@@ -49,6 +70,7 @@ struct VoronoiCells {
 /// grow, FibreSamplingRule::reach), so that no material is cut off. Cells that reach out of a
 /// thin solid then stay small, and their clipped volume is sampled finely.
 VoronoiCells voronoi_cells(const Eigen::Matrix3Xd& positions, const SolidRegion& solid,
-                           int max_neighbours, double reach);
+                           int max_neighbours, double reach,
+                           PlaneCuts cuts = PlaneCuts::where_convex);
 
 }  // namespace pbdwood

@@ -37,7 +37,6 @@ struct CellSurface {
   Eigen::Matrix3Xi triangles;
   std::vector<int> neighbour;
   double volume = 0;
-  bool clipped = false;
 };
 
 /// The triangles (3 x F, indices into the 3 x V vertices) of a closed, consistently oriented
@@ -139,7 +138,6 @@ CellSurface clipped_cell(const Eigen::Matrix3Xd& x, int i, const VoroCell& c, co
                              " intersected with the solid is not a manifold surface");
   result.collect_garbage();
   CellSurface s;
-  s.clipped = true;
   s.vertices.resize(3, static_cast<Eigen::Index>(result.number_of_vertices()));
   for (Mesh::Vertex_index v : result.vertices()) {
     const Point& p = result.point(v);
@@ -179,24 +177,13 @@ CellSurface clipped_cell(const Eigen::Matrix3Xd& x, int i, const VoroCell& c, co
 }  // namespace
 
 FractureMesh voronoi_fracture_mesh(const Eigen::Matrix3Xd& x, const SurfaceMesh& surface,
-                                   double reach) {
+                                   double reach, PlaneCuts cuts) {
   const int n = static_cast<int>(x.cols());
   const SolidRegion solid(surface);
-  const std::vector<VoroCell> cells = voro_cells(x, solid.lower(), solid.upper(), reach);
-
-  // Whole cells: every point of the convex cell lies within max |v - x_i| of the particle, so the
-  // cell is inside the solid if the surface is farther than that.
+  const std::vector<VoroCell> cells = voro_cells(x, solid, reach, cuts);
+  // Only the cells the surface crosses where it is not convex need corefinement.
   std::vector<char> clip(n, 0);
-#pragma omp parallel for schedule(dynamic, 64)
-  for (int i = 0; i < n; ++i) {
-    double radius = 0;
-    for (std::size_t v = 0; v + 2 < cells[i].vertices.size(); v += 3)
-      radius = std::max(radius, (Eigen::Vector3d(cells[i].vertices[v], cells[i].vertices[v + 1],
-                                                 cells[i].vertices[v + 2]) -
-                                 x.col(i))
-                                    .norm());
-    clip[i] = !(solid.inside(x.col(i)) && solid.distance_to_surface(x.col(i)) > radius);
-  }
+  for (int i = 0; i < n; ++i) clip[i] = cells[i].fit == CellFit::crossed;
 
   // The pieces of the surface, one per leaf: a cell lies within `reach` of its particle (the
   // reach cube), so its leaf's box widened by 1.01 reach holds all of the solid it can meet, with
@@ -264,7 +251,7 @@ FractureMesh voronoi_fracture_mesh(const Eigen::Matrix3Xd& x, const SurfaceMesh&
       m.triangle_neighbour[t0 + t] = s.neighbour[static_cast<std::size_t>(t)];
     }
     m.volume[i] = s.volume;
-    m.clipped[i] = s.clipped;
+    m.clipped[i] = cells[i].fit != CellFit::inside;
   }
   return m;
 }

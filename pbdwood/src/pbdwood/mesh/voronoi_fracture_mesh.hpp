@@ -1,12 +1,13 @@
 #pragma once
-// Builds the Voronoi fracture mesh (model/fracture_mesh.hpp): every particle's voro++ cell,
-// intersected with the solid by CGAL's corefinement where the solid's surface cuts it.
+// Builds the Voronoi fracture mesh (model/fracture_mesh.hpp): every particle's voro++ cell, cut
+// to the solid.
 //
-// A cell is taken whole where the ball about its particle through its farthest vertex lies inside
-// the solid (the surface is farther from the particle than any vertex of the convex cell): it is
-// then voro++'s convex polyhedron, each face a fan of triangles. Every other cell is intersected
-// with the solid (Polygon Mesh Processing's corefine_and_compute_intersection). To keep that local,
-// the particles of those cells are partitioned into boxes (halving the longest side until it is at
+// voro_cells (voronoi_cells.hpp) leaves a cell whole where no surface triangle meets it, and cuts
+// it by the planes of the surface it meets where that patch is convex (convex_patch.hpp: exact,
+// and most of a branch's bark). Only the cells the surface crosses where it is not convex (a
+// fork's crotch, a notch's corners) are intersected with the solid by CGAL's corefinement
+// (Polygon Mesh Processing's corefine_and_compute_intersection). To keep that local, the
+// particles of those cells are partitioned into boxes (halving the longest side until it is at
 // most 4 reaches), and for each box the closed surface is clipped to the box widened by the reach
 // (PMP::clip by an Iso_cuboid_3 with clip_volume, so the piece stays closed): a cell lies within
 // the reach of its particle, so it is intersected with its box's piece instead of the whole
@@ -14,6 +15,7 @@
 #include <Eigen/Core>
 
 #include "pbdwood/mesh/surface_mesh.hpp"
+#include "pbdwood/mesh/voronoi_cells.hpp"
 #include "pbdwood/model/fracture_mesh.hpp"
 #include "pbdwood/model/model.hpp"
 #include "pbdwood/solver/numerics.hpp"
@@ -24,11 +26,13 @@ namespace pbdwood {
 /// The fracture mesh of the particles at `positions` (3 x N, inside the solid) in the solid bounded
 /// by `surface` (closed, outward, checked by check_closed_surface). `reach` [m] bounds every cell
 /// by the cube of that half-width about its particle, as for voronoi_cells: at least the largest
-/// distance from a point of the solid to its nearest particle. Cells run in parallel (OpenMP).
+/// distance from a point of the solid to its nearest particle. `cuts` = PlaneCuts::never sends
+/// every cell the surface meets through corefinement (to check the plane cuts against it). The
+/// corefinements run in parallel (OpenMP).
 /// Throws std::runtime_error naming the particle if CGAL cannot intersect its cell with the solid
 /// (the result would not be a manifold surface).
 FractureMesh voronoi_fracture_mesh(const Eigen::Matrix3Xd& positions, const SurfaceMesh& surface,
-                                   double reach);
+                                   double reach, PlaneCuts cuts = PlaneCuts::where_convex);
 
 /// The fracture mesh of a scene's model at rest: its particles in the solid `surface` that
 /// build_scene_model returned, with the reach of its builder (lattice: two cell diagonals, which
