@@ -8,6 +8,8 @@
 #include <string>
 
 #include "pbdwood/mesh/sampled_model.hpp"
+#include "pbdwood/mesh/fibre_sampling.hpp"
+#include "pbdwood/mesh/voronoi_cells.hpp"
 #include "pbdwood/mesh/voronoi_fracture_mesh.hpp"
 
 namespace {
@@ -47,8 +49,34 @@ void BM_FractureMeshTree(benchmark::State& state) {
   state.counters["triangles"] = triangles;
 }
 
+/// The voro++ cells of the same sampling, classified against the bark and cut by its planes where
+/// it is convex (voro_cells): the part of the fracture mesh that needs no corefinement.
+void BM_VoroCellsTree(benchmark::State& state) {
+  const wood::Scene scene = wood::load_scene(std::string(PBDWOOD_SCENES_DIR) + "/tree-small.json");
+  pbdwood::Numerics numerics = pbdwood::resolve_numerics(scene);
+  numerics.spacing_m = 1e-4 * static_cast<double>(state.range(0));
+  const pbdwood::SurfaceMesh surface = pbdwood::scene_surface(scene);
+  const pbdwood::Model m = pbdwood::build_sampled_model(scene, surface, numerics);
+  const pbdwood::SolidRegion solid(surface);
+  int cut = 0, crossed = 0;
+  for (auto _ : state) {
+    const std::vector<pbdwood::VoroCell> cells = pbdwood::voro_cells(
+        m.particles.rest_x, solid, pbdwood::FibreSamplingRule::reach * numerics.spacing_m);
+    cut = crossed = 0;
+    for (const pbdwood::VoroCell& c : cells) {
+      cut += c.fit == pbdwood::CellFit::cut;
+      crossed += c.fit == pbdwood::CellFit::crossed;
+    }
+    benchmark::DoNotOptimize(cells);
+  }
+  state.counters["particles"] = m.particles.size();
+  state.counters["cut"] = cut;
+  state.counters["crossed"] = crossed;
+}
+
 }  // namespace
 
+BENCHMARK(BM_VoroCellsTree)->Arg(80)->Arg(53)->Unit(benchmark::kSecond)->UseRealTime();
 BENCHMARK(BM_SampleTree)->Arg(80)->Arg(53)->Unit(benchmark::kSecond)->UseRealTime();
 BENCHMARK(BM_FractureMeshTree)
     ->Arg(80)

@@ -28,13 +28,17 @@ install(DIRECTORY src/wood DESTINATION ${CMAKE_INSTALL_INCLUDEDIR} FILES_MATCHIN
 
 # The skeleton's solid through gmsh's OpenCASCADE kernel, for both methods: pbdwood meshes its
 # surface, fem_reference its volume. gmsh brings no HDF5, so it may sit in either process.
-find_path(GMSH_INCLUDE_DIR gmsh.h REQUIRED)
-find_library(GMSH_LIBRARY gmsh REQUIRED)
-add_library(pbdwood_skeleton_solid STATIC src/wood/skeleton_solid.cpp)
-add_library(pbdwood::skeleton_solid ALIAS pbdwood_skeleton_solid)
-set_target_properties(pbdwood_skeleton_solid PROPERTIES EXPORT_NAME skeleton_solid
-  POSITION_INDEPENDENT_CODE ON)
-target_include_directories(pbdwood_skeleton_solid PRIVATE ${GMSH_INCLUDE_DIR})
-target_link_libraries(pbdwood_skeleton_solid PUBLIC pbdwood::wood
-  PRIVATE ${GMSH_LIBRARY} $<BUILD_INTERFACE:pbdwood_warnings> $<BUILD_INTERFACE:pbdwood_optimise>)
-install(TARGETS pbdwood_skeleton_solid EXPORT pbdwoodTargets)
+# Not in the fuzz build, which fuzzes the scene reader alone (and has no OpenMP).
+if(NOT PBDWOOD_FUZZ)
+  find_path(GMSH_INCLUDE_DIR gmsh.h REQUIRED)
+  find_library(GMSH_LIBRARY gmsh REQUIRED)
+  add_library(pbdwood_skeleton_solid STATIC src/wood/skeleton_solid.cpp)
+  add_library(pbdwood::skeleton_solid ALIAS pbdwood_skeleton_solid)
+  set_target_properties(pbdwood_skeleton_solid PROPERTIES EXPORT_NAME skeleton_solid
+    POSITION_INDEPENDENT_CODE ON)
+  target_include_directories(pbdwood_skeleton_solid PRIVATE ${GMSH_INCLUDE_DIR})
+  target_link_libraries(pbdwood_skeleton_solid PUBLIC pbdwood::wood
+    PRIVATE ${GMSH_LIBRARY} OpenMP::OpenMP_CXX $<BUILD_INTERFACE:pbdwood_warnings>
+    $<BUILD_INTERFACE:pbdwood_optimise>)
+  install(TARGETS pbdwood_skeleton_solid EXPORT pbdwoodTargets)
+endif()

@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <iostream>
+#include <omp.h>
 
 #include "pbdwood/mesh/gmsh_surface.hpp"
 #include "pbdwood/mesh/sampled_model.hpp"
@@ -54,6 +55,17 @@ TEST(SkeletonSurface, OneSegmentIsAClosedFrustumOfItsVolume) {
   EXPECT_NEAR(solid.volume() / exact, 1.0, 0.01);
   EXPECT_TRUE(solid.inside({0, 0.05, 0.15}));
   EXPECT_FALSE(solid.inside({0.03, 0.05, 0.15}));
+}
+
+TEST(SkeletonSurface, MeshingLeavesOpenMPsThreadCountAsItFoundIt) {
+  // gmsh sets the process's OpenMP thread count from its own option (1 by default); the solver
+  // and the fracture mesh that run after the surface is made must keep theirs.
+  const int before = omp_get_max_threads();
+  const int wanted = before + 1;
+  omp_set_num_threads(wanted);
+  skeleton_triangles({{{0, 0, 0}, {0, 0, 0.1}, 0.02, 0.02}}, 0.005, "test");
+  EXPECT_EQ(omp_get_max_threads(), wanted);
+  omp_set_num_threads(before);
 }
 
 TEST(SkeletonSurface, SegmentsThatDoNotTouchAreRefused) {

@@ -1,6 +1,7 @@
 #include "wood/skeleton_solid.hpp"
 
 #include <gmsh.h>
+#include <omp.h>
 
 #include <algorithm>
 #include <optional>
@@ -11,12 +12,17 @@
 
 namespace wood {
 
-GmshSession::GmshSession() {
+GmshSession::GmshSession() : m_omp_threads(omp_get_max_threads()) {
   gmsh::initialize(0, nullptr, false);
   gmsh::option::setNumber("General.Terminal", 0);
 }
 
-GmshSession::~GmshSession() { gmsh::finalize(); }
+GmshSession::~GmshSession() {
+  gmsh::finalize();
+  // gmsh applies its option General.NumThreads (default 1) through omp_set_num_threads, for the
+  // whole process: give the process back the thread count it had.
+  omp_set_num_threads(m_omp_threads);
+}
 
 namespace {
 

@@ -12,13 +12,17 @@
 namespace wood {
 
 /// gmsh keeps one global model: a session initialises gmsh (terminal output off) and finalises
-/// it on every exit path. One session at a time per process.
+/// it on every exit path, leaving OpenMP's thread count as it found it. One session at a time per
+/// process.
 class GmshSession {
  public:
   GmshSession();
   ~GmshSession();
   GmshSession(const GmshSession&) = delete;
   GmshSession& operator=(const GmshSession&) = delete;
+
+ private:
+  int m_omp_threads;
 };
 
 /// The number of separate solids the cones make: two touch where their axes come within the sum

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 
 namespace pbdwood {
 
@@ -12,7 +13,8 @@ SurfaceNear surface_planes(const SolidRegion& solid, const Eigen::Vector3d& site
   const std::vector<int> near = solid.triangles_meeting(lo, hi);
   if (near.empty()) return SurfaceNear::none;
   const SurfaceMesh& s = solid.surface();
-  const double tolerance = 1e-12 * (hi - lo).norm();
+  static const double rel = std::getenv("CONCAVE_TOL") ? std::atof(std::getenv("CONCAVE_TOL")) : 1e-12;
+  const double tolerance = rel * (hi - lo).norm();
 
   std::vector<int> corners;
   corners.reserve(3 * near.size());
@@ -34,7 +36,7 @@ SurfaceNear surface_planes(const SolidRegion& solid, const Eigen::Vector3d& site
 
   for (const HalfSpace& h : planes) {
     // The site strictly inside, by more than rounding: voro++ cuts at this distance from it.
-    bool convex = h.offset - h.normal.dot(site) > 1e3 * tolerance;
+    bool convex = h.offset - h.normal.dot(site) > 1e-9 * (hi - lo).norm();
     for (std::size_t k = 0; convex && k < corners.size(); ++k)
       convex = h.normal.dot(s.vertices.col(corners[k])) - h.offset <= tolerance;
     if (!convex) {
