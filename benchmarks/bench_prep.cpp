@@ -7,8 +7,8 @@
 
 #include <string>
 
-#include "pbdwood/mesh/sampled_model.hpp"
 #include "pbdwood/mesh/fibre_sampling.hpp"
+#include "pbdwood/mesh/sampled_model.hpp"
 #include "pbdwood/mesh/voronoi_cells.hpp"
 #include "pbdwood/mesh/voronoi_fracture_mesh.hpp"
 

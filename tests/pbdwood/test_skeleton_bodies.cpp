@@ -1,10 +1,10 @@
 // Branches, forks and trees from a skeleton (wood/skeleton.hpp): the generated surface, the grain
 // the sampling follows through bends and forks, and the bodies under gravity and a sideways pull.
 #include <gtest/gtest.h>
+#include <omp.h>
 
 #include <cmath>
 #include <iostream>
-#include <omp.h>
 
 #include "pbdwood/mesh/gmsh_surface.hpp"
 #include "pbdwood/mesh/sampled_model.hpp"

@@ -13,7 +13,8 @@ SurfaceNear surface_planes(const SolidRegion& solid, const Eigen::Vector3d& site
   const std::vector<int> near = solid.triangles_meeting(lo, hi);
   if (near.empty()) return SurfaceNear::none;
   const SurfaceMesh& s = solid.surface();
-  static const double rel = std::getenv("CONCAVE_TOL") ? std::atof(std::getenv("CONCAVE_TOL")) : 1e-12;
+  static const double rel =
+      std::getenv("CONCAVE_TOL") ? std::atof(std::getenv("CONCAVE_TOL")) : 1e-12;
   const double tolerance = rel * (hi - lo).norm();
 
   std::vector<int> corners;

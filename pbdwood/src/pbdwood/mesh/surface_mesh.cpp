@@ -472,8 +472,8 @@ double SolidRegion::distance_to_surface(const Eigen::Vector3d& x) const {
 std::vector<int> SolidRegion::triangles_meeting(const Eigen::Vector3d& lo,
                                                 const Eigen::Vector3d& hi) const {
   std::vector<Mesh::Face_index> faces;
-  m_impl->tree.all_intersected_primitives(CGAL::Bbox_3(lo.x(), lo.y(), lo.z(), hi.x(), hi.y(), hi.z()),
-                                          std::back_inserter(faces));
+  m_impl->tree.all_intersected_primitives(
+      CGAL::Bbox_3(lo.x(), lo.y(), lo.z(), hi.x(), hi.y(), hi.z()), std::back_inserter(faces));
   // The CGAL mesh holds the triangles in the surface's order (to_cgal).
   std::vector<int> out(faces.size());
   for (std::size_t k = 0; k < faces.size(); ++k) out[k] = static_cast<int>(faces[k].idx());

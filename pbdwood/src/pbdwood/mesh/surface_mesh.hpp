@@ -77,8 +77,8 @@ class SolidRegion {
   /// [lo, hi]: CGAL's exact box-triangle test, through the AABB tree.
   std::vector<int> triangles_meeting(const Eigen::Vector3d& lo, const Eigen::Vector3d& hi) const;
   const SurfaceMesh& surface() const;  ///< the surface it was built from
-  double volume() const;          ///< enclosed volume [m^3]
-  Eigen::Vector3d lower() const;  ///< bounding box [m]
+  double volume() const;               ///< enclosed volume [m^3]
+  Eigen::Vector3d lower() const;       ///< bounding box [m]
   Eigen::Vector3d upper() const;
 
  private:

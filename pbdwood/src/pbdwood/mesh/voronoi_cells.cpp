@@ -81,9 +81,9 @@ std::vector<VoroCell> voro_cells(const Eigen::Matrix3Xd& x, const SolidRegion& s
       const Eigen::Vector3d box_pad = Eigen::Vector3d::Constant(1e-9 * (box_hi - box_lo).norm());
       const SurfaceNear near =
           surface_planes(solid, site, box_lo - box_pad, box_hi + box_pad, planes);
-      r.fit = near == SurfaceNear::none ? CellFit::inside
+      r.fit = near == SurfaceNear::none                                        ? CellFit::inside
               : near == SurfaceNear::convex && cuts == PlaneCuts::where_convex ? CellFit::cut
-                                                                                : CellFit::crossed;
+                                                                               : CellFit::crossed;
       if (r.fit == CellFit::cut) {
         // The plane n . p = offset at distance d from the particle is voro++'s plane halfway to
         // the point 2 d n relative to it.

@@ -26,9 +26,10 @@ using Mesh = CGAL::Surface_mesh<Point>;
 namespace {
 
 /// The partition's leaves are boxes no longer than this many reaches on any side: each piece of
-/// the surface then spans about 6 reaches (the leaf and the cells reaching out of it), a few
-/// cells across.
-constexpr double kLeafReaches = 4.0;
+/// the surface then spans about 10 reaches (the leaf and the cells reaching out of it). Larger
+/// leaves make fewer pieces (each clips the whole surface) but larger corefinements per cell; 8
+/// balances the two on scenes/tree-small.json (benchmarks/bench_prep.cpp).
+constexpr double kLeafReaches = 8.0;
 
 /// One cell before assembly: its vertices (3 x v), triangles (3 x t, local indices) and the
 /// particle across each triangle.

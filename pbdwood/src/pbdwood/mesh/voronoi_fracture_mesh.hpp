@@ -8,7 +8,7 @@
 // fork's crotch, a notch's corners) are intersected with the solid by CGAL's corefinement
 // (Polygon Mesh Processing's corefine_and_compute_intersection). To keep that local, the
 // particles of those cells are partitioned into boxes (halving the longest side until it is at
-// most 4 reaches), and for each box the closed surface is clipped to the box widened by the reach
+// most 8 reaches), and for each box the closed surface is clipped to the box widened by the reach
 // (PMP::clip by an Iso_cuboid_3 with clip_volume, so the piece stays closed): a cell lies within
 // the reach of its particle, so it is intersected with its box's piece instead of the whole
 // surface.
