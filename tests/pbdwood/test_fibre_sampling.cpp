@@ -186,7 +186,8 @@ TEST(VoronoiCells, VolumesSumToTheSolidsWithinOnePercent) {
       sum += v;
     }
     std::cout << "  " << s.positions.cols() << " particles, " << cells.clipped
-              << " clipped cells: volume " << sum << " of " << solid.volume() << " m^3\n";
+              << " clipped cells: volume " << sum << " of " << solid.volume() << " m^3 ("
+              << sum / solid.volume() - 1 << " relative)\n";
     EXPECT_NEAR(sum / solid.volume(), 1.0, 0.01);
   }
 }

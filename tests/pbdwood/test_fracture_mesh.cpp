@@ -26,11 +26,12 @@ constexpr double kSpacing = 0.01;  // [m]
 constexpr double kEps = std::numeric_limits<double>::epsilon();
 
 /// The cells partition the solid (a Voronoi diagram clipped to it), but voro++ computes each cell
-/// on its own and places its vertices within 1e-11 m of where they belong (the tolerance of its
-/// config.hh): two cells' copies of a face may leave a gap or overlap that thin. Over the interior
-/// faces, about 3 V / h of area at spacing h, the volumes sum to the solid's within 3e-11 m / h
-/// relative (3e-9 at 1 cm; the clipping's own rounding is far smaller).
-double fill_tolerance(double spacing) { return 3e-11 / spacing; }
+/// on its own and places its vertices within 1e-11 of their planes in its units, the reach (the
+/// tolerance of its config.hh): two cells' copies of a face may leave a gap or overlap 2e-11
+/// reaches thin. Over the interior faces, about 3 V / h of area at spacing h, and with a reach of
+/// at most 3.5 h (a lattice's two cell diagonals), the volumes sum to the solid's within
+/// 3 x 2e-11 x 3.5 = 2.1e-10 relative; the clipping's own rounding is far smaller.
+constexpr double kFillTolerance = 2.1e-10;
 
 struct Case {
   const char* name;
@@ -69,8 +70,9 @@ TEST(FractureMesh, EveryCellIsClosedOutwardAndTheCellsFillTheSolid) {
       clipped += mesh.clipped[i];
     }
     std::cout << "  " << c.name << ": " << mesh.cells() << " cells, " << clipped
-              << " clipped: volume " << sum << " of " << solid.volume() << " m^3\n";
-    EXPECT_NEAR(sum / solid.volume(), 1.0, fill_tolerance(c.spacing));
+              << " clipped: volume " << sum << " of " << solid.volume() << " m^3 ("
+              << sum / solid.volume() - 1 << " relative)\n";
+    EXPECT_NEAR(sum / solid.volume(), 1.0, kFillTolerance);
   }
 }
 
@@ -209,7 +211,8 @@ TEST(FractureMesh, AJitteredLatticeBoxWithANotchIsFilledByItsCells) {
     EXPECT_GT(check.volume, 0.0) << "cell " << i;
     sum += mesh.volume[i];
   }
-  EXPECT_NEAR(sum / solid, 1.0, fill_tolerance(numerics.spacing_m));
+  std::cout << "  notched lattice box: " << sum / solid - 1 << " relative\n";
+  EXPECT_NEAR(sum / solid, 1.0, kFillTolerance);
 }
 
 namespace {
