@@ -57,6 +57,8 @@ find_library(GMSH_LIBRARY gmsh REQUIRED)
 find_path(VORO_INCLUDE_DIR voro++/voro++.hh REQUIRED)
 find_library(VORO_LIBRARY voro++ REQUIRED)
 add_library(pbdwood_mesh STATIC
+  src/pbdwood/mesh/cell_clipping.cpp
+  src/pbdwood/mesh/cgal_mesh.cpp
   src/pbdwood/mesh/convex_patch.cpp
   src/pbdwood/mesh/fibre_sampling.cpp
   src/pbdwood/mesh/gmsh_surface.cpp

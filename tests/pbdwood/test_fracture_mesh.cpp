@@ -6,11 +6,17 @@
 #include <iostream>
 #include <limits>
 #include <map>
+#include <optional>
 #include <set>
 #include <string>
+#include <tuple>
+#include <utility>
+#include <vector>
 
 #include "mesh_fixtures.hpp"
+#include "pbdwood/mesh/cell_clipping.hpp"
 #include "pbdwood/mesh/fibre_sampling.hpp"
+#include "pbdwood/mesh/gmsh_surface.hpp"
 #include "pbdwood/mesh/sampled_model.hpp"
 #include "pbdwood/mesh/voronoi_cells.hpp"
 #include "pbdwood/mesh/voronoi_fracture_mesh.hpp"
@@ -151,6 +157,52 @@ TEST(FractureMesh, PlaneCutsAgreeWithCorefinement) {
       EXPECT_GT(crossed, 0);
     else
       EXPECT_EQ(crossed, 0);
+  }
+}
+
+TEST(FractureMesh, CorefinementWithTheNearbyTrianglesAgreesWithTheWholeSolid) {
+  // Where the surface is not convex (the fork's crotch, the edges of a notch), a cell is corefined
+  // with the few surface triangles that meet it; the reference is its intersection with the
+  // whole closed surface. Both are exact up to the rounding of the constructed points, so they
+  // give the same polyhedron: the same volume (1e-9) and the same particles across its faces. A
+  // cell that the triangles cannot decide (a cell face on the plane of a surface triangle) is
+  // left to the reference.
+  // A gmsh cone is not convex where it is curved: most of its boundary cells come here.
+  const GmshTriangles cone =
+      skeleton_triangles({{{0, 0, 0}, {0, 0, 0.08}, 0.02, 0.015}}, 0.004, "cone");
+  SurfaceMesh cone_surface{cone.vertices, cone.triangles, cone.groups};
+  orient_outward(cone_surface);
+  const SurfaceMesh notched =
+      box_without({0.1, 0.02, 0.02}, {{{0.0475, -1, -1}, {0.0525, 1, 0.01}}});
+  for (const auto& [name, surface, least] :
+       std::vector<std::tuple<std::string, SurfaceMesh, int>>{{"gmsh cone", cone_surface, 100},
+                                                              {"fork", test::fork_surface(), 1},
+                                                              {"notched box", notched, 1}}) {
+    SCOPED_TRACE(name);
+    const SolidRegion solid(surface);
+    const double h = 0.006, reach = FibreSamplingRule::reach * h;
+    const FibreSampling s = sample_fibres(solid, wood::FiberField{}, h, 5);
+    const std::vector<VoroCell> cells = voro_cells(s.positions, solid, reach);
+    int compared = 0, undecided = 0;
+    for (int i = 0; i < static_cast<int>(cells.size()); ++i) {
+      if (cells[i].fit != CellFit::crossed) continue;
+      const std::optional<CellSurface> local =
+          cut_by_surface_patch(s.positions, i, cells[i], solid, reach);
+      if (!local) {
+        ++undecided;
+        continue;
+      }
+      const CellSurface whole =
+          intersect_with_closed_surface(s.positions, i, cells[i], surface, reach);
+      EXPECT_NEAR(local->volume, whole.volume, 1e-9 * whole.volume) << "cell " << i;
+      EXPECT_EQ(std::set<int>(local->neighbour.begin(), local->neighbour.end()),
+                std::set<int>(whole.neighbour.begin(), whole.neighbour.end()))
+          << "cell " << i;
+      ++compared;
+    }
+    std::cout << "  " << name << ": " << compared << " cells corefined with their triangles, "
+              << undecided << " left to the whole solid\n";
+    EXPECT_GE(compared, least);
   }
 }
 

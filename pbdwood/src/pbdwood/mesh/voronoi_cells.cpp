@@ -1,5 +1,7 @@
 #include "pbdwood/mesh/voronoi_cells.hpp"
 
+#include <omp.h>
+
 #include <algorithm>
 #include <cmath>
 #include <map>
@@ -37,73 +39,78 @@ std::vector<VoroCell> voro_cells(const Eigen::Matrix3Xd& x, const SolidRegion& s
   int nb[3];
   for (int a = 0; a < 3; ++a)
     nb[a] = std::clamp(static_cast<int>((hi[a] - lo[a]) / block), 1, 1024);
-  voro::container con(lo.x(), hi.x(), lo.y(), hi.y(), lo.z(), hi.z(), nb[0], nb[1], nb[2], false,
-                      false, false, 8);
-  for (Eigen::Index i = 0; i < n; ++i)
-    con.put(static_cast<int>(i), x(0, i) / unit, x(1, i) / unit, x(2, i) / unit);
   std::vector<VoroCell> cells(n);
-  voro::c_loop_all loop(con);
-  voro::voronoicell_neighbor c;
-  std::vector<HalfSpace> planes;
-  const auto world_vertices = [&](double px, double py, double pz, std::vector<double>& v) {
-    c.vertices(px, py, pz, v);
-    for (double& coordinate : v) coordinate *= unit;
-  };
-  const auto world_areas = [&](std::vector<double>& a) {
-    c.face_areas(a);
-    for (double& area : a) area *= unit * unit;
-  };
-  if (loop.start()) do {
-      if (!con.compute_cell(c, loop)) continue;
-      // The cube of half-width `reach` (one unit) about the particle: beyond it lies no material
-      // of this cell (every point of the solid is nearer than that to some particle). voro++'s
-      // nplane (x, y, z) cuts at the plane halfway to the point (x, y, z) relative to the particle.
-      for (int a = 0; a < 3; ++a)
-        for (double sign : {-1.0, 1.0}) {
-          double normal[3] = {0, 0, 0};
-          normal[a] = 2 * sign;
-          c.nplane(normal[0], normal[1], normal[2], kReachFace);
-        }
-      const int i = loop.pid();
-      VoroCell& r = cells[i];
-      double px, py, pz;
-      loop.pos(px, py, pz);
-      const Eigen::Vector3d site = x.col(i);
-      c.neighbors(r.ring);
-      world_areas(r.ring_areas);
-      world_vertices(px, py, pz, r.vertices);
-      Eigen::Vector3d box_lo = site, box_hi = site;
-      for (std::size_t v = 0; v + 2 < r.vertices.size(); v += 3) {
-        const Eigen::Vector3d p(r.vertices[v], r.vertices[v + 1], r.vertices[v + 2]);
-        box_lo = box_lo.cwiseMin(p);
-        box_hi = box_hi.cwiseMax(p);
-      }
-      const Eigen::Vector3d box_pad = Eigen::Vector3d::Constant(1e-9 * (box_hi - box_lo).norm());
-      const SurfaceNear near =
-          surface_planes(solid, site, box_lo - box_pad, box_hi + box_pad, planes);
-      r.fit = near == SurfaceNear::none                                        ? CellFit::inside
-              : near == SurfaceNear::convex && cuts == PlaneCuts::where_convex ? CellFit::cut
-                                                                               : CellFit::crossed;
-      if (r.fit == CellFit::cut) {
-        // The plane n . p = offset at distance d from the particle is voro++'s plane halfway to
-        // the point 2 d n relative to it.
-        for (const HalfSpace& h : planes) {
-          const double d = (h.offset - h.normal.dot(site)) / unit;
-          const Eigen::Vector3d v = 2 * d * h.normal;
-          if (!c.nplane(v.x(), v.y(), v.z(), v.squaredNorm(), kSurfacePlaneFace))
-            throw std::logic_error("voro_cells: a surface plane removed the cell of particle " +
-                                   std::to_string(i) + ", which lies inside it");
-        }
+  std::string error;
+  // A voro++ container computes one cell at a time: each thread fills its own with every particle
+  // and computes the cells of the particles i with i mod threads its own number.
+#pragma omp parallel
+  {
+    const int threads = omp_get_num_threads(), me = omp_get_thread_num();
+    voro::container con(lo.x(), hi.x(), lo.y(), hi.y(), lo.z(), hi.z(), nb[0], nb[1], nb[2], false,
+                        false, false, 8);
+    for (Eigen::Index i = 0; i < n; ++i)
+      con.put(static_cast<int>(i), x(0, i) / unit, x(1, i) / unit, x(2, i) / unit);
+    voro::c_loop_all loop(con);
+    voro::voronoicell_neighbor c;
+    std::vector<HalfSpace> planes;
+    const auto world_vertices = [&](double px, double py, double pz, std::vector<double>& v) {
+      c.vertices(px, py, pz, v);
+      for (double& coordinate : v) coordinate *= unit;
+    };
+    const auto world_areas = [&](std::vector<double>& a) {
+      c.face_areas(a);
+      for (double& area : a) area *= unit * unit;
+    };
+    if (loop.start()) do {
+        if (loop.pid() % threads != me || !con.compute_cell(c, loop)) continue;
+        // The cube of half-width `reach` (one unit) about the particle: beyond it lies no material
+        // of this cell (every point of the solid is nearer than that to some particle). voro++'s
+        // nplane (x, y, z) cuts at the plane halfway to the point (x, y, z) relative to the
+        // particle.
+        for (int a = 0; a < 3; ++a)
+          for (double sign : {-1.0, 1.0}) {
+            double normal[3] = {0, 0, 0};
+            normal[a] = 2 * sign;
+            c.nplane(normal[0], normal[1], normal[2], kReachFace);
+          }
+        const int i = loop.pid();
+        VoroCell& r = cells[i];
+        double px, py, pz;
+        loop.pos(px, py, pz);
+        const Eigen::Vector3d site = x.col(i);
+        c.neighbors(r.ring);
+        world_areas(r.ring_areas);
         world_vertices(px, py, pz, r.vertices);
-        c.neighbors(r.neighbours);
-        world_areas(r.face_areas);
-      } else {
-        r.neighbours = r.ring;
-        r.face_areas = r.ring_areas;
-      }
-      r.volume = c.volume() * unit * unit * unit;
-      c.face_vertices(r.face_vertices);
-    } while (loop.inc());
+        c.face_vertices(r.face_vertices);
+        const SurfaceNear near = surface_planes(solid, site, r.vertices,
+                                                convex_faces(r.vertices, r.face_vertices), planes);
+        r.fit = near == SurfaceNear::none                                        ? CellFit::inside
+                : near == SurfaceNear::convex && cuts == PlaneCuts::where_convex ? CellFit::cut
+                                                                                 : CellFit::crossed;
+        if (r.fit == CellFit::cut) {
+          // The plane n . p = offset at distance d from the particle is voro++'s plane halfway to
+          // the point 2 d n relative to it.
+          for (const HalfSpace& h : planes) {
+            const double d = (h.offset - h.normal.dot(site)) / unit;
+            const Eigen::Vector3d v = 2 * d * h.normal;
+            if (!c.nplane(v.x(), v.y(), v.z(), v.squaredNorm(), kSurfacePlaneFace)) {
+#pragma omp critical(voro_cells_error)
+              error = "voro_cells: a surface plane removed the cell of particle " +
+                      std::to_string(i) + ", which lies inside it";
+            }
+          }
+          world_vertices(px, py, pz, r.vertices);
+          c.neighbors(r.neighbours);
+          world_areas(r.face_areas);
+        } else {
+          r.neighbours = r.ring;
+          r.face_areas = r.ring_areas;
+        }
+        r.volume = c.volume() * unit * unit * unit;
+        if (r.fit == CellFit::cut) c.face_vertices(r.face_vertices);
+      } while (loop.inc());
+  }
+  if (!error.empty()) throw std::logic_error(error);
   return cells;
 }
 

@@ -1,17 +1,18 @@
 #include "pbdwood/mesh/voronoi_fracture_mesh.hpp"
 
-#include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
 #include <CGAL/Polygon_mesh_processing/clip.h>
 #include <CGAL/Polygon_mesh_processing/corefinement.h>
 #include <CGAL/Polygon_mesh_processing/measure.h>
-#include <CGAL/Surface_mesh.h>
 
 #include <cmath>
 #include <limits>
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <vector>
 
+#include "pbdwood/mesh/cell_clipping.hpp"
+#include "pbdwood/mesh/cgal_mesh.hpp"
 #include "pbdwood/mesh/fibre_sampling.hpp"
 #include "pbdwood/mesh/sampled_model.hpp"
 #include "pbdwood/mesh/voronoi_cells.hpp"
@@ -19,9 +20,9 @@
 namespace pbdwood {
 
 namespace PMP = CGAL::Polygon_mesh_processing;
-using Kernel = CGAL::Exact_predicates_inexact_constructions_kernel;
-using Point = Kernel::Point_3;
-using Mesh = CGAL::Surface_mesh<Point>;
+using Kernel = CgalKernel;
+using Point = CgalPoint;
+using Mesh = CgalMesh;
 
 namespace {
 
@@ -30,58 +31,6 @@ namespace {
 /// leaves make fewer pieces (each clips the whole surface) but larger corefinements per cell; 8
 /// balances the two on scenes/tree-small.json (benchmarks/bench_prep.cpp).
 constexpr double kLeafReaches = 8.0;
-
-/// One cell before assembly: its vertices (3 x v), triangles (3 x t, local indices) and the
-/// particle across each triangle.
-struct CellSurface {
-  Eigen::Matrix3Xd vertices;
-  Eigen::Matrix3Xi triangles;
-  std::vector<int> neighbour;
-  double volume = 0;
-};
-
-/// The triangles (3 x F, indices into the 3 x V vertices) of a closed, consistently oriented
-/// surface (a checked surface, or a convex cell) as a CGAL mesh, faces in order.
-Mesh to_cgal(const Eigen::Matrix3Xd& vertices, const Eigen::Matrix3Xi& triangles) {
-  Mesh m;
-  std::vector<Mesh::Vertex_index> v(static_cast<std::size_t>(vertices.cols()));
-  for (Eigen::Index i = 0; i < vertices.cols(); ++i)
-    v[i] = m.add_vertex(Point(vertices(0, i), vertices(1, i), vertices(2, i)));
-  for (Eigen::Index t = 0; t < triangles.cols(); ++t)
-    m.add_face(v[triangles(0, t)], v[triangles(1, t)], v[triangles(2, t)]);
-  return m;
-}
-Mesh to_cgal(const SurfaceMesh& s) { return to_cgal(s.vertices, s.triangles); }
-
-/// The particle across a wall of the container or the reach cube: none (it bounds the cell only
-/// where no material is).
-int across(int voro_neighbour) { return voro_neighbour >= 0 ? voro_neighbour : kSurfaceFace; }
-
-/// voro++'s convex cell as triangles: each face a fan about its first vertex, turned to run
-/// counter-clockwise seen from outside (voro++ lists a face's vertices clockwise seen from
-/// outside).
-CellSurface convex_cell(const VoroCell& c) {
-  CellSurface s;
-  const Eigen::Index nv = static_cast<Eigen::Index>(c.vertices.size() / 3);
-  s.vertices = Eigen::Map<const Eigen::Matrix3Xd>(c.vertices.data(), 3, nv);
-  std::vector<Eigen::Vector3i> t;
-  std::size_t k = 0;
-  for (std::size_t f = 0; f < c.neighbours.size(); ++f) {
-    const int order = c.face_vertices[k];
-    const int* id = &c.face_vertices[k + 1];
-    for (int m = 1; m + 1 < order; ++m) {
-      t.emplace_back(id[0], id[m + 1], id[m]);
-      s.neighbour.push_back(across(c.neighbours[f]));
-    }
-    k += static_cast<std::size_t>(order) + 1;
-  }
-  s.triangles.resize(3, static_cast<Eigen::Index>(t.size()));
-  for (std::size_t i = 0; i < t.size(); ++i) s.triangles.col(static_cast<Eigen::Index>(i)) = t[i];
-  s.volume = c.volume;
-  return s;
-}
-
-Mesh to_cgal(const CellSurface& s) { return to_cgal(s.vertices, s.triangles); }
 
 /// The leaves of a binary space partition of the particles that need clipping: boxes and the
 /// particles in each.
@@ -118,61 +67,28 @@ void partition(const Eigen::Matrix3Xd& x, Eigen::Vector3d lo, Eigen::Vector3d hi
 /// clipped by the box (PMP::clip with clip_volume). Always from the original surface, whose points
 /// are all exact input: clipping a clipped piece again would cut triangles whose rounded
 /// constructed points exact predicates may find inconsistent.
-Mesh piece_of(const Mesh& surface, const Eigen::Vector3d& lo, const Eigen::Vector3d& hi,
-              double pad) {
+SurfaceMesh piece_of(const Mesh& surface, const Eigen::Vector3d& lo, const Eigen::Vector3d& hi,
+                     double pad) {
   Mesh piece = surface;
   const Kernel::Iso_cuboid_3 box(Point(lo.x() - pad, lo.y() - pad, lo.z() - pad),
                                  Point(hi.x() + pad, hi.y() + pad, hi.z() + pad));
   PMP::clip(piece, box, CGAL::parameters::clip_volume(true));
-  return piece;
-}
-
-/// Cell i intersected with its piece of the solid. Each triangle of the result lies on a face of
-/// the convex cell (the bisector plane of i and the neighbour across it) or on the solid's surface.
-CellSurface clipped_cell(const Eigen::Matrix3Xd& x, int i, const VoroCell& c, const Mesh& piece,
-                         double reach) {
-  Mesh cell = to_cgal(convex_cell(c));
-  Mesh solid = piece;
-  Mesh result;
-  if (!PMP::corefine_and_compute_intersection(cell, solid, result))
-    throw std::runtime_error("Voronoi fracture mesh: the cell of particle " + std::to_string(i) +
-                             " intersected with the solid is not a manifold surface");
-  result.collect_garbage();
-  CellSurface s;
-  s.vertices.resize(3, static_cast<Eigen::Index>(result.number_of_vertices()));
-  for (Mesh::Vertex_index v : result.vertices()) {
-    const Point& p = result.point(v);
-    s.vertices.col(static_cast<Eigen::Index>(v.idx())) = Eigen::Vector3d(p.x(), p.y(), p.z());
+  piece.collect_garbage();
+  SurfaceMesh out;
+  out.vertices.resize(3, static_cast<Eigen::Index>(piece.number_of_vertices()));
+  for (Mesh::Vertex_index v : piece.vertices()) {
+    const Point& p = piece.point(v);
+    out.vertices.col(static_cast<Eigen::Index>(v.idx())) = Eigen::Vector3d(p.x(), p.y(), p.z());
   }
-  s.triangles.resize(3, static_cast<Eigen::Index>(result.number_of_faces()));
-  // A triangle on the bisector of i and j: its centroid c has n . (c - m) = 0, n the unit normal
-  // (x_j - x_i) / |x_j - x_i|, m the midpoint; up to the rounding of the corefinement's
-  // constructions, far below 1e-8 of the cell's size.
-  const double tolerance = 1e-8 * reach;
+  out.triangles.resize(3, static_cast<Eigen::Index>(piece.number_of_faces()));
   Eigen::Index t = 0;
-  for (Mesh::Face_index f : result.faces()) {
+  for (Mesh::Face_index f : piece.faces()) {
     int k = 0;
-    Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
-    for (Mesh::Vertex_index v : CGAL::vertices_around_face(result.halfedge(f), result)) {
-      s.triangles(k++, t) = static_cast<int>(v.idx());
-      centroid += s.vertices.col(static_cast<Eigen::Index>(v.idx())) / 3.0;
-    }
-    int neighbour = kSurfaceFace;
-    double nearest = tolerance;
-    for (int j : c.neighbours) {
-      if (j < 0) continue;
-      const Eigen::Vector3d n = (x.col(j) - x.col(i)).normalized();
-      const double d = std::abs(n.dot(centroid - 0.5 * (x.col(i) + x.col(j))));
-      if (d <= nearest) {
-        nearest = d;
-        neighbour = j;
-      }
-    }
-    s.neighbour.push_back(neighbour);
+    for (Mesh::Vertex_index v : CGAL::vertices_around_face(piece.halfedge(f), piece))
+      out.triangles(k++, t) = static_cast<int>(v.idx());
     ++t;
   }
-  s.volume = PMP::volume(result);
-  return s;
+  return out;
 }
 
 }  // namespace
@@ -182,9 +98,27 @@ FractureMesh voronoi_fracture_mesh(const Eigen::Matrix3Xd& x, const SurfaceMesh&
   const int n = static_cast<int>(x.cols());
   const SolidRegion solid(surface);
   const std::vector<VoroCell> cells = voro_cells(x, solid, reach, cuts);
-  // Only the cells the surface crosses where it is not convex need corefinement.
+  // The cells the surface crosses where it is not convex are corefined with the surface
+  // triangles that meet them; only those that cannot be decided so (coplanar faces) are
+  // corefined with a closed piece of the solid.
+  std::vector<CellSurface> out(n);
   std::vector<char> clip(n, 0);
-  for (int i = 0; i < n; ++i) clip[i] = cells[i].fit == CellFit::crossed;
+#pragma omp parallel for schedule(dynamic, 16)
+  for (int i = 0; i < n; ++i) {
+    if (cells[i].fit != CellFit::crossed) {
+      out[i] = convex_cell(cells[i]);
+      continue;
+    }
+    std::optional<CellSurface> cut;
+    try {
+      cut = cut_by_surface_patch(x, i, cells[i], solid, reach);
+    } catch (...) {  // a CGAL failure on the patch: the closed piece below decides
+    }
+    if (cut)
+      out[i] = std::move(*cut);
+    else
+      clip[i] = 1;
+  }
 
   // The pieces of the surface, one per leaf: a cell lies within `reach` of its particle (the
   // reach cube), so its leaf's box widened by 1.01 reach holds all of the solid it can meet, with
@@ -205,18 +139,17 @@ FractureMesh voronoi_fracture_mesh(const Eigen::Matrix3Xd& x, const SurfaceMesh&
     }
   }
   const Mesh whole = to_cgal(surface);
-  std::vector<Mesh> pieces(leaves.lo.size());
+  std::vector<SurfaceMesh> pieces(leaves.lo.size());
 #pragma omp parallel for schedule(dynamic, 1)
   for (std::size_t k = 0; k < pieces.size(); ++k)
     pieces[k] = piece_of(whole, leaves.lo[k], leaves.hi[k], 1.01 * reach);
 
-  std::vector<CellSurface> out(n);
   std::string error;
-#pragma omp parallel for schedule(dynamic, 8)
+#pragma omp parallel for schedule(dynamic, 1)
   for (int i = 0; i < n; ++i) {
+    if (!clip[i]) continue;
     try {
-      out[i] = clip[i] ? clipped_cell(x, i, cells[i], pieces[leaves.leaf_of[i]], reach)
-                       : convex_cell(cells[i]);
+      out[i] = intersect_with_closed_surface(x, i, cells[i], pieces[leaves.leaf_of[i]], reach);
     } catch (const std::exception& e) {
 #pragma omp critical(fracture_mesh_error)
       if (error.empty()) error = e.what();
