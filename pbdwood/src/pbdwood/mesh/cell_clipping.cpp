@@ -219,27 +219,19 @@ CellSurface intersect_with_closed_surface(const Eigen::Matrix3Xd& x, int i, cons
   if (!PMP::corefine_and_compute_intersection(cell, solid, result))
     throw std::runtime_error("Voronoi fracture mesh: the cell of particle " + std::to_string(i) +
                              " intersected with the solid is not a manifold surface");
-  result.collect_garbage();
+  const double volume = PMP::volume(result);
+  const SurfaceMesh r = from_cgal(std::move(result));
   CellSurface s;
-  s.vertices.resize(3, static_cast<Eigen::Index>(result.number_of_vertices()));
-  for (Mesh::Vertex_index v : result.vertices()) {
-    const Point& p = result.point(v);
-    s.vertices.col(static_cast<Eigen::Index>(v.idx())) = Eigen::Vector3d(p.x(), p.y(), p.z());
+  s.vertices = r.vertices;
+  s.triangles = r.triangles;
+  for (Eigen::Index t = 0; t < s.triangles.cols(); ++t) {
+    const Eigen::Vector3d centroid =
+        (s.vertices.col(s.triangles(0, t)) + s.vertices.col(s.triangles(1, t)) +
+         s.vertices.col(s.triangles(2, t))) /
+        3.0;
+    s.neighbour.push_back(across_triangle(x, i, c, centroid, reach));
   }
-  s.triangles.resize(3, static_cast<Eigen::Index>(result.number_of_faces()));
-  Eigen::Index t = 0;
-  for (Mesh::Face_index f : result.faces()) {
-    int k = 0;
-    Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
-    for (Mesh::Vertex_index v : CGAL::vertices_around_face(result.halfedge(f), result)) {
-      s.triangles(k++, t) = static_cast<int>(v.idx());
-      centroid += s.vertices.col(static_cast<Eigen::Index>(v.idx())) / 3.0;
-    }
-    const int neighbour = across_triangle(x, i, c, centroid, reach);
-    s.neighbour.push_back(neighbour);
-    ++t;
-  }
-  s.volume = PMP::volume(result);
+  s.volume = volume;
   return s;
 }
 

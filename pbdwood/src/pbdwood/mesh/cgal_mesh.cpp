@@ -14,4 +14,23 @@ CgalMesh to_cgal(const Eigen::Matrix3Xd& vertices, const Eigen::Matrix3Xi& trian
   return m;
 }
 
+SurfaceMesh from_cgal(CgalMesh m) {
+  m.collect_garbage();
+  SurfaceMesh out;
+  out.vertices.resize(3, static_cast<Eigen::Index>(m.number_of_vertices()));
+  for (CgalMesh::Vertex_index v : m.vertices()) {
+    const CgalPoint& p = m.point(v);
+    out.vertices.col(static_cast<Eigen::Index>(v.idx())) = Eigen::Vector3d(p.x(), p.y(), p.z());
+  }
+  out.triangles.resize(3, static_cast<Eigen::Index>(m.number_of_faces()));
+  Eigen::Index t = 0;
+  for (CgalMesh::Face_index f : m.faces()) {
+    int k = 0;
+    for (CgalMesh::Vertex_index v : CGAL::vertices_around_face(m.halfedge(f), m))
+      out.triangles(k++, t) = static_cast<int>(v.idx());
+    ++t;
+  }
+  return out;
+}
+
 }  // namespace pbdwood

@@ -19,4 +19,7 @@ using CgalMesh = CGAL::Surface_mesh<CgalPoint>;
 CgalMesh to_cgal(const Eigen::Matrix3Xd& vertices, const Eigen::Matrix3Xi& triangles);
 inline CgalMesh to_cgal(const SurfaceMesh& s) { return to_cgal(s.vertices, s.triangles); }
 
+/// A CGAL mesh's vertices and triangles, after collect_garbage: vertex and face indices kept.
+SurfaceMesh from_cgal(CgalMesh m);
+
 }  // namespace pbdwood

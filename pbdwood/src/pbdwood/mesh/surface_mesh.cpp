@@ -23,6 +23,7 @@
 #include <sstream>
 #include <vector>
 
+#include "pbdwood/mesh/cgal_mesh.hpp"
 #include "pbdwood/mesh/gmsh_surface.hpp"
 #include "wood/scene.hpp"
 
@@ -70,19 +71,6 @@ SurfaceMesh from_soup(const std::vector<Point>& points,
     }
   }
   return m;
-}
-
-Mesh to_cgal(const SurfaceMesh& s) {
-  std::vector<Point> points;
-  points.reserve(s.vertices.cols());
-  for (Eigen::Index i = 0; i < s.vertices.cols(); ++i)
-    points.emplace_back(s.vertices(0, i), s.vertices(1, i), s.vertices(2, i));
-  std::vector<std::array<std::size_t, 3>> faces(s.triangles.cols());
-  for (Eigen::Index f = 0; f < s.triangles.cols(); ++f)
-    for (int k = 0; k < 3; ++k) faces[f][k] = static_cast<std::size_t>(s.triangles(k, f));
-  Mesh mesh;
-  PMP::polygon_soup_to_polygon_mesh(points, faces, mesh);
-  return mesh;
 }
 
 std::string describe_edge(const SurfaceMesh& s, int a, int b) {
@@ -274,22 +262,7 @@ SurfaceMesh box_without(const Eigen::Vector3d& size, const std::vector<wood::Box
       throw std::runtime_error("box_without: the box minus a cutout is not a manifold surface");
     solid = std::move(difference);
   }
-  solid.collect_garbage();
-  SurfaceMesh out;
-  out.vertices.resize(3, static_cast<Eigen::Index>(solid.number_of_vertices()));
-  for (Mesh::Vertex_index v : solid.vertices()) {
-    const Point& p = solid.point(v);
-    out.vertices.col(static_cast<Eigen::Index>(v.idx())) = Eigen::Vector3d(p.x(), p.y(), p.z());
-  }
-  out.triangles.resize(3, static_cast<Eigen::Index>(solid.number_of_faces()));
-  Eigen::Index t = 0;
-  for (Mesh::Face_index f : solid.faces()) {
-    int k = 0;
-    for (Mesh::Vertex_index v : CGAL::vertices_around_face(solid.halfedge(f), solid))
-      out.triangles(k++, t) = static_cast<int>(v.idx());
-    ++t;
-  }
-  return out;
+  return from_cgal(std::move(solid));
 }
 
 void orient_outward(SurfaceMesh& s) {

@@ -73,22 +73,7 @@ SurfaceMesh piece_of(const Mesh& surface, const Eigen::Vector3d& lo, const Eigen
   const Kernel::Iso_cuboid_3 box(Point(lo.x() - pad, lo.y() - pad, lo.z() - pad),
                                  Point(hi.x() + pad, hi.y() + pad, hi.z() + pad));
   PMP::clip(piece, box, CGAL::parameters::clip_volume(true));
-  piece.collect_garbage();
-  SurfaceMesh out;
-  out.vertices.resize(3, static_cast<Eigen::Index>(piece.number_of_vertices()));
-  for (Mesh::Vertex_index v : piece.vertices()) {
-    const Point& p = piece.point(v);
-    out.vertices.col(static_cast<Eigen::Index>(v.idx())) = Eigen::Vector3d(p.x(), p.y(), p.z());
-  }
-  out.triangles.resize(3, static_cast<Eigen::Index>(piece.number_of_faces()));
-  Eigen::Index t = 0;
-  for (Mesh::Face_index f : piece.faces()) {
-    int k = 0;
-    for (Mesh::Vertex_index v : CGAL::vertices_around_face(piece.halfedge(f), piece))
-      out.triangles(k++, t) = static_cast<int>(v.idx());
-    ++t;
-  }
-  return out;
+  return from_cgal(std::move(piece));
 }
 
 }  // namespace
