@@ -28,8 +28,9 @@ namespace {
 
 /// The partition's leaves are boxes no longer than this many reaches on any side: each piece of
 /// the surface then spans about 10 reaches (the leaf and the cells reaching out of it). Larger
-/// leaves make fewer pieces (each clips the whole surface) but larger corefinements per cell; 8
-/// balances the two on scenes/tree-small.json (benchmarks/bench_prep.cpp).
+/// leaves make fewer pieces (each clips the whole surface) but larger corefinements per cell.
+/// Only the cells that cut_by_surface_patch leaves undecided need a piece (none or a few per
+/// scene), so few leaves are wanted.
 constexpr double kLeafReaches = 8.0;
 
 /// The leaves of a binary space partition of the particles that need clipping: boxes and the
