@@ -49,6 +49,23 @@ void BM_FractureMeshTree(benchmark::State& state) {
   state.counters["triangles"] = triangles;
 }
 
+/// All of the preprocessing a scene with `pbd.voronoi_mesh` asks for, as `pbdwood prep` runs it:
+/// the surface, the sampled model and its fracture mesh.
+void BM_PrepareTree(benchmark::State& state) {
+  const wood::Scene scene = wood::load_scene(std::string(PBDWOOD_SCENES_DIR) + "/tree-small.json");
+  pbdwood::Numerics numerics = pbdwood::resolve_numerics(scene);
+  numerics.spacing_m = 1e-4 * static_cast<double>(state.range(0));
+  int particles = 0;
+  for (auto _ : state) {
+    const pbdwood::SurfaceMesh surface = pbdwood::scene_surface(scene);
+    const pbdwood::Model m = pbdwood::build_sampled_model(scene, surface, numerics);
+    const pbdwood::FractureMesh mesh = pbdwood::scene_fracture_mesh(scene, numerics, m, surface);
+    particles = m.particles.size();
+    benchmark::DoNotOptimize(mesh);
+  }
+  state.counters["particles"] = particles;
+}
+
 /// The voro++ cells of the same sampling, classified against the bark and cut by its planes where
 /// it is convex (voro_cells): the part of the fracture mesh that needs no corefinement.
 void BM_VoroCellsTree(benchmark::State& state) {
@@ -84,4 +101,5 @@ BENCHMARK(BM_FractureMeshTree)
     ->Unit(benchmark::kSecond)
     ->UseRealTime()
     ->Iterations(1);
+BENCHMARK(BM_PrepareTree)->Arg(80)->Arg(53)->Unit(benchmark::kSecond)->UseRealTime()->Iterations(1);
 BENCHMARK_MAIN();

@@ -62,6 +62,7 @@ add_library(pbdwood_mesh STATIC
   src/pbdwood/mesh/convex_patch.cpp
   src/pbdwood/mesh/fibre_sampling.cpp
   src/pbdwood/mesh/gmsh_surface.cpp
+  src/pbdwood/mesh/patch_clipping.cpp
   src/pbdwood/mesh/sampled_model.cpp
   src/pbdwood/mesh/surface_mesh.cpp
   src/pbdwood/mesh/voronoi_cells.cpp

@@ -17,6 +17,7 @@
 #include "pbdwood/mesh/cell_clipping.hpp"
 #include "pbdwood/mesh/fibre_sampling.hpp"
 #include "pbdwood/mesh/gmsh_surface.hpp"
+#include "pbdwood/mesh/patch_clipping.hpp"
 #include "pbdwood/mesh/sampled_model.hpp"
 #include "pbdwood/mesh/voronoi_cells.hpp"
 #include "pbdwood/mesh/voronoi_fracture_mesh.hpp"
@@ -206,38 +207,91 @@ TEST(FractureMesh, CorefinementWithTheNearbyTrianglesAgreesWithTheWholeSolid) {
   }
 }
 
+TEST(FractureMesh, ClippingByThePatchAgreesWithTheWholeSolid) {
+  // The floating-point clipping (patch_clipping.hpp) of the cells the surface crosses where it is
+  // not convex, against their exact intersection with the whole closed surface: the same
+  // polyhedron up to the rounding of the constructed points and voro++'s 1e-11 reach placement
+  // of the cell's vertices, so the same volume (1e-9) and the same particles across its faces.
+  // It refuses a cell only where a point lies within 1e-9 reach of a plane it is tested against:
+  // on the gmsh cone, whose points lie in general position, a small fraction; on the notched
+  // box, whose notch faces lie on lattice planes, more.
+  const GmshTriangles cone =
+      skeleton_triangles({{{0, 0, 0}, {0, 0, 0.08}, 0.02, 0.015}}, 0.004, "cone");
+  SurfaceMesh cone_surface{cone.vertices, cone.triangles, cone.groups};
+  orient_outward(cone_surface);
+  const SurfaceMesh notched =
+      box_without({0.1, 0.02, 0.02}, {{{0.0475, -1, -1}, {0.0525, 1, 0.01}}});
+  for (const auto& [name, surface, least_share] :
+       std::vector<std::tuple<std::string, SurfaceMesh, double>>{
+           {"gmsh cone", cone_surface, 0.95},
+           {"fork", test::fork_surface(), 0.5},
+           {"notched box", notched, 0.3}}) {
+    SCOPED_TRACE(name);
+    const SolidRegion solid(surface);
+    const double h = 0.006, reach = FibreSamplingRule::reach * h;
+    const FibreSampling s = sample_fibres(solid, wood::FiberField{}, h, 5);
+    const std::vector<VoroCell> cells = voro_cells(s.positions, solid, reach);
+    int compared = 0, refused = 0;
+    for (int i = 0; i < static_cast<int>(cells.size()); ++i) {
+      if (cells[i].fit != CellFit::crossed) continue;
+      const std::optional<CellSurface> clipped =
+          clip_to_surface_patch(s.positions, i, cells[i], solid, reach);
+      if (!clipped) {
+        ++refused;
+        continue;
+      }
+      const CellSurface whole =
+          intersect_with_closed_surface(s.positions, i, cells[i], surface, reach);
+      EXPECT_NEAR(clipped->volume, whole.volume, 1e-9 * whole.volume) << "cell " << i;
+      EXPECT_EQ(std::set<int>(clipped->neighbour.begin(), clipped->neighbour.end()),
+                std::set<int>(whole.neighbour.begin(), whole.neighbour.end()))
+          << "cell " << i;
+      ++compared;
+    }
+    std::cout << "  " << name << ": " << compared << " cells clipped, " << refused << " refused\n";
+    EXPECT_GE(compared, 1);
+    EXPECT_GE(compared, least_share * (compared + refused));
+  }
+}
+
 TEST(FractureMesh, VolumesAreTheCellsOfTheSampledModel) {
-  // voronoi_cells gives the model's particles the volumes of the same cells: exact where whole or
-  // cut by planes. Where the surface crosses a cell and is not convex, it estimates the volume
-  // from 8^3 points over the cell's bounding box; PlaneCuts::never sends every cell the surface
-  // meets that way, to measure the estimate on many cells. Each point stands for 1/512 of the
-  // box, and the points the surface passes between misclassify up to the layer of boxes it
-  // crosses: an error of about one layer, 1/8 of the box, per cell, of either sign. Over the
-  // cells it averages out: the estimate's mean relative error stays below 1/8 and the sums agree
-  // within 1 %.
+  // voronoi_cells gives the model's particles the volumes of the same cells: exact where whole,
+  // cut by planes or clipped to the surface patch. PlaneCuts::never sends every cell the surface
+  // meets to the clipping, which then agrees with the fracture mesh's planes to the rounding of
+  // its points (1e-9). The grid estimate, the fallback where the clipping refuses a cell, is
+  // measured on the same cells (CrossedVolume::sampled): each of its 8^3 points stands for 1/512
+  // of the cell's box, and the points the surface passes between misclassify up to the layer of
+  // boxes it crosses, an error of about one layer, 1/8 of the box, per cell, of either sign. Over
+  // the cells it averages out: its mean relative error stays below 1/8 and the sums agree within
+  // 1 %.
   const SurfaceMesh surface = test::cylinder_surface(0.03, 0.15, 64);
   const SolidRegion solid(surface);
   const double reach = FibreSamplingRule::reach * kSpacing;
   const FibreSampling s = sample_fibres(solid, wood::FiberField{}, kSpacing, 5);
   const FractureMesh mesh = voronoi_fracture_mesh(s.positions, surface, reach);
   const VoronoiCells exact = voronoi_cells(s.positions, solid, 31, reach);
-  const VoronoiCells sampled = voronoi_cells(s.positions, solid, 31, reach, PlaneCuts::never);
+  const VoronoiCells clipped = voronoi_cells(s.positions, solid, 31, reach, PlaneCuts::never);
+  const VoronoiCells sampled =
+      voronoi_cells(s.positions, solid, 31, reach, PlaneCuts::never, CrossedVolume::sampled);
   EXPECT_EQ(exact.crossed, 0);  // the prism is convex
-  EXPECT_EQ(sampled.crossed, sampled.clipped);
+  EXPECT_EQ(clipped.crossed, clipped.clipped);
+  EXPECT_EQ(clipped.sampled, 0);
+  EXPECT_EQ(sampled.sampled, sampled.clipped);
   double exact_sum = 0, sampled_sum = 0, relative = 0;
   for (int i = 0; i < mesh.cells(); ++i) {
     // Both are voro++'s volume of the same cell.
     EXPECT_NEAR(exact.volume[i], mesh.volume[i], 1e-12 * mesh.volume[i]);
+    EXPECT_NEAR(clipped.volume[i], mesh.volume[i], 1e-9 * mesh.volume[i]);
     if (!mesh.clipped[i]) continue;
     exact_sum += mesh.volume[i];
     sampled_sum += sampled.volume[i];
     relative += std::abs(sampled.volume[i] - mesh.volume[i]) / mesh.volume[i];
   }
-  ASSERT_GT(sampled.crossed, 100);
-  std::cout << "  " << sampled.crossed << " crossed cells: mean relative error of the sampled "
-            << "volume " << relative / sampled.crossed << ", sums " << sampled_sum << " against "
-            << exact_sum << "\n";
-  EXPECT_LT(relative / sampled.crossed, 1.0 / 8);
+  ASSERT_GT(sampled.sampled, 100);
+  std::cout << "  " << sampled.sampled << " cells sampled: mean relative error of the estimate "
+            << relative / sampled.sampled << ", sums " << sampled_sum << " against " << exact_sum
+            << "\n";
+  EXPECT_LT(relative / sampled.sampled, 1.0 / 8);
   EXPECT_NEAR(sampled_sum / exact_sum, 1.0, 0.01);
 }
 

@@ -5,11 +5,13 @@
 #include <algorithm>
 #include <cmath>
 #include <map>
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <voro++/voro++.hh>
 
 #include "pbdwood/mesh/convex_patch.hpp"
+#include "pbdwood/mesh/patch_clipping.hpp"
 
 namespace pbdwood {
 
@@ -115,12 +117,12 @@ std::vector<VoroCell> voro_cells(const Eigen::Matrix3Xd& x, const SolidRegion& s
 }
 
 VoronoiCells voronoi_cells(const Eigen::Matrix3Xd& x, const SolidRegion& solid, int max_neighbours,
-                           double reach, PlaneCuts cuts) {
+                           double reach, PlaneCuts cuts, CrossedVolume crossed_volume) {
   const int n = static_cast<int>(x.cols());
   const std::vector<VoroCell> cells = voro_cells(x, solid, reach, cuts);
   VoronoiCells out;
   out.volume.assign(n, 0.0);
-  std::vector<char> crossed(n, 0);
+  std::vector<char> crossed(n, 0), sampled(n, 0);
   // Kept links (i < j), and the area of the face they cross.
   std::vector<std::vector<std::pair<int, double>>> links(n);
   constexpr int S = VoronoiCells::kClipSamples;
@@ -128,10 +130,16 @@ VoronoiCells voronoi_cells(const Eigen::Matrix3Xd& x, const SolidRegion& solid, 
   for (int i = 0; i < n; ++i) {
     const VoroCell& c = cells[i];
     const Eigen::Vector3d xi = x.col(i);
-    if (c.fit != CellFit::crossed) {
+    crossed[i] = c.fit == CellFit::crossed;
+    std::optional<CellSurface> clipped;
+    if (crossed[i] && crossed_volume == CrossedVolume::clipped)
+      clipped = clip_to_surface_patch(x, i, c, solid, reach);
+    if (!crossed[i]) {
       out.volume[i] = c.volume;
+    } else if (clipped) {
+      out.volume[i] = clipped->volume;
     } else {
-      crossed[i] = 1;
+      sampled[i] = 1;
       Eigen::Vector3d lo = xi, hi = xi;
       for (std::size_t v = 0; v + 2 < c.vertices.size(); v += 3) {
         const Eigen::Vector3d p(c.vertices[v], c.vertices[v + 1], c.vertices[v + 2]);
@@ -169,6 +177,7 @@ VoronoiCells voronoi_cells(const Eigen::Matrix3Xd& x, const SolidRegion& solid, 
   for (int i = 0; i < n; ++i) {
     out.clipped += cells[i].fit != CellFit::inside;
     out.crossed += crossed[i];
+    out.sampled += sampled[i];
   }
 
   // Symmetric lists; then the links through the smallest faces go first where a particle has too

@@ -47,12 +47,17 @@ enum class PlaneCuts : unsigned char { where_convex, never };
 std::vector<VoroCell> voro_cells(const Eigen::Matrix3Xd& positions, const SolidRegion& solid,
                                  double reach, PlaneCuts cuts = PlaneCuts::where_convex);
 
+/// How voronoi_cells measures the volume of a cell the surface crosses where it is not convex:
+/// the cell clipped to the surface patch (patch_clipping.hpp, exact), or sampled on a grid. The
+/// grid is the fallback where the clipping refuses a cell; `sampled` forces it, to measure it.
+enum class CrossedVolume : unsigned char { clipped, sampled };
+
 struct VoronoiCells {
-  /// Volume of each particle's cell within the solid [m^3]: voro++'s exact volume of the cell, or
-  /// of the cell cut by the planes of a convex patch of surface (CellFit). Of a cell the surface
-  /// crosses where it is not convex, the fraction inside the solid is measured on a regular grid
-  /// of kClipSamples^3 points over its bounding box: volume x (points in the cell and the solid)
-  /// / (points in the cell).
+  /// Volume of each particle's cell within the solid [m^3]: voro++'s exact volume of the cell, of
+  /// the cell cut by the planes of a convex patch of surface (CellFit), or of the cell clipped to
+  /// the surface where it is not convex (CrossedVolume::clipped). Where that clipping refuses a
+  /// cell, the fraction inside the solid is measured on a regular grid of kClipSamples^3 points
+  /// over its bounding box: volume x (points in the cell and the solid) / (points in the cell).
   std::vector<double> volume;
   /// Symmetric neighbour lists (i in neighbours[j] iff j in neighbours[i]), ascending. Two
   /// particles are neighbours if their uncut cells share a face and the segment between them runs
@@ -61,7 +66,8 @@ struct VoronoiCells {
   /// links through the smallest faces are dropped from both ends.
   std::vector<std::vector<int>> neighbours;
   int clipped = 0;  ///< cells the surface meets (cut or crossed)
-  int crossed = 0;  ///< of those, the cells whose volume is sampled
+  int crossed = 0;  ///< of those, the cells the surface crosses where it is not convex
+  int sampled = 0;  ///< of those, the cells whose volume is sampled on the grid
   static constexpr int kClipSamples = 8;
 };
 
@@ -71,6 +77,7 @@ struct VoronoiCells {
 /// thin solid then stay small, and their clipped volume is sampled finely.
 VoronoiCells voronoi_cells(const Eigen::Matrix3Xd& positions, const SolidRegion& solid,
                            int max_neighbours, double reach,
-                           PlaneCuts cuts = PlaneCuts::where_convex);
+                           PlaneCuts cuts = PlaneCuts::where_convex,
+                           CrossedVolume crossed = CrossedVolume::clipped);
 
 }  // namespace pbdwood

@@ -14,6 +14,7 @@
 #include "pbdwood/mesh/cell_clipping.hpp"
 #include "pbdwood/mesh/cgal_mesh.hpp"
 #include "pbdwood/mesh/fibre_sampling.hpp"
+#include "pbdwood/mesh/patch_clipping.hpp"
 #include "pbdwood/mesh/sampled_model.hpp"
 #include "pbdwood/mesh/voronoi_cells.hpp"
 
@@ -95,9 +96,9 @@ FractureMesh voronoi_fracture_mesh(const Eigen::Matrix3Xd& x, const SurfaceMesh&
       out[i] = convex_cell(cells[i]);
       continue;
     }
-    std::optional<CellSurface> cut;
+    std::optional<CellSurface> cut = clip_to_surface_patch(x, i, cells[i], solid, reach);
     try {
-      cut = cut_by_surface_patch(x, i, cells[i], solid, reach);
+      if (!cut) cut = cut_by_surface_patch(x, i, cells[i], solid, reach);
     } catch (...) {  // a CGAL failure on the patch: the closed piece below decides
     }
     if (cut)
