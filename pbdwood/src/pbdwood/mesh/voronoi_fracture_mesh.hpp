@@ -6,10 +6,11 @@
 // it by the planes of the surface it meets where that patch is convex (convex_patch.hpp: exact,
 // all of a box's or a prism's boundary). The cells the surface crosses where it is not convex (a
 // fork's crotch, a notch's edges, and most of a meshed curved surface, whose triangulation is not
-// convex at the scale of its triangles' sagitta) are corefined with the few surface triangles
-// that meet them (cell_clipping.hpp). Only a cell that this cannot decide (faces coplanar with
-// the surface, as a lattice cell beside a notch has) is intersected with a closed piece of the
-// solid by CGAL's corefine_and_compute_intersection: those cells' particles are partitioned into
+// convex at the scale of its triangles' sagitta) are clipped to the few surface triangles that
+// meet them in floating point (patch_clipping.hpp) or, where that refuses the cell, corefined
+// with them (cell_clipping.hpp). Only a cell that neither can decide (faces coplanar with the
+// surface, as a lattice cell beside a notch has) is intersected with a closed piece of the solid
+// by CGAL's corefine_and_compute_intersection: those cells' particles are partitioned into
 // boxes (halving the longest side until it is at most 8 reaches), and for each box the closed
 // surface is clipped to the box widened by the reach (PMP::clip by an Iso_cuboid_3 with
 // clip_volume, so the piece stays closed); a cell lies within the reach of its particle, so it is
