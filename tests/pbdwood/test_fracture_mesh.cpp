@@ -161,96 +161,76 @@ TEST(FractureMesh, PlaneCutsAgreeWithCorefinement) {
   }
 }
 
-TEST(FractureMesh, CorefinementWithTheNearbyTrianglesAgreesWithTheWholeSolid) {
-  // Where the surface is not convex (the fork's crotch, the edges of a notch), a cell is corefined
-  // with the few surface triangles that meet it; the reference is its intersection with the
-  // whole closed surface. Both are exact up to the rounding of the constructed points, so they
-  // give the same polyhedron: the same volume (1e-9) and the same particles across its faces. A
-  // cell that the triangles cannot decide (a cell face on the plane of a surface triangle) is
-  // left to the reference.
-  // A gmsh cone is not convex where it is curved: most of its boundary cells come here.
+namespace {
+
+/// Solids whose surface is not convex where cells cross it: a gmsh cone (not convex where it is
+/// curved: most of its boundary cells), the fork (its crotch) and a notched box (the notch's
+/// edges).
+std::vector<std::pair<std::string, SurfaceMesh>> non_convex_solids() {
   const GmshTriangles cone =
       skeleton_triangles({{{0, 0, 0}, {0, 0, 0.08}, 0.02, 0.015}}, 0.004, "cone");
   SurfaceMesh cone_surface{cone.vertices, cone.triangles, cone.groups};
   orient_outward(cone_surface);
-  const SurfaceMesh notched =
-      box_without({0.1, 0.02, 0.02}, {{{0.0475, -1, -1}, {0.0525, 1, 0.01}}});
-  for (const auto& [name, surface, least] :
-       std::vector<std::tuple<std::string, SurfaceMesh, int>>{{"gmsh cone", cone_surface, 100},
-                                                              {"fork", test::fork_surface(), 1},
-                                                              {"notched box", notched, 1}}) {
-    SCOPED_TRACE(name);
-    const SolidRegion solid(surface);
-    const double h = 0.006, reach = FibreSamplingRule::reach * h;
-    const FibreSampling s = sample_fibres(solid, wood::FiberField{}, h, 5);
-    const std::vector<VoroCell> cells = voro_cells(s.positions, solid, reach);
-    int compared = 0, undecided = 0;
-    for (int i = 0; i < static_cast<int>(cells.size()); ++i) {
-      if (cells[i].fit != CellFit::crossed) continue;
-      const std::optional<CellSurface> local =
-          cut_by_surface_patch(s.positions, i, cells[i], solid, reach);
-      if (!local) {
-        ++undecided;
-        continue;
-      }
-      const CellSurface whole =
-          intersect_with_closed_surface(s.positions, i, cells[i], surface, reach);
-      EXPECT_NEAR(local->volume, whole.volume, 1e-9 * whole.volume) << "cell " << i;
-      EXPECT_EQ(std::set<int>(local->neighbour.begin(), local->neighbour.end()),
-                std::set<int>(whole.neighbour.begin(), whole.neighbour.end()))
-          << "cell " << i;
-      ++compared;
+  return {{"gmsh cone", cone_surface},
+          {"fork", test::fork_surface()},
+          {"notched box", box_without({0.1, 0.02, 0.02}, {{{0.0475, -1, -1}, {0.0525, 1, 0.01}}})}};
+}
+
+/// Each cell of a 6 mm sampling of `surface` that the surface crosses where it is not convex, cut
+/// by `cut` (which may decline it) and intersected with the whole closed surface: both exact up
+/// to the rounding of the constructed points and voro++'s placement of the cell's vertices (1e-11
+/// reach), so the same polyhedron, with the same volume (1e-9) and the same particles across its
+/// faces. Returns the cells compared and the cells declined.
+template <class Cut>
+std::pair<int, int> agreement_with_whole_solid(const SurfaceMesh& surface, Cut cut) {
+  const SolidRegion solid(surface);
+  const double h = 0.006, reach = FibreSamplingRule::reach * h;
+  const FibreSampling s = sample_fibres(solid, wood::FiberField{}, h, 5);
+  const std::vector<VoroCell> cells = voro_cells(s.positions, solid, reach);
+  int compared = 0, declined = 0;
+  for (int i = 0; i < static_cast<int>(cells.size()); ++i) {
+    if (cells[i].fit != CellFit::crossed) continue;
+    const std::optional<CellSurface> local = cut(s.positions, i, cells[i], solid, reach);
+    if (!local) {
+      ++declined;
+      continue;
     }
+    const CellSurface whole =
+        intersect_with_closed_surface(s.positions, i, cells[i], surface, reach);
+    EXPECT_NEAR(local->volume, whole.volume, 1e-9 * whole.volume) << "cell " << i;
+    EXPECT_EQ(std::set<int>(local->neighbour.begin(), local->neighbour.end()),
+              std::set<int>(whole.neighbour.begin(), whole.neighbour.end()))
+        << "cell " << i;
+    ++compared;
+  }
+  return {compared, declined};
+}
+
+}  // namespace
+
+TEST(FractureMesh, CorefinementWithTheNearbyTrianglesAgreesWithTheWholeSolid) {
+  // A cell that the floating-point clipping refuses is corefined with the few surface triangles
+  // that meet it. It declines a cell only where a piece lies on the plane of the other surface
+  // (a cell face on the plane of a surface triangle), left to the whole solid.
+  for (const auto& [name, surface] : non_convex_solids()) {
+    SCOPED_TRACE(name);
+    const auto [compared, declined] = agreement_with_whole_solid(surface, cut_by_surface_patch);
     std::cout << "  " << name << ": " << compared << " cells corefined with their triangles, "
-              << undecided << " left to the whole solid\n";
-    EXPECT_GE(compared, least);
+              << declined << " left to the whole solid\n";
+    EXPECT_GE(compared, name == "gmsh cone" ? 100 : 1);
   }
 }
 
 TEST(FractureMesh, ClippingByThePatchAgreesWithTheWholeSolid) {
-  // The floating-point clipping (patch_clipping.hpp) of the cells the surface crosses where it is
-  // not convex, against their exact intersection with the whole closed surface: the same
-  // polyhedron up to the rounding of the constructed points and voro++'s 1e-11 reach placement
-  // of the cell's vertices, so the same volume (1e-9) and the same particles across its faces.
-  // It refuses a cell only where a point lies within 1e-9 reach of a plane it is tested against:
-  // on the gmsh cone, whose points lie in general position, a small fraction; on the notched
-  // box, whose notch faces lie on lattice planes, more.
-  const GmshTriangles cone =
-      skeleton_triangles({{{0, 0, 0}, {0, 0, 0.08}, 0.02, 0.015}}, 0.004, "cone");
-  SurfaceMesh cone_surface{cone.vertices, cone.triangles, cone.groups};
-  orient_outward(cone_surface);
-  const SurfaceMesh notched =
-      box_without({0.1, 0.02, 0.02}, {{{0.0475, -1, -1}, {0.0525, 1, 0.01}}});
-  for (const auto& [name, surface, least_share] :
-       std::vector<std::tuple<std::string, SurfaceMesh, double>>{
-           {"gmsh cone", cone_surface, 0.95},
-           {"fork", test::fork_surface(), 0.5},
-           {"notched box", notched, 0.3}}) {
+  // The floating-point clipping (patch_clipping.hpp) refuses a cell only where a point lies within
+  // 1e-9 reach of a plane it is tested against, or the pieces do not close: on these solids, whose
+  // points lie in general position against the sampling's cells, few or none.
+  for (const auto& [name, surface] : non_convex_solids()) {
     SCOPED_TRACE(name);
-    const SolidRegion solid(surface);
-    const double h = 0.006, reach = FibreSamplingRule::reach * h;
-    const FibreSampling s = sample_fibres(solid, wood::FiberField{}, h, 5);
-    const std::vector<VoroCell> cells = voro_cells(s.positions, solid, reach);
-    int compared = 0, refused = 0;
-    for (int i = 0; i < static_cast<int>(cells.size()); ++i) {
-      if (cells[i].fit != CellFit::crossed) continue;
-      const std::optional<CellSurface> clipped =
-          clip_to_surface_patch(s.positions, i, cells[i], solid, reach);
-      if (!clipped) {
-        ++refused;
-        continue;
-      }
-      const CellSurface whole =
-          intersect_with_closed_surface(s.positions, i, cells[i], surface, reach);
-      EXPECT_NEAR(clipped->volume, whole.volume, 1e-9 * whole.volume) << "cell " << i;
-      EXPECT_EQ(std::set<int>(clipped->neighbour.begin(), clipped->neighbour.end()),
-                std::set<int>(whole.neighbour.begin(), whole.neighbour.end()))
-          << "cell " << i;
-      ++compared;
-    }
+    const auto [compared, refused] = agreement_with_whole_solid(surface, clip_to_surface_patch);
     std::cout << "  " << name << ": " << compared << " cells clipped, " << refused << " refused\n";
-    EXPECT_GE(compared, 1);
-    EXPECT_GE(compared, least_share * (compared + refused));
+    EXPECT_GE(compared, name == "gmsh cone" ? 100 : 1);
+    EXPECT_GE(compared, 0.9 * (compared + refused));
   }
 }
 
