@@ -12,6 +12,7 @@ target_sources(pbdwood_wood PRIVATE
   src/wood/skeleton.cpp
   src/wood/fibre_file.cpp
   src/wood/fibre_samples.cpp
+  src/wood/crack_band.cpp
   src/wood/failure_criterion.cpp
   src/wood/staged_directory.cpp)
 target_include_directories(pbdwood_wood PUBLIC

@@ -10,18 +10,6 @@
 
 namespace fem_reference {
 
-double crack_band_ratio(const double G, const double E, const double f, const double h) {
-  // eps_f = 2 G / (f h) (crack band, Bazant & Oh 1983), eps_0 = f / E.
-  return 2 * G * E / (f * f * h);
-}
-
-double damage_of_kappa(const double kappa, const double ratio) {
-  if (kappa <= 1) return 0;
-  // sigma / f on the envelope, see constitutive.hpp item 4
-  const double g = kappa >= ratio ? 0.0 : (ratio - kappa) / (ratio - 1);
-  return 1 - g / kappa;  // secant: sigma = (1 - d) E eps
-}
-
 std::array<CompressionHardening, 3> compression_laws(const wood::Material& material) {
   // Cell-wall density rho_s = 1500 kg/m^3 and the densification strain alpha_D = 1 - 1.4 rho /
   // rho_s of Gibson & Ashby (Cellular Solids, 1997; constitutive.hpp A, as recalled).

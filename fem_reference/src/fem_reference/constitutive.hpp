@@ -113,6 +113,7 @@
 
 #include <array>
 
+#include "wood/crack_band.hpp"
 #include "wood/material.hpp"
 
 namespace fem_reference {
@@ -174,9 +175,9 @@ struct DamageModel {
   bool implex = false;
 };
 
-/// Ultimate stretch ratio r_f of the crack band law: 2 G E / (f^2 h). It needs r_f > 1 (no
-/// snap-back of the local law): h < 2 G E / f^2.
-double crack_band_ratio(double G, double E, double f, double h);
+/// The crack band law of item 4 (wood/crack_band.hpp), shared with pbdwood's fracture.
+using wood::crack_band_ratio;
+using wood::damage_of_kappa;
 
 /// What is stored at each quadrature point (in CellDataStorage, as in deal.II step-44).
 struct PointHistory {
@@ -249,9 +250,5 @@ PlasticUpdate compression_return_mapping(const DamageModel& model, const wood::V
 ConstitutiveResponse evaluate(const DamageModel& model, const dealii::SymmetricTensor<2, 3>& strain,
                               const PointHistory& committed, PointHistory& trial, double dt,
                               bool need_tangent = true);
-
-/// Damage of one mode as a function of its threshold kappa (rate-independent part, linear
-/// softening to kappa = ratio).
-double damage_of_kappa(double kappa, double ratio);
 
 }  // namespace fem_reference
