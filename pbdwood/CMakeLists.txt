@@ -22,6 +22,7 @@ target_sources(pbdwood_core PRIVATE
   src/pbdwood/solver/solver.cpp
   src/pbdwood/solver/constraint_forces.cpp
   src/pbdwood/solver/group_strain.cpp
+  src/pbdwood/solver/fracture.cpp
   src/pbdwood/solver/fracture_cut.cpp
   src/pbdwood/solver/group_failure.cpp
   src/pbdwood/solver/skinning.cpp

@@ -16,7 +16,7 @@ add_dependencies(test_pbdwood_unit pbdwood)
 gtest_discover_tests(test_pbdwood_unit DISCOVERY_TIMEOUT 60
   PROPERTIES LABELS unit ENVIRONMENT "${PBDWOOD_TEST_ENVIRONMENT}")
 
-add_executable(test_pbdwood_physics test_global_solver.cpp test_topology_solver.cpp test_rod.cpp test_cantilever.cpp test_three_point_bending.cpp test_fracture_cut.cpp
+add_executable(test_pbdwood_physics test_global_solver.cpp test_topology_solver.cpp test_rod.cpp test_cantilever.cpp test_three_point_bending.cpp test_fracture_cut.cpp test_fracture.cpp
   test_loading_head.cpp)
 target_link_libraries(test_pbdwood_physics PRIVATE pbdwood::core pbdwood_test_support GTest::gtest_main pbdwood_warnings pbdwood_optimise)
 gtest_discover_tests(test_pbdwood_physics TEST_FILTER -*Sweep* PROPERTIES LABELS physics TIMEOUT 900 DISCOVERY_TIMEOUT 60)

@@ -157,6 +157,8 @@ struct PbdSection {
   std::optional<double> tolerance;    ///< global solver: relative residual of a converged step
   /// pbdwood writes the Voronoi fracture mesh (prep: voronoi.vtu; run: one .vtu per frame).
   std::optional<bool> voronoi_mesh;
+  /// pbdwood's groups soften and cut where the failure criterion fails (solver/fracture.hpp).
+  std::optional<bool> fracture;
 };
 
 /// When a test has ended: the specimen has failed once the reaction of `load` has fallen to

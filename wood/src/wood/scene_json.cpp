@@ -546,7 +546,7 @@ PbdSection parse_pbd(const Context& ctx, const json& v, const std::string& path)
   reject_unknown_keys(
       ctx, v, path,
       {"preset", "spacing_m", "dt_s", "substeps", "iterations", "damping_per_s", "jitter", "seed",
-       "rest_tolerance", "solver", "mode", "tolerance", "voronoi_mesh"});
+       "rest_tolerance", "solver", "mode", "tolerance", "voronoi_mesh", "fracture"});
   PbdSection p;
   if (const json* preset = find(v, "preset")) {
     p.preset = as_string(ctx, *preset, child(path, "preset"));
@@ -583,12 +583,15 @@ PbdSection parse_pbd(const Context& ctx, const json& v, const std::string& path)
   p.mode = choice("mode", "dynamic", "static");
   p.tolerance = number(
       "tolerance", [](double x) { return x > 0 && x < 1; }, "in (0, 1)");
-  if (const json* x = find(v, "voronoi_mesh")) {
+  auto boolean = [&](const char* key) -> std::optional<bool> {
+    const json* x = find(v, key);
+    if (!x) return std::nullopt;
     if (!x->is_boolean())
-      fail(ctx, child(path, "voronoi_mesh"),
-           std::string("must be true or false, got ") + x->type_name());
-    p.voronoi_mesh = x->get<bool>();
-  }
+      fail(ctx, child(path, key), std::string("must be true or false, got ") + x->type_name());
+    return x->get<bool>();
+  };
+  p.voronoi_mesh = boolean("voronoi_mesh");
+  p.fracture = boolean("fracture");
   return p;
 }
 

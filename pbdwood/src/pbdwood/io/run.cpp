@@ -8,11 +8,13 @@
 #include <fstream>
 #include <iostream>
 #include <nlohmann/json.hpp>
+#include <optional>
 
 #include "pbdwood/io/hdf5_series.hpp"
 #include "pbdwood/io/prep.hpp"
 #include "pbdwood/io/vtk_writer.hpp"
 #include "pbdwood/io/vtu_writer.hpp"
+#include "pbdwood/solver/fracture.hpp"
 #include "pbdwood/solver/group_failure.hpp"
 #include "pbdwood/solver/skinning.hpp"
 #include "pbdwood/solver/solver.hpp"
@@ -55,6 +57,8 @@ int run_scene(const RunOptions& options) {
     }
     wood::StagedDirectory out(options.out);
     Solver solver(model, numerics);
+    std::optional<Fracture> fracture;
+    if (numerics.fracture) fracture.emplace(model);
 
     const long frames = std::lround(scene.end_time_s / numerics.dt_s);
     const long vtk_every = std::max(1L, frames / std::max(1, options.vtk_frames));
@@ -94,6 +98,7 @@ int run_scene(const RunOptions& options) {
     auto last_report = Clock::now();
     for (long f = 0; f < frames; ++f) {
       solver.step();
+      if (fracture) fracture->update(solver);
       record();
       if (solver.frame() % vtk_every == 0 || f + 1 == frames) write_frame();
       if (options.progress && Clock::now() - last_report > std::chrono::seconds(2)) {
@@ -152,11 +157,21 @@ int run_scene(const RunOptions& options) {
                                 {"iterations", numerics.iterations},
                                 {"damping_per_s", numerics.damping_per_s},
                                 {"rest_tolerance", numerics.rest_tolerance},
-                                {"tolerance", numerics.tolerance}}},
+                                {"tolerance", numerics.tolerance},
+                                {"fracture", numerics.fracture}}},
                               {"loads", loads},
                               {"supports", supports}};
     if (needs_sampling(scene)) summary["sampling"] = sampling_json(sampling);
     if (numerics.voronoi_mesh) summary["voronoi_mesh"] = fracture_mesh_json(mesh_stats);
+    if (fracture) {
+      const std::vector<FractureEvent>& events = fracture->events();
+      summary["fractured"] = !events.empty();
+      summary["fragments"] = count_fragments(model);
+      summary["first_fracture_time_s"] =
+          events.empty() ? nlohmann::json(nullptr) : nlohmann::json(events.front().time_s);
+      summary["groups_cut"] = events.size();
+      summary["dissipated_energy_J"] = fracture->dissipated_energy();
+    }
     {
       // How close the final state is to breaking: each mode's largest index over the groups.
       GroupFailure failure;

@@ -11,7 +11,13 @@ void evaluate_group_failure(const Model& model, GroupFailure& out) {
   out.stress.resize(6, n);
   out.index.resize(kFailureModes, n);
   out.critical_mode.resize(static_cast<std::size_t>(n));
-  const wood::Matrix6d C = model.material.elastic.stiffness();
+  // The stress the model carries for its strain: each axis's modulus of the material without the
+  // Poisson coupling, which shape matching and the rods do not have (docs/solver.md, "Stiffness
+  // mapping"): D = diag(1 / S_ii), S the compliance. The full stiffness C = S^-1 would turn the
+  // model's uncontracted section under a pull along L into a transverse stress C_RL eps_L, up to
+  // 1.2 f_t90 at f_t0 in spruce, and fail the matrix before the fibres.
+  const wood::Matrix6d C =
+      model.material.elastic.compliance().diagonal().cwiseInverse().asDiagonal();
   const wood::Strengths& f = model.material.strength;
   // Rejects a material without every strength here, in the caller's thread, not inside the loop.
   (void)wood::failure_indices(wood::Vector6d::Zero(), f);

@@ -1,8 +1,9 @@
 #pragma once
 // The failure state of every shape-matching group, the test each group makes before it may break
 // (Hädrich et al., "Interactive Wood Fracture", sec. 5): the group's stress in the fibre frame,
-// sigma = C eps from its co-rotated strain (group_strain.hpp) and the material's orthotropic
-// stiffness C, and the Hashin-type indices of wood::failure_indices, the criterion that
+// sigma = D eps from its co-rotated strain (group_strain.hpp) and the material's moduli per axis
+// D = diag(E_L, E_R, E_T, G_RT, G_LT, G_LR), the stiffness the model has (it has no Poisson
+// coupling), and the Hashin-type indices of wood::failure_indices, the criterion that
 // fem_reference's damage initiates with, so that a strength means the same in both methods.
 #include <Eigen/Core>
 #include <vector>
@@ -27,7 +28,7 @@ struct GroupFailure {
   /// Co-rotated strain in the fibre frame (group_strain), Voigt [L, R, T, RT, LT, LR],
   /// engineering shear [-].
   Eigen::Matrix<double, 6, Eigen::Dynamic> strain;
-  /// Fibre-frame stress C strain, same order [Pa].
+  /// Fibre-frame stress D strain, same order [Pa].
   Eigen::Matrix<double, 6, Eigen::Dynamic> stress;
   /// Index of each mode (FailureMode rows); >= 1: the mode has failed.
   Eigen::Matrix<double, kFailureModes, Eigen::Dynamic> index;

@@ -76,6 +76,11 @@ Numerics resolve_numerics(const wood::Scene& scene) {
   if (pbd.rest_tolerance) n.rest_tolerance = *pbd.rest_tolerance;
   if (pbd.tolerance) n.tolerance = *pbd.tolerance;
   if (pbd.voronoi_mesh) n.voronoi_mesh = *pbd.voronoi_mesh;
+  if (pbd.fracture) n.fracture = *pbd.fracture;
+  if (n.fracture && !n.global())
+    throw wood::SceneError(scene.file.string() +
+                           ": pbd.fracture: needs pbd.solver \"global\"; the Gauss-Seidel rod "
+                           "kernels cannot cut rod edges");
   // A run is counted in frames (long); more than 1e9 of them is a mistake in the scene.
   const double frames = scene.end_time_s / n.dt_s;
   if (!(frames <= 1e9))

@@ -34,6 +34,9 @@ struct Numerics {
   double rest_tolerance = 1e-6;
   /// Build the Voronoi fracture mesh and write it (prep: voronoi.vtu, run: a .vtu per frame).
   bool voronoi_mesh = false;
+  /// Groups soften and cut where the failure criterion fails (solver/fracture.hpp; global solver
+  /// only: the Gauss-Seidel rod kernels cannot cut rod edges).
+  bool fracture = false;
   int rotation_iterations = 2;  ///< warm-started rotation extraction sweeps per group projection
   /// Rods solved whole per iteration (Deul et al. 2018) or constraint by constraint.
   enum class RodSolver { direct, gauss_seidel };

@@ -1,0 +1,126 @@
+#pragma once
+// Fracture of the shape-matching groups (Hädrich et al., "Interactive Wood Fracture", sec. 5),
+// softened as fem_reference's damage softens (wood/crack_band.hpp), so that a crack dissipates
+// the material's fracture energy whatever the particle spacing.
+//
+// After every solver step, Fracture::update:
+// 1. Evaluates every group's fibre-frame stress from its co-rotated strain and the intact
+//    stiffness, and the Hashin-type indices F of wood::failure_indices (group_failure.hpp): the
+//    effective stress of continuum damage, as in the FE.
+// 2. Two modes soften and cut, as the FE's damage modes do:
+//    - fibre tension: crack normal L; G_f0, E_L, f_t0;
+//    - matrix tension (splitting, and the shear that Hashin's index adds): crack normal R or T,
+//      whichever carries the larger normal stress when the mode first fails, then kept; G_f90,
+//      E_R or E_T, f_t90.
+//    Compression crushes (plasticity in the FE) and cuts nothing.
+// 3. Per mode the threshold kappa is the largest sqrt(F) so far, and the damage d(kappa) follows
+//    the crack band law with r_f = 2 G E / (f^2 h), where h is the width of the band one group
+//    thick: the cube root of its particle's volume (m / rho), the material the group stands for.
+// 4. The damage softens what carries the mode's stress across the band:
+//    - fibre tension: the group's stiffness along L, and the rod segments at its particle (each
+//      segment by the larger damage of its two particles' groups), by (1 - d);
+//    - matrix tension: the group's stiffness along R and T.
+//    The solver reads both at its next step, so the damage lags the strain by one step.
+// 5. At complete softening (kappa >= r_f) the group is cut (cut_group): the plane passes through
+//    its particle's rest position with the crack normal of its rest frame, and the links across
+//    it are removed. What is left of the group is intact material on one side of the crack: its
+//    stiffness is restored and it does not crack again in that mode.
+//    Where r_f <= 1 (a band wider than 2 G E / f^2) the law cannot soften: the group is cut
+//    when its stored energy reaches G / h, at sqrt(F) = sqrt(r_f) (Bazant and Oh's reduced
+//    strength for coarse bands).
+// Each update costs one pass over the groups (the criterion) and, per cut, work bounded by the
+// size of two rings of groups, independent of the model's size.
+#include <Eigen/Core>
+#include <vector>
+
+#include "pbdwood/model/model.hpp"
+#include "pbdwood/solver/fracture_cut.hpp"
+#include "pbdwood/solver/group_failure.hpp"
+#include "wood/material.hpp"
+
+namespace pbdwood {
+
+class Solver;
+
+/// The modes that soften and cut, in the rows of Fracture's damage arrays.
+enum SofteningMode : int { softening_fibre = 0, softening_matrix = 1 };
+inline constexpr int kSofteningModes = 2;
+inline constexpr const char* kSofteningModeNames[kSofteningModes] = {"fibre_tension",
+                                                                     "matrix_tension"};
+
+/// One group cut through.
+struct FractureEvent {
+  double time_s = 0;
+  int group = 0;
+  int mode = 0;             ///< SofteningMode
+  Eigen::Vector3d point;    ///< on the plane, the group's particle at rest [m]
+  Eigen::Vector3d normal;   ///< the crack normal at rest (unit)
+  int members_removed = 0;  ///< memberships removed from the groups near it
+  int edges_cut = 0;        ///< rod segments cut
+};
+
+class Fracture {
+ public:
+  /// Keeps the model's intact stiffnesses; the material must have every strength and fracture
+  /// energy (std::invalid_argument otherwise).
+  explicit Fracture(const Model& model);
+
+  /// Evaluates, softens and cuts after a solver step; returns the groups cut.
+  int update(Solver& solver);
+
+  const std::vector<FractureEvent>& events() const { return m_events; }
+  /// The energy the softening has dissipated: sum over groups and modes of the crack band law's
+  /// dissipation per volume times the group's volume, completed bands included [J].
+  double dissipated_energy() const;
+  /// The last update's evaluation of the criterion.
+  const GroupFailure& failure() const { return m_failure; }
+  /// kSofteningModes x G: damage per group and mode [-].
+  const Eigen::Matrix<double, kSofteningModes, Eigen::Dynamic>& damage() const { return m_damage; }
+
+ private:
+  /// How group g may start softening in `mode` (crack tracking, update()).
+  enum class Start { in_band, blocked, alone };
+  Start start_of(const Model& m, int mode, int g) const;
+  /// Raises g's threshold in `mode` to r and its damage with it; returns whether it is through.
+  bool advance(int mode, int g, double r, const GroupFailure& failure);
+  Eigen::Vector3d crack_normal(const Model& m, int mode, int g) const;
+  /// The equivalent stretch sqrt(F) of g's band in `mode`: its group's stress with the normal
+  /// strain across the band measured on the links that cross it.
+  double band_stretch(const Model& m, int mode, int g) const;
+  /// Writes the groups' stiffnesses and the rod segments' compliances for the bands' damage:
+  /// each group and segment that holds links across a band group's plane (links_across) by the
+  /// largest damage of the bands it bridges; the others intact. Work on the bands alone.
+  void apply_softening(Model& m);
+  /// The width of group g's band: the links across its plane are held by the groups of the two
+  /// layers beside it (on a lattice, those built around the plane's own layer of particles and
+  /// the layer before it), so the band is two cell widths, 2 (m / rho)^(1/3), and its crack area
+  /// the cell's section, (m / rho)^(2/3).
+  double band_width(int g) const { return 2 * std::cbrt(m_volume[g]); }
+  double band_area(int g) const { return std::pow(m_volume[g], 2.0 / 3.0); }
+  /// The energy group g's band has dissipated in `mode` so far [J].
+  double band_energy(int mode, int g) const;
+
+  FractureIndex m_index;
+  wood::Material m_material;
+  wood::Matrix6d m_stiffness;  ///< the moduli per axis, as evaluate_group_failure
+  GroupFailure m_failure;
+  Eigen::Matrix3Xd m_intact_kappa;                   ///< 3 x G
+  std::vector<Eigen::Vector3d> m_intact_compliance;  ///< per stretch-shear constraint
+  Eigen::Matrix<double, kSofteningModes, Eigen::Dynamic> m_kappa, m_ratio, m_damage;
+  Eigen::VectorXd m_volume;        ///< G: the group's particle's volume [m^3]
+  std::vector<int> m_matrix_axis;  ///< G: 1 = R, 2 = T once matrix tension fails, else 0
+  /// kSofteningModes x G: 1 once the group has started softening in the mode (it stays part of
+  /// the band after it is cut).
+  Eigen::Matrix<char, kSofteningModes, Eigen::Dynamic> m_banded;
+  /// kSofteningModes x G: 1 once the group is cut in the mode.
+  Eigen::Matrix<char, kSofteningModes, Eigen::Dynamic> m_through;
+  /// kSofteningModes x G: the damage the bands apply to each group; per segment, to each rod
+  /// segment; and those softened at the last update.
+  Eigen::Matrix<double, kSofteningModes, Eigen::Dynamic> m_applied;
+  std::vector<double> m_segment_damage;
+  std::vector<int> m_softened_groups, m_softened_segments;
+  double m_completed_energy = 0;  ///< of the bands cut through [J]
+  std::vector<FractureEvent> m_events;
+};
+
+}  // namespace pbdwood
