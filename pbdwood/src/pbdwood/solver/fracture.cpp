@@ -91,8 +91,9 @@ void Fracture::apply_softening(Model& m) {
     for (int h : *list) {
       const double fibre = 1 - m_applied(softening_fibre, h);
       const double matrix = 1 - m_applied(softening_matrix, h);
-      m.groups.kappa.col(h) =
-          m_intact_kappa.col(h).cwiseProduct(Eigen::Vector3d(fibre, matrix, matrix));
+      const bool all = std::getenv("PBDWOOD_SOFTEN_ALL") != nullptr;
+      m.groups.kappa.col(h) = m_intact_kappa.col(h).cwiseProduct(
+          all ? Eigen::Vector3d::Constant(fibre * matrix) : Eigen::Vector3d(fibre, matrix, matrix));
     }
   for (const std::vector<int>* list :
        {&segments, static_cast<const std::vector<int>*>(&m_softened_segments)})

@@ -95,7 +95,7 @@ class Fracture {
   /// layers beside it (on a lattice, those built around the plane's own layer of particles and
   /// the layer before it), so the band is two cell widths, 2 (m / rho)^(1/3), and its crack area
   /// the cell's section, (m / rho)^(2/3).
-  double band_width(int g) const { return 2 * std::cbrt(m_volume[g]); }
+  double band_width(int g) const { return std::cbrt(m_volume[g]); }
   double band_area(int g) const { return std::pow(m_volume[g], 2.0 / 3.0); }
   /// The energy group g's band has dissipated in `mode` so far [J].
   double band_energy(int mode, int g) const;
