@@ -2,9 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
-#include <cstdlib>
-#include <map>
 #include <numeric>
 #include <stdexcept>
 
@@ -91,9 +88,8 @@ void Fracture::apply_softening(Model& m) {
     for (int h : *list) {
       const double fibre = 1 - m_applied(softening_fibre, h);
       const double matrix = 1 - m_applied(softening_matrix, h);
-      const bool all = std::getenv("PBDWOOD_SOFTEN_ALL") != nullptr;
-      m.groups.kappa.col(h) = m_intact_kappa.col(h).cwiseProduct(
-          all ? Eigen::Vector3d::Constant(fibre * matrix) : Eigen::Vector3d(fibre, matrix, matrix));
+      m.groups.kappa.col(h) =
+          m_intact_kappa.col(h).cwiseProduct(Eigen::Vector3d(fibre, matrix, matrix));
     }
   for (const std::vector<int>* list :
        {&segments, static_cast<const std::vector<int>*>(&m_softened_segments)})
@@ -124,6 +120,18 @@ double Fracture::band_stretch(const Model& m, int mode, int g) const {
     }
   wood::Vector6d strain = m_failure.strain.col(g);
   if (den > 0) strain[mode == softening_fibre ? wood::vL : m_matrix_axis[g]] = num / den;
+  if (mode == softening_fibre) {
+    // Along the grain the rods carry the band: their segments across it stretch by what the
+    // crack opens.
+    const LinksAcross links = links_across(m, m_index, g, point, n);
+    double stretch = 0;
+    for (int k : links.segments) {
+      const StretchShearConstraint& c = m.rods.stretch_shear[k];
+      stretch += (x.col(c.p1) - x.col(c.p0)).norm() / c.rest_length - 1;
+    }
+    if (!links.segments.empty())
+      strain[wood::vL] = stretch / static_cast<double>(links.segments.size());
+  }
   const wood::Vector6d stress = m_stiffness * strain;
   const wood::FailureIndices k = wood::failure_indices(stress, m_material.strength);
   return std::sqrt(std::max(mode == softening_fibre ? k.fibre_tension : k.matrix_tension, 0.0));
@@ -158,7 +166,6 @@ bool Fracture::advance(int mode, int g, double r, const GroupFailure& failure) {
   // r_f <= 1: no room to soften; cut where the stored energy reaches G / h.
   const bool through = ratio > 1 ? r >= ratio : r >= std::sqrt(ratio);
   m_damage(mode, g) = through ? kMaxDamage : std::min(wood::damage_of_kappa(r, ratio), kMaxDamage);
-  if (std::getenv("PBDWOOD_FORCE_D") && !through) m_damage(mode, g) = std::atof(std::getenv("PBDWOOD_FORCE_D"));
   return through;
 }
 
@@ -192,14 +199,14 @@ int Fracture::update(Solver& solver) {
   // track", IJNAM 30:1173): a candidate beside a band, in its layer (its particle within half a
   // band width of the neighbour's plane), extends it; one beside a band but out of its layer
   // waits, so that a band stays one group thick; one with no band near it starts a new crack,
-  // the most stressed only in each update. Without this, a bar under uniform stress softens
-  // everywhere at once and dissipates the energy of every band.
+  // the most stressed only, and only while no band of the mode softens (a softening band unloads
+  // the body). Without this, a bar under uniform stress softens everywhere at once and
+  // dissipates the energy of every band.
   for (int mode = 0; mode < kSofteningModes; ++mode) {
     std::vector<std::pair<double, int>>& pending = fresh[mode];
     std::sort(pending.begin(), pending.end(), [](const auto& a, const auto& b) {
       return a.first != b.first ? a.first > b.first : a.second < b.second;
     });
-    // A new crack waits while one of this mode softens: the softening band unloads the body.
     bool new_crack = false;
     for (int g = 0; g < groups && !new_crack; ++g)
       new_crack = m_banded(mode, g) && !m_through(mode, g) && m_damage(mode, g) > 0;
@@ -224,20 +231,6 @@ int Fracture::update(Solver& solver) {
   std::sort(complete.begin(), complete.end());
   complete.erase(std::unique(complete.begin(), complete.end()), complete.end());
 
-  if (std::getenv("PBDWOOD_FRACTURE_DEBUG")) {
-    for (int mode = 0; mode < kSofteningModes; ++mode) {
-      std::map<double, std::pair<int, double>> layers;
-      for (int g = 0; g < groups; ++g)
-        if (m_banded(mode, g)) {
-          auto& l = layers[m.particles.rest_x(0, m.groups.centre[g])];
-          ++l.first;
-          l.second = std::max(l.second, m_damage(mode, g));
-        }
-      std::fprintf(stderr, "t %.3f mode %d:", solver.time(), mode);
-      for (auto& [x, l] : layers) std::fprintf(stderr, " x%.4f n%d d%.3f", x, l.first, l.second);
-      std::fprintf(stderr, "\n");
-    }
-  }
   int cuts = 0;
   for (int g : complete) {
     for (int mode = 0; mode < kSofteningModes; ++mode) {

@@ -4,31 +4,36 @@
 // the material's fracture energy whatever the particle spacing.
 //
 // After every solver step, Fracture::update:
-// 1. Evaluates every group's fibre-frame stress from its co-rotated strain and the intact
-//    stiffness, and the Hashin-type indices F of wood::failure_indices (group_failure.hpp): the
-//    effective stress of continuum damage, as in the FE.
+// 1. Evaluates every group's fibre-frame stress from its co-rotated strain and the model's
+//    moduli per axis, and the Hashin-type indices F of wood::failure_indices (group_failure.hpp).
 // 2. Two modes soften and cut, as the FE's damage modes do:
 //    - fibre tension: crack normal L; G_f0, E_L, f_t0;
 //    - matrix tension (splitting, and the shear that Hashin's index adds): crack normal R or T,
 //      whichever carries the larger normal stress when the mode first fails, then kept; G_f90,
 //      E_R or E_T, f_t90.
-//    Compression crushes (plasticity in the FE) and cuts nothing.
-// 3. Per mode the threshold kappa is the largest sqrt(F) so far, and the damage d(kappa) follows
-//    the crack band law with r_f = 2 G E / (f^2 h), where h is the width of the band one group
-//    thick: the cube root of its particle's volume (m / rho), the material the group stands for.
-// 4. The damage softens what carries the mode's stress across the band:
-//    - fibre tension: the group's stiffness along L, and the rod segments at its particle (each
-//      segment by the larger damage of its two particles' groups), by (1 - d);
-//    - matrix tension: the group's stiffness along R and T.
-//    The solver reads both at its next step, so the damage lags the strain by one step.
-// 5. At complete softening (kappa >= r_f) the group is cut (cut_group): the plane passes through
-//    its particle's rest position with the crack normal of its rest frame, and the links across
-//    it are removed. What is left of the group is intact material on one side of the crack: its
-//    stiffness is restored and it does not crack again in that mode.
-//    Where r_f <= 1 (a band wider than 2 G E / f^2) the law cannot soften: the group is cut
-//    when its stored energy reaches G / h, at sqrt(F) = sqrt(r_f) (Bazant and Oh's reduced
-//    strength for coarse bands).
-// Each update costs one pass over the groups (the criterion) and, per cut, work bounded by the
+//    Compression crushes (plasticity in the FE) and cuts nothing. Groups built around a gripped
+//    or clamped particle (inverse mass 0) never soften: their motion is prescribed.
+// 3. A group past its strength starts a band: its plane through its particle, with the crack
+//    normal of its rest frame. Crack tracking keeps the band one group thick (update()).
+// 4. The band's damage softens every link across its plane, wherever the model holds them
+//    (links_across: the groups of the two layers beside it, along the mode's axes, and the rod
+//    segments across, in all three components), by (1 - d). Softening the band's own group alone
+//    would leave the links its neighbours hold, and the bar would not soften.
+// 5. Its threshold kappa is the largest equivalent stretch sqrt(F) of the band so far: the
+//    group's stress with the normal strain across the band measured on what crosses it (the rod
+//    segments along the grain, where the rods carry the crack's opening; the pairs of the
+//    group's members across the plane otherwise), not the group's own fit, which averages the
+//    softened links with the intact ones beside them and lags them. The damage d(kappa) follows
+//    the crack band law with r_f = 2 G E / (f^2 h), h the band's width: one spacing, the cube
+//    root of the particle's volume (m / rho), the length of the links that open.
+//    The solver reads the softened stiffnesses at its next step, so the damage lags the strain
+//    by one step: first order in the step (docs/solver.md gives the figures).
+// 6. At complete softening (kappa >= r_f) the links across the plane are removed (cut_group).
+//    What is left of the group is intact material on one side of the crack: it does not crack
+//    again in that mode. Where r_f <= 1 (a band wider than 2 G E / f^2) the law cannot soften:
+//    the group is cut when its stored energy reaches G / h, at sqrt(F) = sqrt(r_f) (Bazant and
+//    Oh's reduced strength for coarse bands).
+// Each update costs one pass over the groups (the criterion) and, per band, work bounded by the
 // size of two rings of groups, independent of the model's size.
 #include <Eigen/Core>
 #include <vector>
@@ -84,17 +89,14 @@ class Fracture {
   /// Raises g's threshold in `mode` to r and its damage with it; returns whether it is through.
   bool advance(int mode, int g, double r, const GroupFailure& failure);
   Eigen::Vector3d crack_normal(const Model& m, int mode, int g) const;
-  /// The equivalent stretch sqrt(F) of g's band in `mode`: its group's stress with the normal
-  /// strain across the band measured on the links that cross it.
+  /// The equivalent stretch sqrt(F) of g's band in `mode` (item 5).
   double band_stretch(const Model& m, int mode, int g) const;
   /// Writes the groups' stiffnesses and the rod segments' compliances for the bands' damage:
   /// each group and segment that holds links across a band group's plane (links_across) by the
   /// largest damage of the bands it bridges; the others intact. Work on the bands alone.
   void apply_softening(Model& m);
-  /// The width of group g's band: the links across its plane are held by the groups of the two
-  /// layers beside it (on a lattice, those built around the plane's own layer of particles and
-  /// the layer before it), so the band is two cell widths, 2 (m / rho)^(1/3), and its crack area
-  /// the cell's section, (m / rho)^(2/3).
+  /// The width of group g's band, one spacing (m / rho)^(1/3) (item 5), and its crack area, the
+  /// cell's section (m / rho)^(2/3).
   double band_width(int g) const { return std::cbrt(m_volume[g]); }
   double band_area(int g) const { return std::pow(m_volume[g], 2.0 / 3.0); }
   /// The energy group g's band has dissipated in `mode` so far [J].
