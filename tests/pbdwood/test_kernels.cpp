@@ -154,8 +154,9 @@ TEST(GroupStrain, HomogeneousStrainIsRecoveredInTheFibreFrame) {
   }
 }
 
-// A homogeneous deformation whose stress is uniaxial at one strength, eps = S sigma, then turned
-// rigidly: every group's stress is that sigma in the fibre frame, and the index of the mode the
+// A homogeneous deformation whose stress is uniaxial at one strength in the model, which has no
+// Poisson coupling (group_failure.hpp): eps = diag(S) sigma, then turned rigidly. Every group's
+// stress is that sigma in the fibre frame, and the index of the mode the
 // strength belongs to is 1 (wood/failure_criterion.hpp: each index is 1 at its uniaxial
 // strength), the others 0. The grain runs along y, so the fibre frame is not the world's.
 TEST(GroupFailure, UniaxialStressAtEachStrengthGivesThatModeIndexOne) {
@@ -181,7 +182,7 @@ TEST(GroupFailure, UniaxialStressAtEachStrengthGivesThatModeIndexOne) {
         Case{wood::vR, f.f_t90, matrix_tension}, Case{wood::vT, -f.f_c90, matrix_compression}}) {
     wood::Vector6d sigma = wood::Vector6d::Zero();
     sigma[c.axis] = c.stress;
-    const wood::Vector6d e = model.material.elastic.compliance() * sigma;
+    const wood::Vector6d e = axis_moduli(model.material.elastic).inverse() * sigma;
     const Eigen::Matrix3d strain_fibre = Eigen::Vector3d(e[0], e[1], e[2]).asDiagonal();
     const Eigen::Matrix3d F =
         turn * (Eigen::Matrix3d::Identity() + Q0 * strain_fibre * Q0.transpose());

@@ -18,6 +18,7 @@
 
 #include "pbdwood/io/vtk_writer.hpp"
 #include "pbdwood/prep/lattice_builder.hpp"
+#include "pbdwood/solver/group_failure.hpp"
 #include "scene_fixtures.hpp"
 #include "wood/failure_criterion.hpp"
 
@@ -292,12 +293,13 @@ TEST(VtkWriter, FrameOfAModel) {
   EXPECT_EQ(v[8], 6.0);
   const std::vector<double> w = f.values<double>(f.find("DataArray", "PointData", "inverse_mass"));
   for (int i = 0; i < n; ++i) EXPECT_EQ(w[i], model.particles.inv_mass[i]) << i;
-  // Only particle 1 moved, so some group is strained and its stress is C times its strain.
+  // Only particle 1 moved, so some group is strained and its stress is the model's stiffness
+  // times its strain (axis_moduli).
   const std::vector<double> e =
       f.values<double>(f.find("DataArray", "PointData", "strain_fibre_frame"));
   const std::vector<double> s =
       f.values<double>(f.find("DataArray", "PointData", "stress_fibre_frame"));
-  const wood::Matrix6d C = model.material.elastic.stiffness();
+  const wood::Matrix6d C = pbdwood::axis_moduli(model.material.elastic);
   int strained = 0;
   for (int i = 0; i < n; ++i) {
     const Eigen::Map<const wood::Vector6d> ei(&e[6 * i]), si(&s[6 * i]);

@@ -5,13 +5,17 @@
 
 namespace pbdwood {
 
+wood::Matrix6d axis_moduli(const wood::OrthotropicElasticity& elastic) {
+  return elastic.compliance().diagonal().cwiseInverse().asDiagonal();
+}
+
 void evaluate_group_failure(const Model& model, GroupFailure& out) {
   const int n = model.groups.size();
   out.strain.resize(6, n);
   out.stress.resize(6, n);
   out.index.resize(kFailureModes, n);
   out.critical_mode.resize(static_cast<std::size_t>(n));
-  const wood::Matrix6d C = model.material.elastic.stiffness();
+  const wood::Matrix6d C = axis_moduli(model.material.elastic);
   const wood::Strengths& f = model.material.strength;
   // Rejects a material without every strength here, in the caller's thread, not inside the loop.
   (void)wood::failure_indices(wood::Vector6d::Zero(), f);
