@@ -182,8 +182,7 @@ TEST(GroupFailure, UniaxialStressAtEachStrengthGivesThatModeIndexOne) {
         Case{wood::vR, f.f_t90, matrix_tension}, Case{wood::vT, -f.f_c90, matrix_compression}}) {
     wood::Vector6d sigma = wood::Vector6d::Zero();
     sigma[c.axis] = c.stress;
-    const wood::Vector6d e =
-        model.material.elastic.compliance().diagonal().asDiagonal() * sigma;
+    const wood::Vector6d e = axis_moduli(model.material.elastic).inverse() * sigma;
     const Eigen::Matrix3d strain_fibre = Eigen::Vector3d(e[0], e[1], e[2]).asDiagonal();
     const Eigen::Matrix3d F =
         turn * (Eigen::Matrix3d::Identity() + Q0 * strain_fibre * Q0.transpose());

@@ -36,6 +36,14 @@ struct GroupFailure {
   std::vector<signed char> critical_mode;
 };
 
+/// The stiffness the model has in its fibre frame: each axis's modulus of the material without
+/// the Poisson coupling, which shape matching and the rods do not have (docs/solver.md,
+/// "Stiffness mapping"), D = diag(1 / S_ii) = diag(E_L, E_R, E_T, G_RT, G_LT, G_LR), S the
+/// compliance. The full stiffness C = S^-1 would read the model's uncontracted section under a
+/// pull along L as a transverse stress C_RL eps_L, up to 1.2 f_t90 at f_t0 in spruce, and fail
+/// the matrix before the fibres.
+wood::Matrix6d axis_moduli(const wood::OrthotropicElasticity& elastic);
+
 /// Evaluates every group of `model` into `out` (resized to the group count). O(members).
 void evaluate_group_failure(const Model& model, GroupFailure& out);
 
