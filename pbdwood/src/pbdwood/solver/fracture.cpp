@@ -45,7 +45,7 @@ Fracture::Fracture(const Model& model) : m_index(model), m_material(model.materi
   for (int g = 0; g < groups; ++g)
     m_volume[g] = model.particles.mass[model.groups.centre[g]] / mat.density;
   m_matrix_axis.assign(static_cast<std::size_t>(groups), 0);
-  m_stiffness = m_material.elastic.compliance().diagonal().cwiseInverse().asDiagonal();
+  m_stiffness = axis_moduli(m_material.elastic);
   m_banded.setZero(kSofteningModes, groups);
   m_through.setZero(kSofteningModes, groups);
   m_applied.setZero(kSofteningModes, groups);
