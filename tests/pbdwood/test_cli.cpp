@@ -357,4 +357,30 @@ TEST(Cli, RollerSupportsAreReportedWithTheirReactions) {
   }
 }
 
+// With fracture on, a bar pulled apart reports that it broke, into how many pieces, when, and
+// the energy its crack dissipated (the physics is Fracture.*'s; this is the summary's contract).
+TEST(Cli, AFractureRunReportsItsFragmentsAndEnergy) {
+  const std::string text =
+      R"({"name": "pulled", "geometry": {"type": "box", "size": [0.1, 0.02, 0.02]},
+      "fibers": {"type": "uniform", "L": [1, 0, 0], "R": [0, 1, 0]},
+      "material": {"preset": "sitka-spruce"},
+      "supports": [{"name": "grip", "type": "clamp", "box": [[-1, -1, -1], [0.006, 1, 1]]}],
+      "loads": [{"name": "pull", "type": "displacement", "box": [[0.094, -1, -1], [1, 1, 1]],
+                 "value": [0.0015, 0, 0], "ramp_s": 1.0}],
+      "gravity": [0, 0, 0], "end_time_s": 1.0,
+      "pbd": {"spacing_m": 0.005, "mode": "static", "dt_s": 0.005, "fracture": true}})";
+  const fs::path out = temp_dir() / "out_fracture";
+  const Result r = run(write_scene("pulled.json", text), out);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const nlohmann::json s = nlohmann::json::parse(std::ifstream(out / "summary.json"));
+  EXPECT_EQ(s["numerics"]["fracture"], true);
+  EXPECT_EQ(s["fractured"], true);
+  EXPECT_EQ(s["fragments"], 2);
+  EXPECT_GT(s["groups_cut"].get<int>(), 0);
+  const double t = s["first_fracture_time_s"].get<double>();
+  EXPECT_GT(t, 0.0);
+  EXPECT_LT(t, 1.0);
+  EXPECT_GT(s["dissipated_energy_J"].get<double>(), 0.0);
+}
+
 }  // namespace
