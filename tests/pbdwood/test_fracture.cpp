@@ -103,8 +103,8 @@ TEST(Fracture, TensionParallelToTheGrainBreaksAcrossItAtTheStrength) {
 TEST(Fracture, ABarBrokenAcrossTheGrainHasDissipatedItsFractureEnergy) {
   // In static load steps the work done on the bar that is not stored has been dissipated: at
   // the end, broken through and unloaded, W - U is the energy of the crack, G_f0 A. 10 %: the
-  // damage lags the strain by one load step, a first-order error (measured +6 % at 800 steps
-  // to the break and +3 % at twice as many), and what the last steps release at once.
+  // damage lags the strain by one load step (measured +6 % with steps of 1.5 um, +3.5 % with
+  // these 1 um, +3.3 % with 0.75 um), and the last steps release what is left at once.
   const Broken& b = along_grain();
   const double expected = b.material.fracture.G_f0 * kArea;
   std::cout << "  W - U = " << b.energy_balance << " J, the law's dissipation " << b.dissipated
