@@ -162,7 +162,8 @@ bool Fracture::advance(int mode, int g, double r, const GroupFailure& failure) {
     m_matrix_axis[g] = failure.stress(wood::vR, g) >= failure.stress(wood::vT, g) ? 1 : 2;
   m_kappa(mode, g) = r;
   const ModeConstants c = constants(m_material, mode, m_matrix_axis[g]);
-  const double ratio = m_ratio(mode, g) = wood::crack_band_ratio(c.G, c.E, c.f, band_width(g));
+  const double ratio = m_ratio(mode, g) =
+      wood::crack_band_ratio(c.G, c.E, c.f, band_width(mode, g));
   // r_f <= 1: no room to soften; cut where the stored energy reaches G / h.
   const bool through = ratio > 1 ? r >= ratio : r >= std::sqrt(ratio);
   m_damage(mode, g) = through ? kMaxDamage : std::min(wood::damage_of_kappa(r, ratio), kMaxDamage);
@@ -267,7 +268,7 @@ double Fracture::band_energy(int mode, int g) const {
   const double w = ratio > 1 ? wood::dissipated_energy_of_kappa(kappa, ratio)
                    : m_damage(mode, g) >= kMaxDamage ? 0.5 * ratio
                                                      : 0.0;
-  return band_width(g) * band_area(g) * c.f * c.f / c.E * w;
+  return band_width(mode, g) * band_area(g) * c.f * c.f / c.E * w;
 }
 
 double Fracture::dissipated_energy() const {

@@ -97,7 +97,9 @@ class Fracture {
   void apply_softening(Model& m);
   /// The width of group g's band, one spacing (m / rho)^(1/3) (item 5), and its crack area, the
   /// cell's section (m / rho)^(2/3).
-  double band_width(int g) const { return std::cbrt(m_volume[g]); }
+  double band_width(int mode, int g) const {
+    return (mode == softening_fibre ? 1.0 : 2.0) * std::cbrt(m_volume[g]);
+  }
   double band_area(int g) const { return std::pow(m_volume[g], 2.0 / 3.0); }
   /// The energy group g's band has dissipated in `mode` so far [J].
   double band_energy(int mode, int g) const;
