@@ -18,22 +18,24 @@ namespace {
 
 using Eigen::Vector3d;
 
-/// A spruce bar 100 x 20 x 20 mm at 5 mm spacing, along x, gripped over its last 6 mm at each
-/// end: the left grip clamped, the right one pulled along x to `pull` [m] over 1 s in static
-/// load steps of dt [s]. `fibres` gives the L and R directions.
-wood::Scene tension_bar(const std::string& fibres, double pull, double dt) {
-  return wood::parse_scene(
-      R"({"name": "tension-bar", "geometry": {"type": "box", "size": [0.1, 0.02, 0.02]},
+/// A spruce bar `length` x 20 x 20 mm at 5 mm spacing, along x, gripped over its last 6 mm at
+/// each end: the left grip clamped, the right one pulled along x to `pull` [m] over 1 s in
+/// static load steps of dt [s]. `fibres` gives the L and R directions.
+wood::Scene tension_bar(const std::string& fibres, double pull, double dt, double length = 0.1) {
+  const std::string grip = std::to_string(length - 0.006);
+  return wood::parse_scene(R"({"name": "tension-bar", "geometry": {"type": "box", "size": [)" +
+                               std::to_string(length) + R"(, 0.02, 0.02]},
           "fibers": {"type": "uniform", )" +
-          fibres + R"(}, "material": {"preset": "sitka-spruce"},
+                               fibres + R"(}, "material": {"preset": "sitka-spruce"},
           "supports": [{"name": "grip", "type": "clamp", "box": [[-1, -1, -1], [0.006, 1, 1]]}],
-          "loads": [{"name": "pull", "type": "displacement", "box": [[0.094, -1, -1], [1, 1, 1]],
+          "loads": [{"name": "pull", "type": "displacement", "box": [[)" +
+                               grip + R"(, -1, -1], [1, 1, 1]],
                      "value": [)" +
-          std::to_string(pull) + R"(, 0, 0], "ramp_s": 1.0}],
+                               std::to_string(pull) + R"(, 0, 0], "ramp_s": 1.0}],
           "gravity": [0, 0, 0], "end_time_s": 1.0,
           "pbd": {"spacing_m": 0.005, "mode": "static", "dt_s": )" +
-          std::to_string(dt) + R"(, "fracture": true}})",
-      "tension-bar.json");
+                               std::to_string(dt) + R"(, "fracture": true}})",
+                           "tension-bar.json");
 }
 
 const char* kAlongGrain = R"("L": [1, 0, 0], "R": [0, 1, 0])";
@@ -130,6 +132,21 @@ TEST(Fracture, TensionAcrossTheGrainSplitsAlongItAtTheRatioOfTheStrengths) {
   const double ratio = across.peak_force / along_grain().peak_force;
   const double strengths = across.material.strength.f_t90 / across.material.strength.f_t0;
   EXPECT_NEAR(ratio / strengths, 1.0, 0.3);
+}
+
+TEST(Fracture, ABarSplitAlongTheGrainHasDissipatedItsFractureEnergy) {
+  // Across the grain the crack opens the shape-matching links of two layers of groups: a band two
+  // spacings wide. W - U at the end, split and unloaded, is G_f90 A within 15 %: the damage's
+  // one-step lag (400 steps of 1 um; measured +11 %). The bar is 50 mm long: in the 100 mm one
+  // the elastic energy the bar stores at the peak exceeds what the band's softening can take
+  // (snap-back: length / E_R > band width (r_f - 1) / E_R), so the split comes as a sudden drop
+  // and releases that energy at once.
+  const Broken b = pull_apart(tension_bar(kAcrossGrain, 0.0004, 0.0025, 0.05));
+  const double expected = b.material.fracture.G_f90 * kArea;
+  std::cout << "  W - U = " << b.energy_balance << " J, the law's dissipation " << b.dissipated
+            << " J, against G_f90 A = " << expected << " J; " << b.fragments << " fragments\n";
+  EXPECT_GE(b.fragments, 2);
+  EXPECT_NEAR(b.energy_balance, expected, 0.15 * expected);
 }
 
 TEST(Fracture, TheSameSceneBreaksTheSameWay) {

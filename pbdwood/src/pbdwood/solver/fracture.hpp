@@ -24,8 +24,9 @@
 //    segments along the grain, where the rods carry the crack's opening; the pairs of the
 //    group's members across the plane otherwise), not the group's own fit, which averages the
 //    softened links with the intact ones beside them and lags them. The damage d(kappa) follows
-//    the crack band law with r_f = 2 G E / (f^2 h), h the band's width: one spacing, the cube
-//    root of the particle's volume (m / rho), the length of the links that open.
+//    the crack band law with r_f = 2 G E / (f^2 h), h the band's width in units of the spacing
+//    (m / rho)^(1/3): one along the grain, where the rods carry the opening in one segment; two
+//    across it, where the shape-matching links of the two layers of groups beside the plane do.
 //    The solver reads the softened stiffnesses at its next step, so the damage lags the strain
 //    by one step: first order in the step (docs/solver.md gives the figures).
 // 6. At complete softening (kappa >= r_f) the links across the plane are removed (cut_group).
@@ -95,8 +96,8 @@ class Fracture {
   /// each group and segment that holds links across a band group's plane (links_across) by the
   /// largest damage of the bands it bridges; the others intact. Work on the bands alone.
   void apply_softening(Model& m);
-  /// The width of group g's band, one spacing (m / rho)^(1/3) (item 5), and its crack area, the
-  /// cell's section (m / rho)^(2/3).
+  /// The width of group g's band in `mode` (item 5), and its crack area, the cell's section
+  /// (m / rho)^(2/3).
   double band_width(int mode, int g) const {
     return (mode == softening_fibre ? 1.0 : 2.0) * std::cbrt(m_volume[g]);
   }
