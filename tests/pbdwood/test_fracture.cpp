@@ -19,23 +19,38 @@ namespace {
 using Eigen::Vector3d;
 
 /// A spruce bar `length` x 20 x 20 mm at 5 mm spacing, along x, gripped over its last 6 mm at
-/// each end: the left grip clamped, the right one pulled along x to `pull` [m] over 1 s in
-/// static load steps of dt [s]. `fibres` gives the L and R directions.
-wood::Scene tension_bar(const std::string& fibres, double pull, double dt, double length = 0.1) {
-  const std::string grip = std::to_string(length - 0.006);
+/// each end: the left grip clamped, the right one loaded by `load` (a load's JSON, named
+/// "pull"), run to `end_s` with the numerics `pbd` (the scene's pbd section, fracture on).
+/// `fibres` gives the L and R directions.
+wood::Scene bar(const std::string& fibres, const std::string& load, const std::string& pbd,
+                double end_s, double length = 0.1) {
   return wood::parse_scene(R"({"name": "tension-bar", "geometry": {"type": "box", "size": [)" +
-                               std::to_string(length) + R"(, 0.02, 0.02]},
-          "fibers": {"type": "uniform", )" +
-                               fibres + R"(}, "material": {"preset": "sitka-spruce"},
+                               std::to_string(length) +
+                               R"(, 0.02, 0.02]}, "fibers": {"type": "uniform", )" + fibres +
+                               R"(}, "material": {"preset": "sitka-spruce"},
           "supports": [{"name": "grip", "type": "clamp", "box": [[-1, -1, -1], [0.006, 1, 1]]}],
-          "loads": [{"name": "pull", "type": "displacement", "box": [[)" +
-                               grip + R"(, -1, -1], [1, 1, 1]],
-                     "value": [)" +
-                               std::to_string(pull) + R"(, 0, 0], "ramp_s": 1.0}],
-          "gravity": [0, 0, 0], "end_time_s": 1.0,
-          "pbd": {"spacing_m": 0.005, "mode": "static", "dt_s": )" +
-                               std::to_string(dt) + R"(, "fracture": true}})",
+          "loads": [)" + load + R"(], "gravity": [0, 0, 0], "end_time_s": )" +
+                               std::to_string(end_s) +
+                               R"(, "pbd": {"spacing_m": 0.005, "fracture": true, )" + pbd + "}}",
                            "tension-bar.json");
+}
+
+/// The right grip's load: `type` "displacement" [m] or "force" [N] along x, ramped over ramp_s.
+std::string pull_load(const std::string& type, double value, double ramp_s, double length = 0.1) {
+  return R"({"name": "pull", "type": ")" + type + R"(", "box": [[)" +
+         std::to_string(length - 0.006) + R"(, -1, -1], [1, 1, 1]], "value": [)" +
+         std::to_string(value) + R"(, 0, 0], "ramp_s": )" + std::to_string(ramp_s) + "}";
+}
+
+/// The bar pulled to `pull` [m] over 1 s in static load steps of dt [s].
+wood::Scene tension_bar(const std::string& fibres, double pull, double dt, double length = 0.1) {
+  return bar(fibres, pull_load("displacement", pull, 1.0, length),
+             R"("mode": "static", "dt_s": )" + std::to_string(dt), 1.0, length);
+}
+
+/// Dynamic steps of dt [s], one substep each, with the reference preset's damping.
+std::string dynamic_steps(double dt) {
+  return R"("dt_s": )" + std::to_string(dt) + R"(, "substeps": 1, "damping_per_s": 223.1)";
 }
 
 const char* kAlongGrain = R"("L": [1, 0, 0], "R": [0, 1, 0])";
@@ -48,6 +63,13 @@ struct Broken {
   int fragments = 0;
   double dissipated = 0;      ///< Fracture::dissipated_energy [J]
   double energy_balance = 0;  ///< external work less elastic energy at the end [J]
+  /// The largest K + U - W over the steps: energy the body has gained beyond the work done on it
+  /// [J], and that work then [J].
+  double energy_gained = -1e300, work_then = 0;
+  double peak_kinetic_after = 0;  ///< the largest kinetic energy after the first cut [J]
+  double kinetic_end = 0;         ///< at the end [J]
+  double peak_speed_after = 0;    ///< the largest particle speed after the first cut [m/s]
+  bool finite = true;             ///< every position finite at every step
   Eigen::Matrix3Xd x;
   wood::Material material;
 };
@@ -66,12 +88,23 @@ Broken pull_apart(const wood::Scene& scene) {
     solver.step();
     fracture.update(solver);
     out.peak_force = std::max(out.peak_force, solver.handle_state(pull).reaction.norm());
+    const Energies e = solver.energies();
+    if (e.kinetic + e.elastic - e.external_work > out.energy_gained) {
+      out.energy_gained = e.kinetic + e.elastic - e.external_work;
+      out.work_then = e.external_work;
+    }
+    out.finite = out.finite && model.particles.x.allFinite();
+    if (fracture.events().empty()) continue;
+    out.peak_kinetic_after = std::max(out.peak_kinetic_after, e.kinetic);
+    out.peak_speed_after =
+        std::max(out.peak_speed_after, model.particles.v.colwise().norm().maxCoeff());
   }
   out.events = fracture.events();
   out.fragments = count_fragments(model);
   out.dissipated = fracture.dissipated_energy();
   const Energies e = solver.energies();
   out.energy_balance = e.external_work - e.elastic;
+  out.kinetic_end = e.kinetic;
   out.x = model.particles.x;
   out.material = model.material;
   return out;
@@ -83,6 +116,9 @@ const Broken& along_grain() {
   static const Broken b = pull_apart(tension_bar(kAlongGrain, 0.0008, 0.001));
   return b;
 }
+
+/// The same pull in dynamic steps of 1 ms, run once for the tests that read it.
+const Broken& dynamic_pull();
 
 TEST(Fracture, TensionParallelToTheGrainBreaksAcrossItAtTheStrength) {
   // Pulled along L, the bar carries sigma_L = f_t0 over its section at the peak: F = f_t0 A.
@@ -160,6 +196,93 @@ TEST(Fracture, TheSameSceneBreaksTheSameWay) {
     EXPECT_EQ(a.events[k].time_s, b.events[k].time_s);
   }
   EXPECT_EQ((a.x - b.x).cwiseAbs().maxCoeff(), 0.0);
+}
+
+/// The bar pulled along the grain by 0.8 mm over 1 s in dynamic steps of dt [s].
+Broken pulled_dynamically(double dt) {
+  return pull_apart(
+      bar(kAlongGrain, pull_load("displacement", 0.0008, 1.0), dynamic_steps(dt), 1.0));
+}
+constexpr double kGripSpeed = 0.0008;  // of the dynamic pulls [m/s]
+
+/// A body that breaks only releases what it stored: it never holds more energy than the work
+/// done on it, K + U <= W; and no particle outruns the elastic release of the strength. A
+/// stress f released at once sets the material behind the front moving at f / (rho c), c =
+/// sqrt(E / rho) (the impedance relation of a longitudinal wave), twice that at a free end,
+/// plus the grip's own speed.
+void expect_no_blow_up(const Broken& b, double grip_speed) {
+  EXPECT_TRUE(b.finite);
+  std::cout << "  K + U - W at most " << b.energy_gained << " J (W = " << b.work_then
+            << " J); after the first cut the kinetic energy peaks at " << b.peak_kinetic_after
+            << " J and the fastest particle at " << b.peak_speed_after << " m/s\n";
+  // The step's equilibrium is converged to a relative force residual of 1e-6; the energy terms
+  // are then exact to that order of W.
+  EXPECT_LE(b.energy_gained, 1e-6 * b.work_then);
+  const wood::Material& m = b.material;
+  const double release = 2 * m.strength.f_t0 / std::sqrt(m.elastic.E_L * m.density) + grip_speed;
+  EXPECT_LE(b.peak_speed_after, release);
+}
+
+TEST(Fracture, HalvingTheTimeStepChangesTheBreakingForceByLessThan5Percent) {
+  // Dynamic steps of 2 and 1 ms, each far longer than the bar's longitudinal period (2 L / c =
+  // 39 us), so the implicit steps are quasi-static; the damage follows the strain one step late,
+  // and the peak overshoots the strength by about what one step adds, first order in the step.
+  const Broken coarse = pulled_dynamically(0.002);
+  const Broken& fine = dynamic_pull();
+  std::cout << "  peak " << coarse.peak_force << " N with 2 ms steps, " << fine.peak_force
+            << " N with 1 ms; f_t0 A = " << fine.material.strength.f_t0 * kArea << " N\n";
+  EXPECT_NEAR(coarse.peak_force / fine.peak_force, 1.0, 0.05);
+  for (const Broken* b : {&coarse, &fine}) {
+    EXPECT_GE(b->fragments, 2);
+    ASSERT_FALSE(b->events.empty());
+    EXPECT_EQ(b->events.front().mode, softening_fibre);
+  }
+}
+
+TEST(Fracture, TheBrokenBarSpringsBackWithoutGainingEnergy) {
+  // The clamped fragment, free beyond its grip once the bar breaks, springs back and rings down
+  // under the damping; the pulled one moves on with its grip. At the end no more kinetic energy
+  // is left than the whole bar moving at the grip's speed.
+  const Broken& b = dynamic_pull();
+  ASSERT_GE(b.fragments, 2);
+  expect_no_blow_up(b, kGripSpeed);
+  const double mass = b.material.density * 0.1 * kArea;
+  std::cout << "  kinetic energy at the end " << b.kinetic_end << " J\n";
+  EXPECT_LE(b.kinetic_end, 0.5 * mass * kGripSpeed * kGripSpeed);
+}
+
+TEST(Fracture, ALoadHeldAt80PercentOfTheFailureLoadBreaksNothingIn5s) {
+  // A force of 0.8 times the bar's own failure load (the static pull's peak), ramped over 0.5 s
+  // and held to 5 s: in dynamic steps of 5 ms, and with the interactive preset (60 Hz steps,
+  // tolerance 1e-3). Nothing softens, nothing is cut.
+  const double load = 0.8 * along_grain().peak_force;
+  for (const std::string& pbd : {dynamic_steps(0.005), std::string(R"("preset": "interactive")")}) {
+    SCOPED_TRACE(pbd);
+    const Broken b = pull_apart(bar(kAlongGrain, pull_load("force", load, 0.5), pbd, 5.0));
+    EXPECT_TRUE(b.finite);
+    EXPECT_TRUE(b.events.empty());
+    EXPECT_EQ(b.dissipated, 0.0);
+    EXPECT_EQ(b.fragments, 1);
+  }
+}
+
+TEST(Fracture, TheInteractivePresetBreaksTheBarWithoutBlowingUp) {
+  // 60 Hz steps (docs/solver.md, "Numerics presets"): the 0.8 mm pull over 1 s is 60 steps, and
+  // the bar breaks within a few of them.
+  const Broken b = pull_apart(
+      bar(kAlongGrain, pull_load("displacement", 0.0008, 1.0), R"("preset": "interactive")", 1.0));
+  std::cout << "  peak " << b.peak_force
+            << " N against f_t0 A = " << b.material.strength.f_t0 * kArea << " N; "
+            << b.events.size() << " groups cut\n";
+  EXPECT_GE(b.fragments, 2);
+  ASSERT_FALSE(b.events.empty());
+  for (const FractureEvent& e : b.events) EXPECT_EQ(e.mode, softening_fibre);
+  expect_no_blow_up(b, kGripSpeed);
+}
+
+const Broken& dynamic_pull() {
+  static const Broken b = pulled_dynamically(0.001);
+  return b;
 }
 
 TEST(Fracture, NeedsTheGlobalSolver) {
