@@ -18,7 +18,9 @@
 
 #include "pbdwood/io/vtk_writer.hpp"
 #include "pbdwood/prep/lattice_builder.hpp"
+#include "pbdwood/solver/fracture.hpp"
 #include "pbdwood/solver/group_failure.hpp"
+#include "pbdwood/solver/solver.hpp"
 #include "scene_fixtures.hpp"
 #include "wood/failure_criterion.hpp"
 
@@ -329,6 +331,61 @@ TEST(VtkWriter, FrameOfAModel) {
   const std::vector<std::int64_t> c =
       f.values<std::int64_t>(f.find("DataArray", "Lines", "connectivity"));
   EXPECT_EQ(c, std::vector<std::int64_t>(model.rods.chain.begin(), model.rods.chain.end()));
+}
+
+// A frame of a bar pulled apart along the grain: the fracture's fields on the particles of the
+// groups it cut, and the criterion as the fracture evaluated it.
+TEST(VtkWriter, AFrameOfABrokenBarShowsTheCrack) {
+  const wood::Scene scene = wood::parse_scene(
+      R"({"name": "pulled", "geometry": {"type": "box", "size": [0.1, 0.02, 0.02]},
+      "fibers": {"type": "uniform", "L": [1, 0, 0], "R": [0, 1, 0]},
+      "material": {"preset": "sitka-spruce"},
+      "supports": [{"name": "grip", "type": "clamp", "box": [[-1, -1, -1], [0.006, 1, 1]]}],
+      "loads": [{"name": "pull", "type": "displacement", "box": [[0.094, -1, -1], [1, 1, 1]],
+                 "value": [0.0015, 0, 0], "ramp_s": 1.0}],
+      "gravity": [0, 0, 0], "end_time_s": 1.0,
+      "pbd": {"spacing_m": 0.005, "mode": "static", "dt_s": 0.005, "fracture": true}})",
+      "pulled.json");
+  const pbdwood::Numerics numerics = pbdwood::resolve_numerics(scene);
+  pbdwood::Model model = pbdwood::build_lattice_model(scene, numerics);
+  pbdwood::Solver solver(model, numerics);
+  pbdwood::Fracture fracture(model);
+  while (fracture.events().empty() && solver.time() < scene.end_time_s) {
+    solver.step();
+    fracture.update(solver);
+  }
+  ASSERT_FALSE(fracture.events().empty());
+  const pbdwood::VtpPolyData d = pbdwood::frame_poly_data(model, &fracture);
+  const auto array = [&](const std::string& name) -> const Eigen::MatrixXd& {
+    for (const pbdwood::VtpArray& a : d.point_data)
+      if (a.name == name) return a.values;
+    throw std::runtime_error("no array " + name);
+  };
+  const Eigen::MatrixXd& damage = array("damage");
+  const Eigen::MatrixXd& failed = array("failed_mode");
+  ASSERT_EQ(damage.rows(), pbdwood::kSofteningModes);
+  ASSERT_EQ(failed.rows(), 1);
+  // A group cut through in fibre tension: damage 1 in that mode, its fibre bit set.
+  for (const pbdwood::FractureEvent& e : fracture.events()) {
+    const int i = model.groups.centre[e.group];
+    EXPECT_EQ(e.mode, pbdwood::softening_fibre);
+    EXPECT_EQ(damage(pbdwood::softening_fibre, i), 1.0) << i;
+    EXPECT_EQ(static_cast<int>(failed(0, i)) & 1, 1) << i;
+  }
+  // Away from the crack's band the material is intact; nothing split along the grain.
+  const Eigen::Vector3d crack = fracture.events().front().point;
+  const double spacing = 0.005;
+  for (int g = 0; g < model.groups.size(); ++g) {
+    const int i = model.groups.centre[g];
+    EXPECT_EQ(damage(pbdwood::softening_matrix, i), 0.0) << i;
+    if (std::abs(model.particles.rest_x(0, i) - crack.x()) < 2.5 * spacing) continue;
+    EXPECT_EQ(damage(pbdwood::softening_fibre, i), 0.0) << i;
+    EXPECT_EQ(failed(0, i), 0.0) << i;
+  }
+  // The criterion's fields are the fracture's own evaluation of the step.
+  const Eigen::MatrixXd& index = array("failure_index");
+  for (int g = 0; g < model.groups.size(); ++g)
+    EXPECT_EQ(index.col(model.groups.centre[g]), fracture.failure().index.col(g)) << g;
 }
 
 }  // namespace

@@ -84,11 +84,12 @@ nlohmann::json fracture_mesh_json(const FractureMeshStatistics& s) {
           {"build_time_s", s.build_time_s}};
 }
 
-std::vector<VtpArray> fracture_cell_data(const FractureMesh& mesh, const Model& model) {
+std::vector<VtpArray> fracture_cell_data(const FractureMesh& mesh, const Model& model,
+                                         const Fracture* fracture) {
   std::vector<VtpArray> data;
   data.push_back(
       {"volume", Eigen::Map<const Eigen::MatrixXd>(mesh.volume.data(), 1, mesh.cells())});
-  for (VtpArray& a : group_state_arrays(model)) data.push_back(std::move(a));
+  for (VtpArray& a : group_state_arrays(model, fracture)) data.push_back(std::move(a));
   return data;
 }
 

@@ -29,7 +29,8 @@ nlohmann::json sampling_json(const SamplingStatistics& s);
 nlohmann::json fracture_mesh_json(const FractureMeshStatistics& s);
 
 /// The cell data of the fracture mesh's .vtu files: per cell (= particle) its volume [m^3] and
-/// the state of its particle's group (group_state_arrays).
-std::vector<VtpArray> fracture_cell_data(const FractureMesh& mesh, const Model& model);
+/// the state of its particle's group (group_state_arrays, with the fracture's fields if given).
+std::vector<VtpArray> fracture_cell_data(const FractureMesh& mesh, const Model& model,
+                                         const Fracture* fracture = nullptr);
 
 }  // namespace pbdwood

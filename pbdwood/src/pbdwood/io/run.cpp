@@ -83,12 +83,14 @@ int run_scene(const RunOptions& options) {
     auto write_frame = [&]() {
       char name[32];
       std::snprintf(name, sizeof name, "frame_%06ld.vtp", solver.frame());
-      write_vtp(out.staging() / name, model);
+      const Fracture* broken = fracture ? &*fracture : nullptr;
+      write_vtp(out.staging() / name, model, broken);
       pvd.add(solver.time(), name);
       if (numerics.voronoi_mesh) {
         std::snprintf(name, sizeof name, "voronoi_%06ld.vtu", solver.frame());
         skin_fracture_mesh(mesh, model, skinned);
-        write_fracture_vtu(out.staging() / name, mesh, skinned, fracture_cell_data(mesh, model));
+        write_fracture_vtu(out.staging() / name, mesh, skinned,
+                           fracture_cell_data(mesh, model, broken));
         voronoi_pvd.add(solver.time(), name);
       }
     };

@@ -66,13 +66,16 @@ void write_vtp(const std::filesystem::path& file, const VtpPolyData& data) {
   layout.write_file(file, xml.str());
 }
 
-std::vector<VtpArray> group_state_arrays(const Model& model) {
+std::vector<VtpArray> group_state_arrays(const Model& model, const Fracture* fracture) {
   const int n = model.particles.size();
   // Strain, stress and failure state of each particle's own group: Voigt [L,R,T,RT,LT,LR]
   // (engineering shear), the stress along the fibres signed (tension > 0), the index of each
-  // failure mode (group_failure.hpp) and the mode closest to failing.
-  GroupFailure failure;
-  evaluate_group_failure(model, failure);
+  // failure mode (group_failure.hpp) and the mode closest to failing. A fracture has evaluated
+  // them at its last update, before that step's cuts; before its first, they are evaluated here.
+  GroupFailure evaluated;
+  const bool updated = fracture && fracture->failure().index.cols() == model.groups.size();
+  if (!updated) evaluate_group_failure(model, evaluated);
+  const GroupFailure& failure = updated ? fracture->failure() : evaluated;
   Eigen::MatrixXd strain = Eigen::MatrixXd::Zero(6, n), stress = Eigen::MatrixXd::Zero(6, n);
   Eigen::MatrixXd index = Eigen::MatrixXd::Zero(kFailureModes, n);
   Eigen::MatrixXd along_fibre = Eigen::MatrixXd::Zero(1, n), mode = Eigen::MatrixXd::Zero(1, n);
@@ -90,10 +93,23 @@ std::vector<VtpArray> group_state_arrays(const Model& model) {
   out.push_back({"stress_along_fibre", std::move(along_fibre)});
   out.push_back({"failure_index", std::move(index)});
   out.push_back({"critical_mode", std::move(mode)});
+  if (!fracture) return out;
+  const Eigen::Matrix<double, kSofteningModes, Eigen::Dynamic> group_damage =
+      fracture->group_damage();
+  Eigen::MatrixXd damage = Eigen::MatrixXd::Zero(kSofteningModes, n);
+  Eigen::MatrixXd failed = Eigen::MatrixXd::Zero(1, n);
+  for (int g = 0; g < model.groups.size(); ++g) {
+    const int i = model.groups.centre[g];
+    damage.col(i) = group_damage.col(g);
+    for (int m = 0; m < kSofteningModes; ++m)
+      if (fracture->failed(m, g)) failed(0, i) += 1 << m;
+  }
+  out.push_back({"damage", std::move(damage)});
+  out.push_back({"failed_mode", std::move(failed)});
   return out;
 }
 
-VtpPolyData frame_poly_data(const Model& model) {
+VtpPolyData frame_poly_data(const Model& model, const Fracture* fracture) {
   const Particles& p = model.particles;
   const int n = p.size();
   VtpPolyData d;
@@ -108,13 +124,13 @@ VtpPolyData frame_poly_data(const Model& model) {
 
   d.point_data.push_back({"displacement", p.x - p.rest_x});
   d.point_data.push_back({"velocity", p.v});
-  for (VtpArray& a : group_state_arrays(model)) d.point_data.push_back(std::move(a));
+  for (VtpArray& a : group_state_arrays(model, fracture)) d.point_data.push_back(std::move(a));
   d.point_data.push_back({"inverse_mass", p.inv_mass.transpose()});
   return d;
 }
 
-void write_vtp(const std::filesystem::path& file, const Model& model) {
-  write_vtp(file, frame_poly_data(model));
+void write_vtp(const std::filesystem::path& file, const Model& model, const Fracture* fracture) {
+  write_vtp(file, frame_poly_data(model, fracture));
 }
 
 void PvdSeries::write(const std::filesystem::path& file) const {

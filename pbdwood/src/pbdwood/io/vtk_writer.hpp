@@ -21,6 +21,7 @@
 #include <vector>
 
 #include "pbdwood/model/model.hpp"
+#include "pbdwood/solver/fracture.hpp"
 
 namespace pbdwood {
 
@@ -61,17 +62,21 @@ void write_vtp(const std::filesystem::path& file, const VtpPolyData& data);
 /// over the rod's chain of particles) and per particle the Float64 arrays displacement (3),
 /// velocity (3), strain_fibre_frame and stress_fibre_frame (6, Voigt L, R, T, RT, LT, LR,
 /// engineering shear, of the shape-matching group centred on the particle; zero for particles
-/// that centre no group), stress_along_fibre, failure_index, critical_mode (group_state_arrays)
-/// and inverse_mass (1).
-VtpPolyData frame_poly_data(const Model& model);
+/// that centre no group), stress_along_fibre, failure_index, critical_mode, with fracture damage
+/// and failed_mode (group_state_arrays), and inverse_mass (1).
+VtpPolyData frame_poly_data(const Model& model, const Fracture* fracture = nullptr);
 
 /// Per particle (columns), the state of the shape-matching group centred on it, zero where it
 /// centres none: strain_fibre_frame, stress_fibre_frame (6, Voigt as above), stress_along_fibre
-/// (1, signed, tension > 0), failure_index (4, group_failure.hpp) and critical_mode (1).
-std::vector<VtpArray> group_state_arrays(const Model& model);
+/// (1, signed, tension > 0), failure_index (4, group_failure.hpp) and critical_mode (1). With a
+/// fracture, the criterion as its last update evaluated it, and also damage (2: fibre tension,
+/// matrix tension; Fracture::group_damage, 1 where cut through) and failed_mode (1: the modes
+/// whose band the group belongs to, as bits, 1 fibre tension, 2 matrix tension; 0 intact).
+std::vector<VtpArray> group_state_arrays(const Model& model, const Fracture* fracture = nullptr);
 
-/// write_vtp(file, frame_poly_data(model)).
-void write_vtp(const std::filesystem::path& file, const Model& model);
+/// write_vtp(file, frame_poly_data(model, fracture)).
+void write_vtp(const std::filesystem::path& file, const Model& model,
+               const Fracture* fracture = nullptr);
 
 class PvdSeries {
  public:

@@ -271,6 +271,14 @@ double Fracture::band_energy(int mode, int g) const {
   return band_width(mode, g) * band_area(g) * c.f * c.f / c.E * w;
 }
 
+Eigen::Matrix<double, kSofteningModes, Eigen::Dynamic> Fracture::group_damage() const {
+  Eigen::Matrix<double, kSofteningModes, Eigen::Dynamic> d = m_applied;
+  for (int g = 0; g < d.cols(); ++g)
+    for (int mode = 0; mode < kSofteningModes; ++mode)
+      if (m_through(mode, g)) d(mode, g) = 1;
+  return d;
+}
+
 double Fracture::dissipated_energy() const {
   double e = m_completed_energy;
   for (int g = 0; g < m_kappa.cols(); ++g)

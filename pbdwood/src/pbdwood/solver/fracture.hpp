@@ -80,8 +80,12 @@ class Fracture {
   double dissipated_energy() const;
   /// The last update's evaluation of the criterion.
   const GroupFailure& failure() const { return m_failure; }
-  /// kSofteningModes x G: damage per group and mode [-].
-  const Eigen::Matrix<double, kSofteningModes, Eigen::Dynamic>& damage() const { return m_damage; }
+  /// kSofteningModes x G: the damage of each group's links in each mode, as the solver's
+  /// stiffnesses carry it (the largest of the bands they bridge), and 1 where the group is cut
+  /// through in the mode [-].
+  Eigen::Matrix<double, kSofteningModes, Eigen::Dynamic> group_damage() const;
+  /// Whether group g has failed in `mode`: its band started (softening, or cut through).
+  bool failed(int mode, int g) const { return m_banded(mode, g) != 0; }
 
  private:
   /// How group g may start softening in `mode` (crack tracking, update()).
