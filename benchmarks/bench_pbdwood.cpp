@@ -20,6 +20,7 @@
 #include "pbdwood/constraints/shape_matching.hpp"
 #include "pbdwood/prep/lattice_builder.hpp"
 #include "pbdwood/solver/colour_sweep.hpp"
+#include "pbdwood/solver/fracture.hpp"
 #include "pbdwood/solver/group_failure.hpp"
 #include "pbdwood/solver/solver.hpp"
 
@@ -362,6 +363,69 @@ void BM_GroupFailure(benchmark::State& state) {
   state.counters["largest_index"] = failure.index.maxCoeff();
 }
 
+/// Fracture's whole update after a step (solver/fracture.hpp), on BM_GroupFailure's beam where
+/// nothing fails: the test of every group and the update's bookkeeping, what fracture adds to
+/// every frame. Time per update, to compare with BM_GlobalFrame's time per frame in the same run.
+void BM_FractureUpdate(benchmark::State& state) {
+  set_threads(state);
+  Numerics n;
+  Model m = interactive_body(static_cast<int>(state.range(0)), n, Body::beam);
+  Solver solver(m, n);
+  for (int k = 0; k < 10; ++k) solver.step();
+  Fracture fracture(m);
+  for (auto _ : state) benchmark::DoNotOptimize(fracture.update(solver));
+  state.counters["particles"] = m.particles.size();
+  state.counters["groups_cut"] = static_cast<double>(fracture.events().size());
+}
+
+/// One fracture event: a group cut across the grain through its particle (cut_group: the links
+/// across its plane found and removed, the rod segments across it cut and frozen in the global
+/// solver), on the interactive beam. Each iteration cuts a fresh group, the one nearest the beam's
+/// axis in every third layer of particles, so no cut meets another's. Its cost is bounded by two
+/// rings of groups: it does not grow with the number of particles.
+void BM_FractureCut(benchmark::State& state) {
+  Numerics n;
+  Model m = interactive_body(static_cast<int>(state.range(0)), n, Body::beam);
+  Solver solver(m, n);
+  solver.step();
+  const FractureIndex index(m);
+  const double h = n.spacing_m;
+  const Eigen::Vector3d lo = m.particles.rest_x.rowwise().minCoeff();
+  const Eigen::Vector3d hi = m.particles.rest_x.rowwise().maxCoeff();
+  const Eigen::Vector3d axis = 0.5 * (lo + hi);
+  const int layers = static_cast<int>(std::lround((hi.x() - lo.x()) / h));
+  std::vector<int> nearest(static_cast<std::size_t>(layers + 1), -1);
+  std::vector<double> distance(nearest.size(), 1e300);
+  for (int g = 0; g < m.groups.size(); ++g) {
+    const Eigen::Vector3d x = m.particles.rest_x.col(m.groups.centre[g]);
+    const auto layer = static_cast<std::size_t>(std::lround((x.x() - lo.x()) / h));
+    const double d = (x - axis).tail<2>().norm();
+    if (d < distance[layer]) distance[layer] = d, nearest[layer] = g;
+  }
+  std::vector<int> cuts;
+  for (int layer = 3; layer + 3 <= layers; layer += 3)
+    if (nearest[static_cast<std::size_t>(layer)] >= 0)
+      cuts.push_back(nearest[static_cast<std::size_t>(layer)]);
+  std::size_t next = 0;
+  CutCount count;
+  for (auto _ : state) {
+    const int g = cuts[next++ % cuts.size()];
+    const CutCount c = cut_group(solver, index, g, m.particles.rest_x.col(m.groups.centre[g]),
+                                 Eigen::Vector3d::UnitX());
+    count.members += c.members;
+    count.edges += c.edges;
+  }
+  state.counters["particles"] = m.particles.size();
+  state.counters["members_per_cut"] = static_cast<double>(count.members) / state.iterations();
+  state.counters["edges_per_cut"] = static_cast<double>(count.edges) / state.iterations();
+}
+
+void fracture_cut_sizes(benchmark::internal::Benchmark* b) {
+  for (int n : {1000, 10000, 100000}) b->Arg(n);
+  // Fewer than the smallest beam's cuts (every third of its 50 layers), so every one is fresh.
+  b->Iterations(12)->UseRealTime()->Unit(benchmark::kMicrosecond);
+}
+
 /// The global solver's static mode: one load step of the beam's own weight from rest, set-up of
 /// the preconditioner included (what a static run pays).
 void BM_GlobalStatic(benchmark::State& state) {
@@ -439,6 +503,8 @@ BENCHMARK(BM_GlobalFrame)->Apply(global_sizes);
 // The same 60 frames (two reversals of gravity) at every size: the same motion, so the same work.
 BENCHMARK(BM_GlobalFrameRefined)->Apply(global_sizes)->Iterations(60);
 BENCHMARK(BM_GroupFailure)->Apply(global_sizes);
+BENCHMARK(BM_FractureUpdate)->Apply(global_sizes);
+BENCHMARK(BM_FractureCut)->Apply(fracture_cut_sizes);
 BENCHMARK(BM_GlobalStatic)->Apply(global_sizes)->Iterations(2);
 
 }  // namespace
