@@ -85,8 +85,7 @@ Broken pull_apart(const wood::Scene& scene) {
   while (model.handles[static_cast<std::size_t>(pull)].name != "pull") ++pull;
   const long frames = std::lround(scene.end_time_s / numerics.dt_s);
   for (long f = 0; f < frames; ++f) {
-    solver.step();
-    fracture.update(solver);
+    fracture.step(solver);
     out.peak_force = std::max(out.peak_force, solver.handle_state(pull).reaction.norm());
     const Energies e = solver.energies();
     if (e.kinetic + e.elastic - e.external_work > out.energy_gained) {
@@ -110,7 +109,7 @@ Broken pull_apart(const wood::Scene& scene) {
   return out;
 }
 
-/// The bar pulled along the grain in 0.8 mm over 800 load steps, run once for the tests that
+/// The bar pulled along the grain by 0.8 mm in 1000 load steps, run once for the tests that
 /// read it.
 const Broken& along_grain() {
   static const Broken b = pull_apart(tension_bar(kAlongGrain, 0.0008, 0.001));
@@ -122,8 +121,9 @@ const Broken& dynamic_pull();
 
 TEST(Fracture, TensionParallelToTheGrainBreaksAcrossItAtTheStrength) {
   // Pulled along L, the bar carries sigma_L = f_t0 over its section at the peak: F = f_t0 A.
-  // 15 %: the model's strain is not uniform over the section (the grips' ends concentrate it),
-  // and the damage lags the strain by one load step.
+  // 15 %: the model's strain is not uniform over the section (the grips' ends concentrate it);
+  // measured +5.5 %, the same to 1e-5 with load steps of 1.6, 0.8 and 0.4 um (the staggered
+  // steps converge the damage in each).
   const Broken& b = along_grain();
   const double expected = b.material.strength.f_t0 * kArea;
   std::cout << "  peak " << b.peak_force << " N against f_t0 A = " << expected << " N; "
@@ -141,8 +141,8 @@ TEST(Fracture, TensionParallelToTheGrainBreaksAcrossItAtTheStrength) {
 TEST(Fracture, ABarBrokenAcrossTheGrainHasDissipatedItsFractureEnergy) {
   // In static load steps the work done on the bar that is not stored has been dissipated: at
   // the end, broken through and unloaded, W - U is the energy of the crack, G_f0 A. 10 %: the
-  // damage lags the strain by one load step (measured +6 % with steps of 1.5 um, +3.5 % with
-  // these 1 um, +3.3 % with 0.75 um), and the last steps release what is left at once.
+  // error is first order in the load step (measured +2.1 % with steps of 1.6 um, +1.4 % with
+  // these 0.8 um, +0.9 % with 0.4 um).
   const Broken& b = along_grain();
   const double expected = b.material.fracture.G_f0 * kArea;
   std::cout << "  W - U = " << b.energy_balance << " J, the law's dissipation " << b.dissipated
@@ -172,8 +172,10 @@ TEST(Fracture, TensionAcrossTheGrainSplitsAlongItAtTheRatioOfTheStrengths) {
 
 TEST(Fracture, ABarSplitAlongTheGrainHasDissipatedItsFractureEnergy) {
   // Across the grain the crack opens the shape-matching links of two layers of groups: a band two
-  // spacings wide. W - U at the end, split and unloaded, is G_f90 A within 15 %: the damage's
-  // one-step lag (400 steps of 1 um; measured +11 %). The bar is 50 mm long: in the 100 mm one
+  // spacings wide. W - U at the end, split and unloaded, is G_f90 A within 15 % (400 steps of
+  // 1 um; measured +7.4 %; the crack band law's own account is G_f90 A to 0.4 %, the rest is
+  // elastic energy released in the steps where the last links give). The bar is 50 mm long: in
+  // the 100 mm one
   // the elastic energy the bar stores at the peak exceeds what the band's softening can take
   // (snap-back: length / E_R > band width (r_f - 1) / E_R), so the split comes as a sudden drop
   // and releases that energy at once.

@@ -351,8 +351,7 @@ TEST(VtkWriter, AFrameOfABrokenBarShowsTheCrack) {
   pbdwood::Solver solver(model, numerics);
   pbdwood::Fracture fracture(model);
   while (fracture.events().empty() && solver.time() < scene.end_time_s) {
-    solver.step();
-    fracture.update(solver);
+    fracture.step(solver);
   }
   ASSERT_FALSE(fracture.events().empty());
   const pbdwood::VtpPolyData d = pbdwood::frame_poly_data(model, &fracture);
@@ -372,16 +371,19 @@ TEST(VtkWriter, AFrameOfABrokenBarShowsTheCrack) {
     EXPECT_EQ(damage(pbdwood::softening_fibre, i), 1.0) << i;
     EXPECT_EQ(static_cast<int>(failed(0, i)) & 1, 1) << i;
   }
-  // Away from the crack's band the material is intact; nothing split along the grain.
+  // Away from the crack's band the material is intact. (Beside it, the shear at the crack's
+  // front may start a split: the matrix mode's index counts the LR and LT shear.)
   const Eigen::Vector3d crack = fracture.events().front().point;
   const double spacing = 0.005;
+  int intact = 0;
   for (int g = 0; g < model.groups.size(); ++g) {
     const int i = model.groups.centre[g];
-    EXPECT_EQ(damage(pbdwood::softening_matrix, i), 0.0) << i;
     if (std::abs(model.particles.rest_x(0, i) - crack.x()) < 2.5 * spacing) continue;
-    EXPECT_EQ(damage(pbdwood::softening_fibre, i), 0.0) << i;
+    EXPECT_EQ(damage.col(i), Eigen::Vector2d::Zero()) << i;
     EXPECT_EQ(failed(0, i), 0.0) << i;
+    ++intact;
   }
+  EXPECT_GT(intact, model.groups.size() / 2);
   // The criterion's fields are the fracture's own evaluation of the step.
   const Eigen::MatrixXd& index = array("failure_index");
   for (int g = 0; g < model.groups.size(); ++g)

@@ -99,8 +99,10 @@ int run_scene(const RunOptions& options) {
     write_frame();
     auto last_report = Clock::now();
     for (long f = 0; f < frames; ++f) {
-      solver.step();
-      if (fracture) fracture->update(solver);
+      if (fracture)
+        fracture->step(solver);
+      else
+        solver.step();
       record();
       if (solver.frame() % vtk_every == 0 || f + 1 == frames) write_frame();
       if (options.progress && Clock::now() - last_report > std::chrono::seconds(2)) {

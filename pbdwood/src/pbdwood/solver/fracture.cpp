@@ -86,10 +86,11 @@ void Fracture::apply_softening(Model& m) {
   for (const std::vector<int>* list :
        {&groups, static_cast<const std::vector<int>*>(&m_softened_groups)})
     for (int h : *list) {
+      // Matrix damage softens L as well: the LR and LT shear are carried by k_L (header, item 4).
       const double fibre = 1 - m_applied(softening_fibre, h);
       const double matrix = 1 - m_applied(softening_matrix, h);
       m.groups.kappa.col(h) =
-          m_intact_kappa.col(h).cwiseProduct(Eigen::Vector3d(fibre, matrix, matrix));
+          m_intact_kappa.col(h).cwiseProduct(Eigen::Vector3d(fibre * matrix, matrix, matrix));
     }
   for (const std::vector<int>* list :
        {&segments, static_cast<const std::vector<int>*>(&m_softened_segments)})
@@ -166,12 +167,28 @@ bool Fracture::advance(int mode, int g, double r, const GroupFailure& failure) {
       wood::crack_band_ratio(c.G, c.E, c.f, band_width(mode, g));
   // r_f <= 1: no room to soften; cut where the stored energy reaches G / h.
   const bool through = ratio > 1 ? r >= ratio : r >= std::sqrt(ratio);
+  const double before = m_damage(mode, g);
   m_damage(mode, g) = through ? kMaxDamage : std::min(wood::damage_of_kappa(r, ratio), kMaxDamage);
+  m_growth = std::max(m_growth, m_damage(mode, g) - before);
   return through;
+}
+
+int Fracture::step(Solver& solver) {
+  solver.step();
+  int cuts = update(solver);
+  if (solver.numerics().mode != Numerics::Mode::statics) return cuts;
+  for (int solves = 1, last = cuts; solves < kStaggerSolves; ++solves) {
+    if (last == 0 && m_growth <= kStaggerTolerance) break;
+    solver.resolve_load_step();
+    last = update(solver);
+    cuts += last;
+  }
+  return cuts;
 }
 
 int Fracture::update(Solver& solver) {
   Model& m = solver.model();
+  m_growth = 0;
   evaluate_group_failure(m, m_failure);
   const int groups = m.groups.size();
   std::vector<char> changed(static_cast<std::size_t>(groups), 0);
@@ -186,6 +203,10 @@ int Fracture::update(Solver& solver) {
       if (m_through(mode, g)) continue;
       const int row = mode == softening_fibre ? fibre_tension : matrix_tension;
       if (!m_banded(mode, g)) {
+        // A group in the other mode's softening band carries that crack's opening, not the
+        // strain of its material: it starts no second crack until the first is through.
+        const int other = 1 - mode;
+        if (m_banded(other, g) && !m_through(other, g)) continue;
         const double r = std::sqrt(std::max(m_failure.index(row, g), 0.0));
         if (r > 1) fresh[mode].push_back({r, g});
         continue;
@@ -272,7 +293,7 @@ double Fracture::band_energy(int mode, int g) const {
 }
 
 Eigen::Matrix<double, kSofteningModes, Eigen::Dynamic> Fracture::group_damage() const {
-  Eigen::Matrix<double, kSofteningModes, Eigen::Dynamic> d = m_applied;
+  Eigen::Matrix<double, kSofteningModes, Eigen::Dynamic> d = m_applied.cwiseMax(m_damage);
   for (int g = 0; g < d.cols(); ++g)
     for (int mode = 0; mode < kSofteningModes; ++mode)
       if (m_through(mode, g)) d(mode, g) = 1;

@@ -18,7 +18,12 @@
 // 4. The band's damage softens every link across its plane, wherever the model holds them
 //    (links_across: the groups of the two layers beside it, along the mode's axes, and the rod
 //    segments across, in all three components), by (1 - d). Softening the band's own group alone
-//    would leave the links its neighbours hold, and the bar would not soften.
+//    would leave the links its neighbours hold, and the bar would not soften. A matrix band
+//    softens the groups' L axis too: the model's shear moduli are G_LR = (k_L + k_R) / 4 and
+//    G_LT = (k_L + k_T) / 4 (docs/solver.md, "Stiffness mapping"), so softening R and T alone
+//    would leave 74 % of spruce's G_LR across a split, and a notched beam's halves would go on
+//    carrying shear across it. The fibres' axial stiffness is mostly the rods' (E_L - k_L, 81 %
+//    for spruce), which a split does not cut.
 // 5. Its threshold kappa is the largest equivalent stretch sqrt(F) of the band so far: the
 //    group's stress with the normal strain across the band measured on what crosses it (the rod
 //    segments along the grain, where the rods carry the crack's opening; the pairs of the
@@ -27,8 +32,12 @@
 //    the crack band law with r_f = 2 G E / (f^2 h), h the band's width in units of the spacing
 //    (m / rho)^(1/3): one along the grain, where the rods carry the opening in one segment; two
 //    across it, where the shape-matching links of the two layers of groups beside the plane do.
-//    The solver reads the softened stiffnesses at its next step, so the damage lags the strain
-//    by one step: first order in the step (docs/solver.md gives the figures).
+//    The solver reads the softened stiffnesses at its next solve. In static mode step() solves
+//    the load step again with them and updates again, until no damage grows by more than
+//    kStaggerTolerance (a staggered scheme: the damage converges with each load step's
+//    equilibrium instead of lagging the load by a step). In dynamic steps the update stays
+//    explicit: the damage lags the strain by one step, first order in dt (docs/solver.md gives
+//    the figures).
 // 6. At complete softening (kappa >= r_f) the links across the plane are removed (cut_group).
 //    What is left of the group is intact material on one side of the crack: it does not crack
 //    again in that mode. Where r_f <= 1 (a band wider than 2 G E / f^2) the law cannot soften:
@@ -73,6 +82,14 @@ class Fracture {
 
   /// Evaluates, softens and cuts after a solver step; returns the groups cut.
   int update(Solver& solver);
+  /// The largest growth of any band's damage at the last update (a new band's whole damage).
+  double damage_growth() const { return m_growth; }
+  /// One step of a run with fracture: the solver's step and update(); in static mode then, while
+  /// a group was cut or a damage grew by more than kStaggerTolerance, the load step solved again
+  /// and updated (at most kStaggerSolves solves in all). Returns the groups cut.
+  int step(Solver& solver);
+  static constexpr double kStaggerTolerance = 1e-3;
+  static constexpr int kStaggerSolves = 50;
 
   const std::vector<FractureEvent>& events() const { return m_events; }
   /// The energy the softening has dissipated: sum over groups and modes of the crack band law's
@@ -80,9 +97,9 @@ class Fracture {
   double dissipated_energy() const;
   /// The last update's evaluation of the criterion.
   const GroupFailure& failure() const { return m_failure; }
-  /// kSofteningModes x G: the damage of each group's links in each mode, as the solver's
-  /// stiffnesses carry it (the largest of the bands they bridge), and 1 where the group is cut
-  /// through in the mode [-].
+  /// kSofteningModes x G: the damage of each group in each mode: the larger of its own band's
+  /// and that its links carry (the largest of the bands they bridge, as the solver's stiffnesses
+  /// have it); 1 where the group is cut through in the mode [-].
   Eigen::Matrix<double, kSofteningModes, Eigen::Dynamic> group_damage() const;
   /// Whether group g has failed in `mode`: its band started (softening, or cut through).
   bool failed(int mode, int g) const { return m_banded(mode, g) != 0; }
@@ -129,6 +146,7 @@ class Fracture {
   std::vector<double> m_segment_damage;
   std::vector<int> m_softened_groups, m_softened_segments;
   double m_completed_energy = 0;  ///< of the bands cut through [J]
+  double m_growth = 0;            ///< damage_growth()
   std::vector<FractureEvent> m_events;
 };
 

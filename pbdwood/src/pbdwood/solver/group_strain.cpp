@@ -5,8 +5,17 @@
 namespace pbdwood {
 
 wood::Vector6d group_strain(const Model& model, int g) {
-  const Eigen::Matrix3d F = group_deformation_gradient(model.groups, g, model.particles);
-  const Eigen::Matrix3d R = model.groups.rotation[g].toRotationMatrix();
+  const ShapeMatchingGroups& G = model.groups;
+  const Eigen::Matrix3d R = G.rotation[g].toRotationMatrix();
+  // F = Apq S+ with S+ the pseudo-inverse of the rest moment S = sum m r r^T: P = S+ S projects
+  // on the directions the members span, and along the others F is completed by R.
+  Eigen::Matrix3d S = Eigen::Matrix3d::Zero();
+  for (int k = G.begin(g); k < G.end(g); ++k) {
+    const Eigen::Vector3d r = G.rest_offset(model.particles.rest_x, g, k);
+    S.noalias() += model.particles.mass[G.members[k]] * r * r.transpose();
+  }
+  const Eigen::Matrix3d F = group_deformation_gradient(G, g, model.particles) +
+                            R * (Eigen::Matrix3d::Identity() - G.rest_moment_inv[g] * S);
   const Eigen::Matrix3d Q0 = model.groups.rest_frame[g].toRotationMatrix();
   const Eigen::Matrix3d RtF = R.transpose() * F;
   const Eigen::Matrix3d e =

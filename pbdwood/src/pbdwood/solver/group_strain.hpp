@@ -8,7 +8,8 @@ namespace pbdwood {
 
 /// Small (co-rotated) strain of group g in the fibre frame, Voigt [L,R,T,RT,LT,LR] with
 /// engineering shear: eps = Q0^T (sym(R^T F) - I) Q0, F the group's least-squares deformation
-/// gradient and R its rotation.
+/// gradient and R its rotation. A group whose members at rest span fewer than three directions
+/// (what a crossing of cuts can leave of it) measures no strain along the others: F there is R.
 wood::Vector6d group_strain(const Model& model, int g);
 
 }  // namespace pbdwood

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <sstream>
+#include <stdexcept>
 
 #include "pbdwood/constraints/cosserat.hpp"
 #include "pbdwood/constraints/ground.hpp"
@@ -71,6 +72,13 @@ void Solver::step() {
     }
   }
   ++m_frame;
+  check_state();
+}
+
+void Solver::resolve_load_step() {
+  if (!(m_global && m_numerics.mode == Numerics::Mode::statics))
+    throw std::logic_error("resolve_load_step needs the global solver's static mode");
+  advance_global(0);
   check_state();
 }
 

@@ -70,6 +70,10 @@ class Solver {
 
   /// Advances one frame (numerics.dt_s = substeps substeps). Throws BlowUpError.
   void step();
+  /// Static mode: solves the current load step again from the current state, for stiffnesses or
+  /// a topology that changed since (fracture's staggered steps). Throws std::logic_error in
+  /// dynamic mode, BlowUpError as step().
+  void resolve_load_step();
   /// One substep of length h. Its results are step()'s to the last bit; what step() saves is
   /// writing, inside a step, the group multipliers that nothing reads (project()).
   void substep(double h);
