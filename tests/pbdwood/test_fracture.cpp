@@ -150,6 +150,18 @@ TEST(Fracture, ABarBrokenAcrossTheGrainHasDissipatedItsFractureEnergy) {
   EXPECT_NEAR(b.energy_balance, expected, 0.1 * expected);
 }
 
+TEST(Fracture, HalvingTheLoadStepLeavesTheBreakingForce) {
+  // Static load steps are staggered: each is solved again with its new damage until the damage
+  // converges, so the peak does not lag the load by a step (measured: the same to 1e-5 with
+  // steps of 1.6 and 0.8 um; with the explicit update it was 1 % apart, and 6 % on a notched
+  // beam). 5 %: the bound for halving the step.
+  const Broken coarse = pull_apart(tension_bar(kAlongGrain, 0.0008, 0.002));
+  std::cout << "  peak " << coarse.peak_force << " N with 1.6 um steps, "
+            << along_grain().peak_force << " N with 0.8 um\n";
+  EXPECT_NEAR(coarse.peak_force / along_grain().peak_force, 1.0, 0.05);
+  EXPECT_GE(coarse.fragments, 2);
+}
+
 TEST(Fracture, TensionAcrossTheGrainSplitsAlongItAtTheRatioOfTheStrengths) {
   // Pulled along R, the bar splits along the grain (crack normal R) at f_t90 A; against the
   // parallel bar, in the ratio f_t90 / f_t0 within 30 %.
