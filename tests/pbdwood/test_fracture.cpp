@@ -299,6 +299,42 @@ const Broken& dynamic_pull() {
   return b;
 }
 
+TEST(Fracture, ABentBeamCracksFirstOnItsTensionFaceAtMidspan) {
+  // Three-point bending of a clear spruce beam 500 x 50 x 50 mm at 1 cm spacing (grain along the
+  // span), on rollers 490 mm apart, pushed down at midspan by 8 mm in static load steps. The
+  // bending stress is largest on the bottom face under the load: the first crack is there, in
+  // fibre tension, with its normal along the span, and the crack grows up through the depth.
+  const wood::Scene scene = wood::parse_scene(
+      R"({"name": "bent", "geometry": {"type": "box", "size": [0.5, 0.05, 0.05]},
+      "fibers": {"type": "uniform", "L": [1, 0, 0], "R": [0, 1, 0]},
+      "material": {"preset": "sitka-spruce"},
+      "supports": [
+        {"name": "left", "type": "roller", "box": [[0.004, -1, -1], [0.006, 1, 0.006]], "normal": [0, 0, 1]},
+        {"name": "left-x", "type": "roller", "box": [[0.004, -1, -1], [0.006, 1, 0.006]], "normal": [1, 0, 0]},
+        {"name": "left-y", "type": "roller", "box": [[0.004, -1, -1], [0.006, 1, 0.006]], "normal": [0, 1, 0]},
+        {"name": "right", "type": "roller", "box": [[0.494, -1, -1], [0.496, 1, 0.006]], "normal": [0, 0, 1]},
+        {"name": "right-y", "type": "roller", "box": [[0.494, -1, -1], [0.496, 1, 0.006]], "normal": [0, 1, 0]}],
+      "loads": [{"name": "pull", "type": "displacement", "box": [[0.24, -1, 0.044], [0.26, 1, 1]],
+                 "value": [0, 0, -0.008], "components": [false, false, true], "ramp_s": 1.0}],
+      "gravity": [0, 0, 0], "end_time_s": 1.0,
+      "pbd": {"spacing_m": 0.01, "mode": "static", "dt_s": 0.005, "fracture": true}})",
+      "bent.json");
+  const Broken b = pull_apart(scene);
+  ASSERT_FALSE(b.events.empty());
+  const FractureEvent& first = b.events.front();
+  const double h = 0.01;
+  std::cout << "  peak " << b.peak_force << " N; first cut at x = " << first.point.x()
+            << " m, z = " << first.point.z() << " m; " << b.events.size() << " groups cut\n";
+  EXPECT_EQ(first.mode, softening_fibre);
+  EXPECT_NEAR(std::abs(first.normal.x()), 1.0, 1e-12);
+  EXPECT_LT(first.point.z(), h);                   // the bottom layer
+  EXPECT_LE(std::abs(first.point.x() - 0.25), h);  // under the load
+  double highest = 0;
+  for (const FractureEvent& e : b.events)
+    if (e.mode == softening_fibre) highest = std::max(highest, e.point.z());
+  EXPECT_GT(highest, h);  // grown up from the face, cut through its second layer
+}
+
 TEST(Fracture, NeedsTheGlobalSolver) {
   wood::Scene scene = tension_bar(kAlongGrain, 0.001, 0.005);
   scene.pbd->solver = "gauss-seidel";
