@@ -304,21 +304,11 @@ TEST(Fracture, ABentBeamCracksFirstOnItsTensionFaceAtMidspan) {
   // span), on rollers 490 mm apart, pushed down at midspan by 8 mm in static load steps. The
   // bending stress is largest on the bottom face under the load: the first crack is there, in
   // fibre tension, with its normal along the span, and the crack grows up through the depth.
-  const wood::Scene scene = wood::parse_scene(
-      R"({"name": "bent", "geometry": {"type": "box", "size": [0.5, 0.05, 0.05]},
-      "fibers": {"type": "uniform", "L": [1, 0, 0], "R": [0, 1, 0]},
-      "material": {"preset": "sitka-spruce"},
-      "supports": [
-        {"name": "left", "type": "roller", "box": [[0.004, -1, -1], [0.006, 1, 0.006]], "normal": [0, 0, 1]},
-        {"name": "left-x", "type": "roller", "box": [[0.004, -1, -1], [0.006, 1, 0.006]], "normal": [1, 0, 0]},
-        {"name": "left-y", "type": "roller", "box": [[0.004, -1, -1], [0.006, 1, 0.006]], "normal": [0, 1, 0]},
-        {"name": "right", "type": "roller", "box": [[0.494, -1, -1], [0.496, 1, 0.006]], "normal": [0, 0, 1]},
-        {"name": "right-y", "type": "roller", "box": [[0.494, -1, -1], [0.496, 1, 0.006]], "normal": [0, 1, 0]}],
-      "loads": [{"name": "pull", "type": "displacement", "box": [[0.24, -1, 0.044], [0.26, 1, 1]],
-                 "value": [0, 0, -0.008], "components": [false, false, true], "ramp_s": 1.0}],
-      "gravity": [0, 0, 0], "end_time_s": 1.0,
-      "pbd": {"spacing_m": 0.01, "mode": "static", "dt_s": 0.005, "fracture": true}})",
-      "bent.json");
+  const wood::Scene scene = test::spruce_three_point(
+      R"([{"name": "pull", "type": "displacement", "box": [[0.24, -1, 0.044], [0.26, 1, 1]],
+           "value": [0, 0, -0.008], "components": [false, false, true], "ramp_s": 1.0}])",
+      R"("gravity": [0, 0, 0], "end_time_s": 1.0,
+         "pbd": {"spacing_m": 0.01, "mode": "static", "dt_s": 0.005, "fracture": true})");
   const Broken b = pull_apart(scene);
   ASSERT_FALSE(b.events.empty());
   const FractureEvent& first = b.events.front();

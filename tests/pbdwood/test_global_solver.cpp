@@ -14,6 +14,7 @@
 #include "pbdwood/model/quaternion.hpp"
 #include "pbdwood/prep/lattice_builder.hpp"
 #include "pbdwood/solver/solver.hpp"
+#include "scene_fixtures.hpp"
 #include "wood/beam_theory.hpp"
 
 namespace pbdwood {
@@ -154,21 +155,11 @@ TEST(Cantilever, InteractivePresetHoldsOnALongerBeamAndAFlatwisePlank) {
 
 /// scenes/spruce-3pb.json's three-point bend with the given pbd section.
 wood::Scene three_point(const std::string& pbd_section, double end_time) {
-  std::ostringstream s;
-  s << R"({"name": "spruce-3pb", "geometry": {"type": "box", "size": [0.5, 0.05, 0.05]},
-    "fibers": {"type": "uniform", "L": [1, 0, 0], "R": [0, 1, 0]},
-    "material": {"preset": "sitka-spruce"},
-    "supports": [
-      {"name": "left", "type": "roller", "box": [[0.004, -1, -1], [0.006, 1, 0.006]], "normal": [0, 0, 1]},
-      {"name": "left-x", "type": "roller", "box": [[0.004, -1, -1], [0.006, 1, 0.006]], "normal": [1, 0, 0]},
-      {"name": "left-y", "type": "roller", "box": [[0.004, -1, -1], [0.006, 1, 0.006]], "normal": [0, 1, 0]},
-      {"name": "right", "type": "roller", "box": [[0.494, -1, -1], [0.496, 1, 0.006]], "normal": [0, 0, 1]},
-      {"name": "right-y", "type": "roller", "box": [[0.494, -1, -1], [0.496, 1, 0.006]], "normal": [0, 1, 0]}],
-    "loads": [{"name": "mid", "type": "force", "box": [[0.24, -1, 0.04], [0.26, 1, 1]],
-               "value": [0, 0, -100], "ramp_s": 0.01}],
-    "end_time_s": )"
-    << end_time << R"(, "pbd": )" << pbd_section << "}";
-  return wood::parse_scene(s.str(), "spruce-3pb.json");
+  std::ostringstream members;
+  members << R"("end_time_s": )" << end_time << R"(, "pbd": )" << pbd_section;
+  return test::spruce_three_point(R"([{"name": "mid", "type": "force",
+      "box": [[0.24, -1, 0.04], [0.26, 1, 1]], "value": [0, 0, -100], "ramp_s": 0.01}])",
+                                  members.str());
 }
 
 TEST(ThreePointBending, StaticAndInteractiveAgreeWithTimoshenkoAndStatics) {
