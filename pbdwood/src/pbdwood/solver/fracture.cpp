@@ -158,9 +158,7 @@ Fracture::Start Fracture::start_of(const Model& m, int mode, int g) const {
   return beside ? Start::in_band : Start::alone;
 }
 
-bool Fracture::advance(int mode, int g, double r, const GroupFailure& failure) {
-  if (mode == softening_matrix && m_matrix_axis[g] == 0)
-    m_matrix_axis[g] = failure.stress(wood::vR, g) >= failure.stress(wood::vT, g) ? 1 : 2;
+bool Fracture::advance(int mode, int g, double r) {
   m_kappa(mode, g) = r;
   const ModeConstants c = constants(m_material, mode, m_matrix_axis[g]);
   const double ratio = m_ratio(mode, g) =
@@ -190,13 +188,19 @@ int Fracture::update(Solver& solver) {
   Model& m = solver.model();
   m_growth = 0;
   evaluate_group_failure(m, m_failure);
-  const int groups = m.groups.size();
-  std::vector<char> changed(static_cast<std::size_t>(groups), 0);
   std::vector<int> complete;
-  // The equivalent stretch of each group and mode; the groups in a band soften with it, the
-  // others past their strength are candidates to start one.
-  std::vector<std::pair<double, int>> fresh[kSofteningModes];
-  for (int g = 0; g < groups; ++g) {
+  Candidates fresh[kSofteningModes];
+  advance_bands(m, fresh, complete);
+  for (int mode = 0; mode < kSofteningModes; ++mode) start_bands(m, mode, fresh[mode], complete);
+  apply_softening(m);
+  const int cuts = cut_through(solver, std::move(complete));
+  if (cuts > 0) apply_softening(m);
+  return cuts;
+}
+
+void Fracture::advance_bands(const Model& m, Candidates (&fresh)[kSofteningModes],
+                             std::vector<int>& complete) {
+  for (int g = 0; g < m.groups.size(); ++g) {
     // Material held by a grip or a clamp does not break: its particles' motion is prescribed.
     if (m.particles.inv_mass[m.groups.centre[g]] == 0) continue;
     for (int mode = 0; mode < kSofteningModes; ++mode) {
@@ -213,10 +217,13 @@ int Fracture::update(Solver& solver) {
       }
       const double r = band_stretch(m, mode, g);
       if (r <= std::max(m_kappa(mode, g), 1.0)) continue;
-      if (advance(mode, g, r, m_failure)) complete.push_back(g);
-      changed[g] = 1;
+      if (advance(mode, g, r)) complete.push_back(g);
     }
   }
+}
+
+void Fracture::start_bands(const Model& m, int mode, Candidates& fresh,
+                           std::vector<int>& complete) {
   // Crack tracking (Cervera and Chiumenti 2006, "Smeared crack approach: back to the original
   // track", IJNAM 30:1173): a candidate beside a band, in its layer (its particle within half a
   // band width of the neighbour's plane), extends it; one beside a band but out of its layer
@@ -224,35 +231,39 @@ int Fracture::update(Solver& solver) {
   // the most stressed only, and only while no band of the mode softens (a softening band unloads
   // the body). Without this, a bar under uniform stress softens everywhere at once and
   // dissipates the energy of every band.
-  for (int mode = 0; mode < kSofteningModes; ++mode) {
-    std::vector<std::pair<double, int>>& pending = fresh[mode];
-    std::sort(pending.begin(), pending.end(), [](const auto& a, const auto& b) {
-      return a.first != b.first ? a.first > b.first : a.second < b.second;
-    });
-    bool new_crack = false;
-    for (int g = 0; g < groups && !new_crack; ++g)
-      new_crack = m_banded(mode, g) && !m_through(mode, g) && m_damage(mode, g) > 0;
-    for (bool progress = true; progress;) {
-      progress = false;
-      for (auto& [r, g] : pending) {
-        if (g < 0) continue;
-        if (mode == softening_matrix && m_matrix_axis[g] == 0)
-          m_matrix_axis[g] = m_failure.stress(wood::vR, g) >= m_failure.stress(wood::vT, g) ? 1 : 2;
-        const Start start = start_of(m, mode, g);
-        if (start == Start::blocked || (start == Start::alone && new_crack)) continue;
-        new_crack = new_crack || start == Start::alone;
-        m_banded(mode, g) = 1;
-        if (advance(mode, g, r, m_failure)) complete.push_back(g);
-        changed[g] = 1;
-        g = -1;
-        progress = true;
+  std::sort(fresh.begin(), fresh.end(), [](const auto& a, const auto& b) {
+    return a.first != b.first ? a.first > b.first : a.second < b.second;
+  });
+  bool new_crack = false;
+  for (int g = 0; g < m.groups.size() && !new_crack; ++g)
+    new_crack = m_banded(mode, g) && !m_through(mode, g) && m_damage(mode, g) > 0;
+  for (bool progress = true; progress;) {
+    progress = false;
+    for (auto& [r, g] : fresh) {
+      if (g < 0) continue;
+      // A split's normal is R or T, whichever carries the larger normal stress when its band
+      // starts, then kept.
+      const bool axis_unset = mode == softening_matrix && m_matrix_axis[g] == 0;
+      if (axis_unset)
+        m_matrix_axis[g] = m_failure.stress(wood::vR, g) >= m_failure.stress(wood::vT, g) ? 1 : 2;
+      const Start start = start_of(m, mode, g);
+      if (start == Start::blocked || (start == Start::alone && new_crack)) {
+        if (axis_unset) m_matrix_axis[g] = 0;
+        continue;
       }
+      new_crack = new_crack || start == Start::alone;
+      m_banded(mode, g) = 1;
+      if (advance(mode, g, r)) complete.push_back(g);
+      g = -1;
+      progress = true;
     }
   }
-  apply_softening(m);
+}
+
+int Fracture::cut_through(Solver& solver, std::vector<int> complete) {
+  const Model& m = solver.model();
   std::sort(complete.begin(), complete.end());
   complete.erase(std::unique(complete.begin(), complete.end()), complete.end());
-
   int cuts = 0;
   for (int g : complete) {
     for (int mode = 0; mode < kSofteningModes; ++mode) {
@@ -276,7 +287,6 @@ int Fracture::update(Solver& solver) {
       ++cuts;
     }
   }
-  if (cuts > 0) apply_softening(m);
   return cuts;
 }
 

@@ -9,7 +9,7 @@
 // 2. Two modes soften and cut, as the FE's damage modes do:
 //    - fibre tension: crack normal L; G_f0, E_L, f_t0;
 //    - matrix tension (splitting, and the shear that Hashin's index adds): crack normal R or T,
-//      whichever carries the larger normal stress when the mode first fails, then kept; G_f90,
+//      whichever carries the larger normal stress when its band starts, then kept; G_f90,
 //      E_R or E_T, f_t90.
 //    Compression crushes (plasticity in the FE) and cuts nothing. Groups built around a gripped
 //    or clamped particle (inverse mass 0) never soften: their motion is prescribed.
@@ -46,6 +46,7 @@
 // Each update costs one pass over the groups (the criterion) and, per band, work bounded by the
 // size of two rings of groups, independent of the model's size.
 #include <Eigen/Core>
+#include <utility>
 #include <vector>
 
 #include "pbdwood/model/model.hpp"
@@ -105,11 +106,20 @@ class Fracture {
   bool failed(int mode, int g) const { return m_banded(mode, g) != 0; }
 
  private:
-  /// How group g may start softening in `mode` (crack tracking, update()).
+  using Candidates = std::vector<std::pair<double, int>>;  ///< (sqrt F, group) past strength
+  /// Item 5: raises each band group's threshold to its band's stretch; the other groups past
+  /// their strength become candidates of their mode. Appends the groups through to `complete`.
+  void advance_bands(const Model& m, Candidates (&fresh)[kSofteningModes],
+                     std::vector<int>& complete);
+  /// Item 3 with crack tracking: those of `mode`'s candidates that may start bands do.
+  void start_bands(const Model& m, int mode, Candidates& fresh, std::vector<int>& complete);
+  /// Item 6: cuts the groups through; returns how many.
+  int cut_through(Solver& solver, std::vector<int> complete);
+  /// How group g may start softening in `mode` (crack tracking, start_bands()).
   enum class Start { in_band, blocked, alone };
   Start start_of(const Model& m, int mode, int g) const;
   /// Raises g's threshold in `mode` to r and its damage with it; returns whether it is through.
-  bool advance(int mode, int g, double r, const GroupFailure& failure);
+  bool advance(int mode, int g, double r);
   Eigen::Vector3d crack_normal(const Model& m, int mode, int g) const;
   /// The equivalent stretch sqrt(F) of g's band in `mode` (item 5).
   double band_stretch(const Model& m, int mode, int g) const;
