@@ -26,6 +26,7 @@ target_sources(pbdwood_core PRIVATE
   src/pbdwood/solver/fracture_cut.cpp
   src/pbdwood/solver/group_failure.cpp
   src/pbdwood/solver/skinning.cpp
+  src/pbdwood/solver/crack_surface.cpp
   src/pbdwood/global/dofs.cpp
   src/pbdwood/global/elastic_terms.cpp
   src/pbdwood/global/coarse_space.cpp

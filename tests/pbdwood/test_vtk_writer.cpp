@@ -17,9 +17,14 @@
 #include <vector>
 
 #include "pbdwood/io/vtk_writer.hpp"
+#include "pbdwood/io/vtu_writer.hpp"
+#include "pbdwood/mesh/sampled_model.hpp"
+#include "pbdwood/mesh/voronoi_fracture_mesh.hpp"
 #include "pbdwood/prep/lattice_builder.hpp"
+#include "pbdwood/solver/crack_surface.hpp"
 #include "pbdwood/solver/fracture.hpp"
 #include "pbdwood/solver/group_failure.hpp"
+#include "pbdwood/solver/skinning.hpp"
 #include "pbdwood/solver/solver.hpp"
 #include "scene_fixtures.hpp"
 #include "wood/failure_criterion.hpp"
@@ -333,10 +338,10 @@ TEST(VtkWriter, FrameOfAModel) {
   EXPECT_EQ(c, std::vector<std::int64_t>(model.rods.chain.begin(), model.rods.chain.end()));
 }
 
-// A frame of a bar pulled apart along the grain: the fracture's fields on the particles of the
-// groups it cut, and the criterion as the fracture evaluated it.
-TEST(VtkWriter, AFrameOfABrokenBarShowsTheCrack) {
-  const wood::Scene scene = wood::parse_scene(
+/// A spruce bar 100 x 20 x 20 mm at 5 mm spacing pulled apart along the grain in static load
+/// steps, with fracture, and the Voronoi fracture mesh if `voronoi`.
+wood::Scene pulled_bar(bool voronoi) {
+  return wood::parse_scene(
       R"({"name": "pulled", "geometry": {"type": "box", "size": [0.1, 0.02, 0.02]},
       "fibers": {"type": "uniform", "L": [1, 0, 0], "R": [0, 1, 0]},
       "material": {"preset": "sitka-spruce"},
@@ -344,8 +349,16 @@ TEST(VtkWriter, AFrameOfABrokenBarShowsTheCrack) {
       "loads": [{"name": "pull", "type": "displacement", "box": [[0.094, -1, -1], [1, 1, 1]],
                  "value": [0.0015, 0, 0], "ramp_s": 1.0}],
       "gravity": [0, 0, 0], "end_time_s": 1.0,
-      "pbd": {"spacing_m": 0.005, "mode": "static", "dt_s": 0.005, "fracture": true}})",
+      "pbd": {"spacing_m": 0.005, "mode": "static", "dt_s": 0.005, "fracture": true,
+              "voronoi_mesh": )" +
+          std::string(voronoi ? "true" : "false") + "}}",
       "pulled.json");
+}
+
+// A frame of a bar pulled apart along the grain: the fracture's fields on the particles of the
+// groups it cut, and the criterion as the fracture evaluated it.
+TEST(VtkWriter, AFrameOfABrokenBarShowsTheCrack) {
+  const wood::Scene scene = pulled_bar(false);
   const pbdwood::Numerics numerics = pbdwood::resolve_numerics(scene);
   pbdwood::Model model = pbdwood::build_lattice_model(scene, numerics);
   pbdwood::Solver solver(model, numerics);
@@ -388,6 +401,56 @@ TEST(VtkWriter, AFrameOfABrokenBarShowsTheCrack) {
   const Eigen::MatrixXd& index = array("failure_index");
   for (int g = 0; g < model.groups.size(); ++g)
     EXPECT_EQ(index.col(model.groups.centre[g]), fracture.failure().index.col(g)) << g;
+}
+
+// The open surface of the bar's Voronoi fracture mesh: at rest the box's faces alone; once the
+// first groups are cut, also the faces between the cells their cut unlinked, each across a cut
+// group's plane.
+TEST(CrackSurface, ACutOpensTheFacesAcrossItsPlane) {
+  const wood::Scene scene = pulled_bar(true);
+  const pbdwood::Numerics numerics = pbdwood::resolve_numerics(scene);
+  pbdwood::SamplingStatistics stats;
+  pbdwood::SurfaceMesh surface;
+  pbdwood::Model model = pbdwood::build_scene_model(scene, numerics, &stats, &surface);
+  const pbdwood::FractureMesh mesh = pbdwood::scene_fracture_mesh(scene, numerics, model, surface);
+  const pbdwood::CrackSurface crack(mesh, model);
+  const auto area = [&](const std::vector<pbdwood::FaceState>& f, pbdwood::FaceState which) {
+    double a = 0;
+    for (int t = 0; t < mesh.triangle_count(); ++t)
+      if (f[static_cast<std::size_t>(t)] == which) {
+        const Eigen::Vector3d p0 = mesh.rest_vertices.col(mesh.triangles(0, t));
+        const Eigen::Vector3d p1 = mesh.rest_vertices.col(mesh.triangles(1, t));
+        const Eigen::Vector3d p2 = mesh.rest_vertices.col(mesh.triangles(2, t));
+        a += 0.5 * (p1 - p0).cross(p2 - p0).norm();
+      }
+    return a;
+  };
+  const std::vector<pbdwood::FaceState> rest = crack.faces(mesh, model);
+  const double box = 2 * (0.1 * 0.02 + 0.1 * 0.02 + 0.02 * 0.02);
+  EXPECT_NEAR(area(rest, pbdwood::face_surface), box, 1e-9 * box);
+  EXPECT_EQ(area(rest, pbdwood::face_crack), 0.0);
+
+  pbdwood::Solver solver(model, numerics);
+  pbdwood::Fracture fracture(model);
+  while (fracture.events().empty() && solver.time() < scene.end_time_s) fracture.step(solver);
+  ASSERT_FALSE(fracture.events().empty());
+  const std::vector<pbdwood::FaceState> now = crack.faces(mesh, model);
+  EXPECT_NEAR(area(now, pbdwood::face_surface), box, 1e-9 * box);
+  EXPECT_GT(area(now, pbdwood::face_crack), 0.0);
+  for (int t = 0; t < mesh.triangle_count(); ++t) {
+    if (now[static_cast<std::size_t>(t)] != pbdwood::face_crack) continue;
+    const Eigen::Vector3d xi = model.particles.rest_x.col(mesh.triangle_cell[t]);
+    const Eigen::Vector3d xj = model.particles.rest_x.col(mesh.triangle_neighbour[t]);
+    bool across = false;
+    for (const pbdwood::FractureEvent& e : fracture.events())
+      across = across || ((xi - e.point).dot(e.normal) < 0) != ((xj - e.point).dot(e.normal) < 0);
+    EXPECT_TRUE(across) << t;
+  }
+  const fs::path file = temp_dir() / "surface.vtu";
+  Eigen::Matrix3Xd skinned;
+  pbdwood::skin_fracture_mesh(mesh, model, skinned);
+  pbdwood::write_surface_vtu(file, mesh, skinned, now);
+  EXPECT_GT(fs::file_size(file), 0u);
 }
 
 }  // namespace

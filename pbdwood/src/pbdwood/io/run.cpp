@@ -14,6 +14,7 @@
 #include "pbdwood/io/prep.hpp"
 #include "pbdwood/io/vtk_writer.hpp"
 #include "pbdwood/io/vtu_writer.hpp"
+#include "pbdwood/solver/crack_surface.hpp"
 #include "pbdwood/solver/fracture.hpp"
 #include "pbdwood/solver/group_failure.hpp"
 #include "pbdwood/solver/skinning.hpp"
@@ -65,7 +66,10 @@ int run_scene(const RunOptions& options) {
     std::vector<std::string> names;
     for (const Handle& hd : model.handles) names.push_back(hd.name);
     Hdf5Series series(names);
-    PvdSeries pvd, voronoi_pvd;
+    PvdSeries pvd, voronoi_pvd, surface_pvd;
+    // With fracture, the mesh's open surface: the solid's and the cracks' faces.
+    std::optional<CrackSurface> crack_surface;
+    if (numerics.voronoi_mesh && fracture) crack_surface.emplace(mesh, model);
     Eigen::Matrix3Xd skinned;
     std::vector<double> peak(model.handles.size(), 0.0);
     std::vector<Eigen::Vector3d> disp(model.handles.size()), react(model.handles.size());
@@ -92,6 +96,11 @@ int run_scene(const RunOptions& options) {
         write_fracture_vtu(out.staging() / name, mesh, skinned,
                            fracture_cell_data(mesh, model, broken));
         voronoi_pvd.add(solver.time(), name);
+        if (crack_surface) {
+          std::snprintf(name, sizeof name, "surface_%06ld.vtu", solver.frame());
+          write_surface_vtu(out.staging() / name, mesh, skinned, crack_surface->faces(mesh, model));
+          surface_pvd.add(solver.time(), name);
+        }
       }
     };
 
@@ -119,6 +128,7 @@ int run_scene(const RunOptions& options) {
                              conv.relative_residual);
     pvd.write(out.staging() / "series.pvd");
     if (numerics.voronoi_mesh) voronoi_pvd.write(out.staging() / "voronoi.pvd");
+    if (crack_surface) surface_pvd.write(out.staging() / "surface.pvd");
     series.write(out.staging() / "series.h5");
 
     double max_disp = 0;

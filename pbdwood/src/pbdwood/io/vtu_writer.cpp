@@ -70,4 +70,49 @@ void write_fracture_vtu(const std::filesystem::path& file, const FractureMesh& m
   layout.write_file(file, xml.str());
 }
 
+void write_surface_vtu(const std::filesystem::path& file, const FractureMesh& mesh,
+                       const Eigen::Matrix3Xd& points, const std::vector<FaceState>& faces) {
+  if (points.cols() != mesh.vertex_count() ||
+      faces.size() != static_cast<std::size_t>(mesh.triangle_count()))
+    throw std::invalid_argument("write_surface_vtu: " + std::to_string(points.cols()) +
+                                " points and " + std::to_string(faces.size()) +
+                                " face states for a mesh of " +
+                                std::to_string(mesh.vertex_count()) + " vertices and " +
+                                std::to_string(mesh.triangle_count()) + " triangles");
+  std::vector<std::int64_t> connectivity, offsets, cell_id;
+  std::vector<double> crack;
+  for (int t = 0; t < mesh.triangle_count(); ++t) {
+    const FaceState f = faces[static_cast<std::size_t>(t)];
+    if (f == face_inside) continue;
+    for (int k = 0; k < 3; ++k) connectivity.push_back(mesh.triangles(k, t));
+    offsets.push_back(static_cast<std::int64_t>(connectivity.size()));
+    cell_id.push_back(mesh.triangle_cell[static_cast<std::size_t>(t)]);
+    crack.push_back(f == face_crack ? 1.0 : 0.0);
+  }
+  const std::vector<unsigned char> types(offsets.size(), kVtkTriangle);
+
+  std::ostringstream xml;
+  AppendedLayout layout;
+  const char* in = "        ";
+  xml << "<?xml version=\"1.0\"?>\n<VTKFile type=\"UnstructuredGrid\" version=\"1.0\" byte_order=\""
+      << kByteOrder
+      << "\" header_type=\"UInt64\">\n  <UnstructuredGrid>\n    <Piece NumberOfPoints=\""
+      << points.cols() << "\" NumberOfCells=\"" << offsets.size() << "\">\n      <CellData>\n";
+  layout.array(xml, in, "Int64", "cell_id", 1, cell_id.data(),
+               cell_id.size() * sizeof(std::int64_t));
+  layout.array(xml, in, "Float64", "crack", 1, crack.data(), crack.size() * sizeof(double));
+  xml << "      </CellData>\n      <Points>\n";
+  layout.array(xml, in, "Float64", "Points", 3, points.data(),
+               static_cast<std::uint64_t>(points.size()) * sizeof(double));
+  xml << "      </Points>\n      <Cells>\n";
+  layout.array(xml, in, "Int64", "connectivity", 1, connectivity.data(),
+               connectivity.size() * sizeof(std::int64_t));
+  layout.array(xml, in, "Int64", "offsets", 1, offsets.data(),
+               offsets.size() * sizeof(std::int64_t));
+  layout.array(xml, in, "UInt8", "types", 1, types.data(), types.size());
+  xml << "      </Cells>\n    </Piece>\n  </UnstructuredGrid>\n  <AppendedData encoding=\"raw\">\n "
+         "  _";
+  layout.write_file(file, xml.str());
+}
+
 }  // namespace pbdwood
